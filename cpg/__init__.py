@@ -1,0 +1,21 @@
+"""MLMP-CPG (Nassour et al. 2014) as used in the paper: rhythm generation, pattern formation, motor neurons.
+
+Knows nothing of MuJoCo: it turns signed alphas into joint-offset trajectories.
+"""
+
+from cpg.motor import CPGConfig, joint_offsets, joint_targets, motor_neuron, pattern_formation
+from cpg.patterns import PATTERNS, RGPattern, get_pattern
+from cpg.rhythm import RGConfig, rg_response
+
+__all__ = [
+    "CPGConfig",
+    "PATTERNS",
+    "RGConfig",
+    "RGPattern",
+    "get_pattern",
+    "joint_offsets",
+    "joint_targets",
+    "motor_neuron",
+    "pattern_formation",
+    "rg_response",
+]

@@ -1,0 +1,62 @@
+"""Line measurement from the simulated ink, and the objectives of eq 9. Pure functions on arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+PENALTY = 10.0  # f1 and f2 of a stroke that hit a joint limit or laid no line ("significantly high", sec. 3)
+PAPER_ANGLES_DEG = (0.0, 45.0, 90.0, 135.0, 180.0, -135.0, -90.0, -45.0)
+
+
+def wrap_deg(angle: np.ndarray) -> np.ndarray:
+    """Angles in degrees wrapped into (-180, 180]."""
+    wrapped = np.remainder(np.asarray(angle, dtype=float) + 180.0, 360.0) - 180.0
+    return np.where(wrapped == -180.0, 180.0, wrapped)
+
+
+def objectives(angle_deg, length_mm, target_angle_deg, target_length_mm) -> tuple[np.ndarray, np.ndarray]:
+    """Eq 9: f1 = |theta - theta_d| / 180 (degrees, wrapped), f2 = |l - l_d| / 100 (millimetres)."""
+    f1 = np.abs(wrap_deg(np.asarray(angle_deg) - np.asarray(target_angle_deg))) / 180.0
+    f2 = np.abs(np.asarray(length_mm) - np.asarray(target_length_mm)) / 100.0
+    return f1, f2
+
+
+@dataclass(frozen=True)
+class LineMeasure:
+    """Measured strokes of a batch; every field has leading dimension n (traces is a list of n arrays)."""
+
+    start_mm: np.ndarray  # (n, 2) first inked point
+    end_mm: np.ndarray  # (n, 2) last inked point
+    angle_deg: np.ndarray  # (n,)
+    length_mm: np.ndarray  # (n,)
+    straightness_mm: np.ndarray  # (n,) max distance of the ink from the start-end chord
+    n_inked: np.ndarray  # (n,) number of inked samples
+    traces: list[np.ndarray]  # n arrays (k_i, 2) of inked points, sheet mm
+
+
+def measure_lines(tip_mm: np.ndarray, inked: np.ndarray) -> LineMeasure:
+    """Angle and length from the first to the last inked point of each stroke.
+
+    tip_mm: (n, T, 2) pen-tip positions in the sheet frame; inked: (n, T) True where the tip pressed on
+    the board. A stroke with fewer than two inked samples has length 0 and angle 0.
+    """
+    tip_mm = np.asarray(tip_mm, dtype=float)
+    inked = np.asarray(inked, dtype=bool)
+    n, T = inked.shape
+    rows = np.arange(n)
+    any_ink = inked.any(axis=1)
+    first = np.argmax(inked, axis=1)
+    last = T - 1 - np.argmax(inked[:, ::-1], axis=1)
+    start = np.where(any_ink[:, None], tip_mm[rows, first], np.nan)
+    end = np.where(any_ink[:, None], tip_mm[rows, last], np.nan)
+    chord = end - start
+    length = np.nan_to_num(np.hypot(chord[:, 0], chord[:, 1]))
+    angle = np.where(length > 0, wrap_deg(np.degrees(np.arctan2(chord[:, 1], chord[:, 0]))), 0.0)
+    rel = tip_mm - start[:, None, :]
+    cross = np.abs(rel[..., 0] * chord[:, None, 1] - rel[..., 1] * chord[:, None, 0])
+    dist = np.where(inked, cross / np.maximum(length, 1e-12)[:, None], 0.0)
+    straightness = np.where(length > 0, dist.max(axis=1), 0.0)
+    traces = [tip_mm[i, inked[i]] for i in range(n)]
+    return LineMeasure(start, end, angle, length, straightness, inked.sum(axis=1), traces)

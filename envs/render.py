@@ -1,0 +1,125 @@
+"""Offscreen rendering of the scene with ink painted into the board's `paper` texture.
+
+Painting ink into the texture keeps the render cost flat in stroke length (no geom per ink dot).
+The texture covers the board; the sheet, an optional pattern picture and the blue corner markers
+(also geoms, for viewers that do not run this code) are painted under the ink.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import cv2
+import mujoco
+import numpy as np
+
+from envs.scene import SheetFrame
+
+BOARD_RGB = (232, 232, 228)
+SHEET_RGB = (255, 255, 255)
+INK_RGB = (20, 20, 110)
+MARKER_RGB = (13, 38, 217)
+MARKER_MM = 6.0
+INK_WIDTH_MM = 1.0
+_SUB = 4  # cv2 fixed-point bits for sub-pixel line ends
+
+
+class SceneRenderer:
+    """Renders named cameras of a scene model; owns the paper texture (sheet, pattern, ink).
+
+    Pixel (u, v) of the texture's sheet area follows the DESIGN.md rule: a w x h pattern covers the
+    sheet exactly, pixel (u, v) is sheet point (u W / w, (1 - v / h) H).
+    """
+
+    def __init__(self, model: mujoco.MjModel, sheet: SheetFrame, width: int = 640, height: int = 480):
+        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+            raise ValueError(
+                f"render size {width}x{height} exceeds the offscreen buffer "
+                f"{model.vis.global_.offwidth}x{model.vis.global_.offheight}"
+            )
+        self.model, self.sheet = model, sheet
+        self.renderer = mujoco.Renderer(model, height, width)
+        self.tex_id = model.texture("paper").id
+        self.tex_h, self.tex_w = int(model.tex_height[self.tex_id]), int(model.tex_width[self.tex_id])
+        geom = model.geom("paper").id
+        self.board_half_mm = 1000.0 * model.geom_size[geom, :2]  # along sheet x, sheet y
+        self.px_per_mm = self.tex_w / (2 * self.board_half_mm[0])
+        self.pattern: np.ndarray | None = None
+        self.base = self._paint_base()
+        self.paper = self.base.copy()
+        self.upload()
+
+    # -- texture ------------------------------------------------------------------------------------
+    def to_pixels(self, p_mm: np.ndarray) -> np.ndarray:
+        """Sheet mm -> texture (column, row) as floats."""
+        p_mm = np.asarray(p_mm, dtype=float)
+        local_x = p_mm[..., 0] - self.sheet.width_mm / 2 + self.board_half_mm[0]
+        local_y = self.board_half_mm[1] - (p_mm[..., 1] - self.sheet.height_mm / 2)
+        return np.stack([local_x * self.px_per_mm, local_y * self.tex_h / (2 * self.board_half_mm[1])], axis=-1)
+
+    def _paint_base(self) -> np.ndarray:
+        img = np.empty((self.tex_h, self.tex_w, 3), np.uint8)
+        img[:] = BOARD_RGB
+        (c0, r1), (c1, r0) = self.to_pixels(np.array([[0.0, 0.0], [self.sheet.width_mm, self.sheet.height_mm]]))
+        r0, r1, c0, c1 = (int(round(v)) for v in (r0, r1, c0, c1))
+        if self.pattern is None:
+            img[r0:r1, c0:c1] = SHEET_RGB
+        else:
+            img[r0:r1, c0:c1] = cv2.resize(self.pattern, (c1 - c0, r1 - r0), interpolation=cv2.INTER_AREA)
+        half = MARKER_MM / 2
+        for corner in (
+            (0, 0),
+            (self.sheet.width_mm, 0),
+            (self.sheet.width_mm, self.sheet.height_mm),
+            (0, self.sheet.height_mm),
+        ):
+            (a0, b1), (a1, b0) = self.to_pixels(np.array(corner) + np.array([[-half, -half], [half, half]]))
+            img[int(round(b0)) : int(round(b1)), int(round(a0)) : int(round(a1))] = MARKER_RGB
+        return img
+
+    def set_pattern(self, pattern_rgb: np.ndarray | None) -> None:
+        """Put a picture (h, w, 3 uint8) on the sheet, or a blank sheet for None; clears the ink."""
+        if pattern_rgb is not None:
+            pattern_rgb = np.asarray(pattern_rgb)
+            if pattern_rgb.ndim != 3 or pattern_rgb.shape[2] != 3 or pattern_rgb.dtype != np.uint8:
+                raise ValueError(
+                    f"pattern must be an (h, w, 3) uint8 RGB image, got {pattern_rgb.shape} {pattern_rgb.dtype}"
+                )
+        self.pattern = pattern_rgb
+        self.base = self._paint_base()
+        self.clear_ink()
+
+    def clear_ink(self) -> None:
+        self.paper = self.base.copy()
+        self.upload()
+
+    def paint_ink(self, tip_mm: np.ndarray, inked: np.ndarray, upload: bool = True) -> None:
+        """Lay ink along consecutive inked samples of one trajectory (T, 2) sheet mm, mask (T,)."""
+        tip_mm, inked = np.asarray(tip_mm, dtype=float), np.asarray(inked, dtype=bool)
+        if tip_mm.size == 0:
+            return
+        px = np.round(self.to_pixels(tip_mm) * (1 << _SUB)).astype(np.int32)
+        width = max(1, int(round(INK_WIDTH_MM * self.px_per_mm)))
+        both = inked[:-1] & inked[1:]
+        for i in np.flatnonzero(both):
+            cv2.line(self.paper, tuple(px[i]), tuple(px[i + 1]), INK_RGB, width, cv2.LINE_AA, _SUB)
+        for i in np.flatnonzero(inked & ~np.r_[False, both] & ~np.r_[both, False]):  # isolated dots
+            cv2.circle(self.paper, tuple(px[i]), width << (_SUB - 1), INK_RGB, -1, cv2.LINE_AA, _SUB)
+        if upload:
+            self.upload()
+
+    def upload(self) -> None:
+        adr = self.model.tex_adr[self.tex_id]
+        n = self.tex_h * self.tex_w * 3
+        self.model.tex_data[adr : adr + n] = self.paper.reshape(-1)
+        mujoco.mjr_uploadTexture(self.model, self.renderer._mjr_context, self.tex_id)
+
+    # -- frames -------------------------------------------------------------------------------------
+    def render(self, data: mujoco.MjData, camera: str = "overview") -> np.ndarray:
+        self.renderer.update_scene(data, camera)
+        return self.renderer.render().copy()
+
+    def close(self) -> None:
+        self.renderer.close()

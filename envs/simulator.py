@@ -1,0 +1,163 @@
+"""The simulation core: settle the pen at a start, run CPG strokes in batches with mujoco.rollout.
+
+Everything that evaluates a stroke (the single env, the vector env, the GA, the transfer loop) goes
+through `StrokeSimulator`, so they agree to the bit: same initial states, same warm start, same controls.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+import cpg
+from envs.measure import PENALTY, LineMeasure, measure_lines, objectives
+from envs.scene import Physics, SheetFrame, load_model, make_sheet
+
+ALPHA_MAX = 0.4  # |alpha*| bound of the action space: g (MN_F - MN_E) then spans ~1.6 rad, a roll joint's range
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@dataclass(frozen=True)
+class StrokeConfig:
+    """One stroke: settle at the start, then one CPG action of `duration_s` seconds.
+
+    ink_gap_mm: a sample is inked when the tip is within this height of the board (a felt tip's give;
+        the sliding tip hops by up to ~0.15 mm in the fastest strokes, and a real marker keeps marking).
+    limit_margin_rad: a roll joint closer than this to its limit counts as a joint-limit hit.
+    """
+
+    duration_s: float = 1.0
+    settle_s: float = 0.05
+    pattern: str = "plateau"
+    cpg: cpg.CPGConfig = field(default_factory=cpg.CPGConfig)
+    ink_gap_mm: float = 0.2
+    limit_margin_rad: float = 1e-3
+
+
+@dataclass(frozen=True)
+class StrokeBatch:
+    """Results of n strokes. `measure` holds the lines; the rest are per-stroke arrays."""
+
+    measure: LineMeasure
+    f1: np.ndarray
+    f2: np.ndarray
+    joint_limit_hit: np.ndarray
+    final_state: np.ndarray  # (n, nstate)
+    final_qroll: np.ndarray  # (n, 2)
+    sim_steps: int
+    states: np.ndarray | None = None  # (n, T, nstate) when recorded, for rendering
+    inked: np.ndarray | None = None  # (n, T) when recorded
+    tip_mm: np.ndarray | None = None  # (n, T, 2) when recorded
+
+
+class StrokeSimulator:
+    """Batched stroke evaluation on one scene; one MjData per thread (`nthread` defaults to the cores)."""
+
+    def __init__(
+        self, sheet: SheetFrame | None = None, config: StrokeConfig = StrokeConfig(), nthread: int | None = None
+    ):
+        self.sheet = sheet or make_sheet()
+        self.config = config
+        self.model = load_model(self.sheet)
+        self.physics = Physics(self.model)
+        self.nthread = max(1, nthread or os.cpu_count() or 1)
+        self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
+        self._pool = rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
+        dt = self.model.opt.timestep
+        self.n_steps = int(round(config.duration_s / dt))
+        self.settle_steps = max(1, int(round(config.settle_s / dt)))
+        self.times = np.arange(self.n_steps) * dt  # ctrl of step k acts from t_k = k dt (t = 0: pulse onset)
+        self.nstate = mujoco.mj_stateSize(self.model, FULL)
+        self._scratch = mujoco.MjData(self.model)
+        self.tip_radius_mm = 1000.0 * float(self.model.geom_size[self.model.geom("pen_tip").id, 0])
+        cpg.joint_offsets(np.zeros(1), self.times, config.pattern, config.cpg)  # fill the RG cache once
+
+    def close(self) -> None:
+        self._pool.close()
+
+    # -- states -------------------------------------------------------------------------------------
+    def posed_states(self, q_start: np.ndarray) -> np.ndarray:
+        """Physics states at rest with the roll joints at q_start and the pen tip just touching the board."""
+        q_start = np.atleast_2d(q_start)
+        out = np.empty((len(q_start), self.nstate))
+        d = self._scratch
+        for i, q in enumerate(q_start):
+            mujoco.mj_resetDataKeyframe(self.model, d, self.physics.home_key)
+            d.qpos[self.physics.roll_qpos] = q
+            d.qpos[self.physics.pen_qpos] = 0.0
+            mujoco.mj_getState(self.model, d, out[i], FULL)
+        return out
+
+    def _rollout(self, states: np.ndarray, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = len(states)
+        # zero warm start for every rollout: results must not depend on what a thread ran before
+        warm = np.zeros((n, self.model.nv))
+        return self._pool.rollout(self.model, self._datas, states, ctrl, initial_warmstart=warm)
+
+    def settle(self, q_start: np.ndarray) -> np.ndarray:
+        """Pose the arm at q_start (n, 2) and let the pen settle on the board; returns states (n, nstate)."""
+        q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
+        ctrl = np.repeat(q_start[:, None, :], self.settle_steps, axis=1)
+        state, _ = self._rollout(self.posed_states(q_start), ctrl)
+        final = state[:, -1].copy()
+        final[:, 0] = 0.0  # the stroke's clock starts at the pulse onset
+        return final
+
+    # -- strokes ------------------------------------------------------------------------------------
+    def run(
+        self,
+        states: np.ndarray,
+        q_start: np.ndarray,
+        alpha_star: np.ndarray,
+        target: np.ndarray | None = None,
+        record: bool = False,
+    ) -> StrokeBatch:
+        """Run n strokes from settled `states` with signed alphas (n, 2); target (n, 2) = (angle_deg, length_mm).
+
+        Without a target, f1 and f2 are NaN. With record=True the full state trajectory is kept.
+        """
+        q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
+        alpha_star = np.atleast_2d(np.asarray(alpha_star, dtype=float))
+        targets = cpg.joint_targets(alpha_star, q_start, self.times, self.config.pattern, self.config.cpg)
+        low, high = self.physics.ctrl_low, self.physics.ctrl_high
+        commanded_past_limit = np.any((targets < low) | (targets > high), axis=(1, 2))
+        state, sensordata = self._rollout(states, np.clip(targets, low, high))
+        s = self.physics.sensor
+        tip = sensordata[:, :, s["pen_tip_sheet"]] * 1000.0
+        tip_mm = tip[..., :2]
+        inked = tip[..., 2] - self.tip_radius_mm <= self.config.ink_gap_mm
+        q_roll = np.concatenate([sensordata[:, :, s["LShoulderRoll"]], sensordata[:, :, s["LElbowRoll"]]], axis=2)
+        margin = self.config.limit_margin_rad
+        at_limit = np.any((q_roll < low + margin) | (q_roll > high - margin), axis=(1, 2))
+        limit_hit = commanded_past_limit | at_limit
+        measure = measure_lines(tip_mm, inked)
+        if target is None:
+            f1 = f2 = np.full(len(states), np.nan)
+        else:
+            target = np.broadcast_to(np.asarray(target, dtype=float), (len(states), 2))
+            f1, f2 = objectives(measure.angle_deg, measure.length_mm, target[:, 0], target[:, 1])
+            bad = limit_hit | (measure.n_inked < 2)
+            f1, f2 = np.where(bad, PENALTY, f1), np.where(bad, PENALTY, f2)
+        return StrokeBatch(
+            measure=measure,
+            f1=f1,
+            f2=f2,
+            joint_limit_hit=limit_hit,
+            final_state=state[:, -1].copy(),
+            final_qroll=q_roll[:, -1].copy(),
+            sim_steps=self.n_steps,
+            states=state if record else None,
+            inked=inked if record else None,
+            tip_mm=tip_mm if record else None,
+        )
+
+    def evaluate(self, q_start: np.ndarray, alpha_star: np.ndarray, target: np.ndarray | None = None) -> StrokeBatch:
+        """Settle and stroke in one call; starts that repeat are settled once (a GA population)."""
+        q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
+        unique, inverse = np.unique(q_start, axis=0, return_inverse=True)
+        states = self.settle(unique)[inverse.reshape(-1)]
+        return self.run(states, q_start, alpha_star, target)
