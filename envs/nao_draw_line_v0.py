@@ -261,10 +261,10 @@ def start_joints_for(start_mm, sheet) -> np.ndarray:
     if start.shape != (2,) or not np.all(np.isfinite(start)):
         raise ValueError(f"start_mm must be two finite numbers (x, y) in mm, got {start_mm!r}")
     if not sheet.contains(start):
-        raise ValueError(f"start_mm {tuple(start)} is outside {sheet.region()}; the pen can only start on the sheet")
+        raise ValueError(f"start_mm {start.tolist()} is outside {sheet.region()}; the pen can only start on the sheet")
     q = sheet.joints_for(start)
     if np.any(np.isnan(q)):
-        raise ValueError(f"start_mm {tuple(start)} is out of the pen's reach; reachable: {sheet.region()}")
+        raise ValueError(f"start_mm {start.tolist()} is out of the pen's reach; reachable: {sheet.region()}")
     return q
 
 
@@ -279,7 +279,7 @@ def validate_start_joints(q, sim: StrokeSimulator) -> np.ndarray:
     tip = sim.sheet.pen_mm(q)
     if not sim.sheet.contains(tip):
         raise ValueError(
-            f"start_joint_rad {tuple(q)} puts the pen at {tuple(tip.round(1))} mm, outside {sim.sheet.region()}"
+            f"start_joint_rad {q.tolist()} puts the pen at {tip.round(1).tolist()} mm, outside {sim.sheet.region()}"
         )
     return q
 

@@ -1,0 +1,91 @@
+"""`cpgdraw acquire`: NSGA-II acquisition for every (start, angle, length) target; Figure 2."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from tqdm import tqdm
+
+import envs
+from envs.simulator import StrokeSimulator
+from scripts.io import write_json
+from scripts.plots import plot_acquisition
+from transfer.acquisition import GAConfig, acquire_line
+
+
+def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
+    """Execute alphas in the env from a fresh reset: the measured line, not the GA's record."""
+    env.reset(options={"start_mm": start_mm, "target": (angle_deg, length_mm)})
+    _, _, _, _, info = env.step(np.asarray(alpha_star))
+    return {
+        "angle_deg": info["angle_deg"],
+        "length_mm": info["length_mm"],
+        "angle_error_deg": info["angle_error_deg"],
+        "length_error_mm": info["length_error_mm"],
+        "straightness_mm": info["straightness_mm"],
+    }
+
+
+def run_acquire(args: argparse.Namespace) -> int:
+    from scripts.cli import DEFAULT_STARTS, run_dir
+
+    starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS)]
+    config = GAConfig()
+    overrides = {k: v for k, v in (("max_generations", args.max_generations), ("pop_size", args.pop_size)) if v}
+    config = dataclasses.replace(config, **overrides)
+    for length in args.lengths:
+        if not 0 < length <= config.max_line_mm:
+            raise ValueError(f"--lengths must be in (0, {config.max_line_mm:g}] mm, got {length:g}")
+    out: Path = args.out or run_dir("acquire", args.seed)
+    sim = StrokeSimulator()
+    env = gym.make(envs.ENV_ID).unwrapped
+    for s in starts:  # fail before any work on a bad start
+        env.reset(options={"start_mm": s})
+    targets = [(s, a, length) for s in starts for length in args.lengths for a in args.angles]
+    entries: list[dict] = []
+    meta = {
+        "command": "cpgdraw acquire",
+        "seed": args.seed,
+        "ga": dataclasses.asdict(config),
+        "sheet_mm": [sim.sheet.width_mm, sim.sheet.height_mm],
+    }
+    for i, (start, angle, length) in enumerate(tqdm(targets, desc="acquire", unit="line", disable=args.quiet)):
+        result = acquire_line(sim, start, angle, length, config, seed=args.seed + i)
+        entry = dataclasses.asdict(result)
+        entry["drawn"] = redraw(env, start, angle, length, result.alpha_star)
+        entries.append(entry)
+        write_json(out / "acquisition.json", {**meta, "entries": entries})  # Ctrl-C keeps every finished line
+    plot_acquisition(entries, front_traces(sim, entries), meta["sheet_mm"], out / "acquisition.png")
+    summarise(entries)
+    print(f"wrote {out / 'acquisition.json'} and {out / 'acquisition.png'}")
+    return 0
+
+
+def front_traces(sim: StrokeSimulator, entries: list[dict]) -> dict:
+    """Ink of every kept front member and of the final solution, re-run in one batch per target."""
+    traces = {}
+    for e in entries:
+        front = np.array(e["pareto"])[:, :2]
+        alphas = np.vstack([front, e["alpha_star"]])
+        q = np.repeat(sim.sheet.joints_for(np.array(e["start_mm"]))[None], len(alphas), 0)
+        batch = sim.evaluate(q, alphas)
+        key = (tuple(e["start_mm"]), e["angle_deg"], e["length_mm"])
+        traces[key] = {"front": batch.measure.traces[:-1], "final": batch.measure.traces[-1]}
+    return traces
+
+
+def summarise(entries: list[dict]) -> None:
+    ang = np.array([abs(e["drawn"]["angle_error_deg"]) for e in entries])
+    lng = np.array([abs(e["drawn"]["length_error_mm"]) for e in entries])
+    secs = np.array([e["seconds"] for e in entries])
+    evals = np.array([e["evaluations"] for e in entries])
+    ok = np.sum((ang <= 1.0) & (lng <= 0.5))
+    print(
+        f"{ok}/{len(entries)} lines within 1 deg and 0.5 mm (re-run in the env); "
+        f"max |angle error| {ang.max():.3f} deg, max |length error| {lng.max():.3f} mm"
+    )
+    print(f"median {np.median(secs):.2f} s and {np.median(evals):.0f} evaluations per line; total {secs.sum():.1f} s")

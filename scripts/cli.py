@@ -1,0 +1,74 @@
+"""`cpgdraw`: the command line. Each command writes JSON and PNG artifacts under --out."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from envs.measure import PAPER_ANGLES_DEG
+
+DEFAULT_STARTS = (
+    (30.0, 30.0),
+    (15.0, 45.0),
+)  # the sheet centre and one near a corner (every 25 mm line from it stays in reach)
+
+
+def run_dir(command: str, seed: int) -> Path:
+    """CleanRL-style run folder {command}__{seed}__{time} under runs/."""
+    return Path("runs") / f"{command}__{seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    acq = sub.add_parser("acquire", help="learn signed alphas for lines from start points with NSGA-II (paper sec. 3)")
+    acq.add_argument(
+        "--start-mm",
+        type=float,
+        nargs=2,
+        action="append",
+        metavar=("X", "Y"),
+        help="start point on the sheet in mm (repeatable; default: 30 30 and 15 45)",
+    )
+    acq.add_argument("--angles", type=float, nargs="+", default=list(PAPER_ANGLES_DEG), help="line angles, degrees")
+    acq.add_argument("--lengths", type=float, nargs="+", default=[15.0, 25.0], help="line lengths, mm")
+    acq.add_argument("--seed", type=int, default=0, help="GA seed (same seed, same result)")
+    acq.add_argument("--max-generations", type=int, default=None, help="cap on GA generations per line")
+    acq.add_argument("--pop-size", type=int, default=None, help="GA population (default 50, as gamultiobj)")
+    acq.add_argument("--out", type=Path, default=None, help="output folder (default runs/acquire__SEED__TIME)")
+    acq.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    demo = sub.add_parser("demo", help="draw the 8 paper directions from the sheet centre with the shipped alphas")
+    demo.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
+    demo.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
+    demo.add_argument("--width", type=int, default=480)
+    demo.add_argument("--height", type=int, default=360)
+    demo.add_argument("--out", type=Path, default=Path("runs/demo"))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "acquire":
+            from scripts.acquire import run_acquire
+
+            return run_acquire(args)
+        if args.command == "demo":
+            from scripts.demo import run_demo
+
+            return run_demo(args)
+    except ValueError as e:
+        print(f"cpgdraw {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"cpgdraw {args.command}: interrupted; finished work is saved", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,64 @@
+"""`cpgdraw demo`: the 8 paper directions from the sheet centre with the shipped alphas: PNG + GIF."""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import imageio.v2 as imageio
+import mujoco
+import numpy as np
+
+import assets
+import envs
+from scripts.io import read_json, write_json
+
+REST_POSTURE_RAD = (1.3, -0.05)  # LShoulderRoll, LElbowRoll: the arm swung out of the camera's view
+
+
+def render_arm_at_rest(env, camera: str = "top") -> np.ndarray:
+    """The sheet with its ink, the arm moved aside (kinematics only: the ink is already laid)."""
+    data = env.data
+    data.qpos[env.sim.physics.roll_qpos] = REST_POSTURE_RAD
+    mujoco.mj_kinematics(env.model, data)
+    return env.renderer.render(data, camera)
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    path = args.acquisition or assets.path("acquisition.json")
+    data = read_json(path)
+    entries = [e for e in data.get("entries", []) if e["length_mm"] == args.length and e["start_mm"] == [30.0, 30.0]]
+    if not entries:
+        raise ValueError(f"{path} has no lines of {args.length:g} mm from the sheet centre; run `cpgdraw acquire`")
+    env = gym.make(envs.ENV_ID, render_mode="rgb_array_list", width=args.width, height=args.height).unwrapped
+    frames, strokes = [], []
+    for i, e in enumerate(entries):
+        env.reset(options={"start_mm": e["start_mm"], "target": (e["angle_deg"], e["length_mm"]), "keep_ink": i > 0})
+        _, _, _, _, info = env.step(np.array(e["alpha_star"]))
+        frames += env.render()
+        strokes.append(
+            {
+                k: info[k]
+                for k in (
+                    "angle_deg",
+                    "length_mm",
+                    "angle_error_deg",
+                    "length_error_mm",
+                    "straightness_mm",
+                    "start_mm",
+                    "end_mm",
+                    "alpha_star",
+                )
+            }
+        )
+    args.out.mkdir(parents=True, exist_ok=True)
+    imageio.mimsave(args.out / "strokes.gif", frames[::2], duration=1000 * 2 / env.metadata["render_fps"], loop=0)
+    imageio.imwrite(args.out / "strokes.png", render_arm_at_rest(env))
+    write_json(args.out / "strokes.json", {"source": str(path), "strokes": strokes})
+    worst = max(abs(s["angle_error_deg"]) for s in strokes)
+    print(
+        f"drew {len(strokes)} lines (worst |angle error| {worst:.2f} deg): "
+        f"{args.out / 'strokes.png'}, {args.out / 'strokes.gif'}, {args.out / 'strokes.json'}"
+    )
+    env.close()
+    return 0

@@ -1,0 +1,66 @@
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+from PIL import Image
+
+
+def cpgdraw(*args, cwd=None):
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    return subprocess.run(
+        [sys.executable, "-m", "scripts.cli", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd or os.getcwd(),
+        timeout=300,
+    )
+
+
+def test_acquire_one_target_budget(tmp_path):
+    r = cpgdraw(
+        "acquire",
+        "--start-mm",
+        "30",
+        "30",
+        "--angles",
+        "0",
+        "--lengths",
+        "15",
+        "--max-generations",
+        "2",
+        "--pop-size",
+        "10",
+        "--quiet",
+        "--out",
+        str(tmp_path),
+    )
+    assert r.returncode == 0, r.stderr
+    data = json.loads((tmp_path / "acquisition.json").read_text())
+    (entry,) = data["entries"]
+    for key in ("start_mm", "angle_deg", "length_mm", "alpha_star", "drawn", "pareto", "evaluations", "seconds"):
+        assert key in entry
+    assert entry["evaluations"] <= 30
+    assert (tmp_path / "acquisition.png").stat().st_size > 10_000
+
+
+def test_acquire_bad_input_is_one_line_and_non_zero(tmp_path):
+    r = cpgdraw("acquire", "--lengths", "80", "--out", str(tmp_path))
+    assert r.returncode == 2
+    assert r.stderr.strip().count("\n") == 0 and "lengths" in r.stderr
+    r = cpgdraw("acquire", "--start-mm", "-5", "30", "--out", str(tmp_path))
+    assert r.returncode == 2 and "outside the sheet" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_demo_draws_eight_directions(tmp_path):
+    r = cpgdraw("demo", "--width", "160", "--height", "120", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    strokes = json.loads((tmp_path / "strokes.json").read_text())["strokes"]
+    assert len(strokes) == 8
+    assert max(abs(s["angle_error_deg"]) for s in strokes) <= 1.0
+    gif = Image.open(tmp_path / "strokes.gif")
+    assert gif.n_frames > 8
+    png = np.asarray(Image.open(tmp_path / "strokes.png"))
+    assert png.shape == (120, 160, 3)

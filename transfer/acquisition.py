@@ -1,0 +1,157 @@
+"""Motor-coordination acquisition (paper section 3): NSGA-II over the two signed alphas of one line.
+
+One generation is one batched rollout of the whole population (`StrokeSimulator.run`). The objectives
+are f1, f2 of eq 9; a stroke that reaches a joint limit gets f1 = f2 = PENALTY (envs.measure).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.problem import Problem
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
+from pymoo.termination.default import DefaultMultiObjectiveTermination
+
+import cpg
+from envs.kinematics import planar_ik
+from envs.simulator import StrokeSimulator
+
+
+@dataclass(frozen=True)
+class GAConfig:
+    """NSGA-II settings; defaults follow MATLAB gamultiobj (the paper's tool) where pymoo allows.
+
+    pop_size 50 (gamultiobj's default for <= 5 variables); crossover_fraction 0.8 (SBX probability);
+    pareto_fraction 0.35 caps the front we keep (pymoo's survival has no such cap, so it applies to the
+    archived front). The run stops on the first of: a solution within goal_angle_deg and goal_length_mm,
+    pymoo's multi-objective convergence test (f tolerance), or max_generations.
+    """
+
+    pop_size: int = 50
+    crossover_fraction: float = 0.8
+    pareto_fraction: float = 0.35
+    max_generations: int = 80
+    goal_angle_deg: float = 0.5
+    goal_length_mm: float = 0.25
+    max_line_mm: float = 40.0
+    ik_seeded: bool = True
+
+
+def ik_guess(sim: StrokeSimulator, q_start: np.ndarray, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
+    """A first guess of alpha* from the arm's kinematics: the alphas whose final CPG offsets equal the
+    joint change inverse kinematics asks for (it ignores the servo's lag and the path, so it is only
+    a seed for the search). NaN where the end point is out of reach."""
+    a = np.radians(angle_deg)
+    end = np.asarray(start_mm, dtype=float) + length_mm * np.array([np.cos(a), np.sin(a)])
+    dq = sim.sheet.joints_for(end) - q_start
+    grid = np.linspace(0.0, 1.0, 2001)
+    final_offset = cpg.joint_offsets(grid, sim.times, sim.config.pattern, sim.config.cpg)[:, -1]
+    return np.sign(dq) * np.interp(np.abs(dq), final_offset, grid)
+
+
+def initial_population(problem: LineProblem, guess: np.ndarray, config: GAConfig, rng: np.random.Generator):
+    """Half the population scattered around the kinematic guess, half uniform over the bounds."""
+    n_near = config.pop_size // 2 if config.ik_seeded and np.all(np.isfinite(guess)) else 0
+    near = guess + rng.normal(size=(n_near, 2)) * (0.25 * np.abs(guess) + 0.003)
+    uniform = rng.uniform(problem.xl, problem.xu, size=(config.pop_size - n_near, 2))
+    return np.clip(np.vstack([near, uniform]), problem.xl, problem.xu)
+
+
+def alpha_bounds(sim: StrokeSimulator, max_line_mm: float = 40.0, margin: float = 1.5) -> np.ndarray:
+    """Per-joint |alpha*| bound such that every line up to max_line_mm from anywhere on the sheet fits.
+
+    How: for start points over the sheet and 16 directions, inverse kinematics gives the joint change
+    each line needs; the largest per joint, times a margin for the servo's lag, is turned into the alpha
+    whose CPG offset at the stroke's end equals it (the offset grows monotonically with |alpha*|).
+    """
+    u = np.linspace(0.0, 1.0, 7)
+    starts = np.stack(np.meshgrid(u * sim.sheet.width_mm, u * sim.sheet.height_mm), -1).reshape(-1, 2)
+    angles = np.radians(np.arange(0, 360, 22.5))
+    ends = starts[:, None, :] + max_line_mm * np.stack([np.cos(angles), np.sin(angles)], -1)[None]
+    q0 = planar_ik(sim.sheet.to_torso(starts))[:, None, :]
+    q1 = planar_ik(sim.sheet.to_torso(ends))
+    need = np.nanmax(np.abs(q1 - q0).reshape(-1, 2), axis=0) * margin
+    grid = np.linspace(0.0, 1.0, 2001)
+    final_offset = cpg.joint_offsets(grid, sim.times, sim.config.pattern, sim.config.cpg)[:, -1]
+    return np.interp(need, final_offset, grid)
+
+
+class LineProblem(Problem):
+    """Two variables (alpha*_SR, alpha*_ER), two objectives (f1, f2); vectorised over the population."""
+
+    def __init__(self, sim: StrokeSimulator, start_mm, angle_deg: float, length_mm: float, bound: np.ndarray):
+        super().__init__(n_var=2, n_obj=2, xl=-bound, xu=bound)
+        self.sim = sim
+        self.q_start = sim.sheet.joints_for(np.asarray(start_mm, dtype=float))
+        if np.any(np.isnan(self.q_start)):
+            raise ValueError(f"start {tuple(start_mm)} mm is out of reach; valid: {sim.sheet.region()}")
+        self.state = sim.settle(self.q_start[None])[0]  # every individual starts from the same settled pen
+        self.target = np.array([angle_deg, length_mm], dtype=float)
+        self.evaluations = 0
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        n = len(X)
+        batch = self.sim.run(np.repeat(self.state[None], n, 0), np.repeat(self.q_start[None], n, 0), X, self.target)
+        self.evaluations += n
+        out["F"] = np.column_stack([batch.f1, batch.f2])
+
+
+@dataclass(frozen=True)
+class Acquired:
+    start_mm: tuple[float, float]
+    angle_deg: float
+    length_mm: float
+    alpha_star: tuple[float, float]
+    pareto: list[list[float]]  # [sr, er, f1, f2] per kept front member
+    evaluations: int
+    generations: int
+    seconds: float
+
+
+def pick_final(X: np.ndarray, F: np.ndarray) -> int:
+    """The rule for the final solution: least f1 + f2 on the front (equal weight to 1 deg and 0.56 mm)."""
+    return int(np.argmin(F.sum(axis=1)))
+
+
+def acquire_line(
+    sim: StrokeSimulator, start_mm, angle_deg: float, length_mm: float, config: GAConfig = GAConfig(), seed: int = 0
+) -> Acquired:
+    """Run NSGA-II for one desired line from one start; returns the chosen alphas and the kept front."""
+    if length_mm <= 0 or length_mm > config.max_line_mm:
+        raise ValueError(f"length_mm must be in (0, {config.max_line_mm}] mm, got {length_mm}")
+    t0 = time.perf_counter()
+    problem = LineProblem(sim, start_mm, angle_deg, length_mm, alpha_bounds(sim, config.max_line_mm))
+    guess = ik_guess(sim, problem.q_start, start_mm, angle_deg, length_mm)
+    sampling = initial_population(problem, guess, config, np.random.default_rng(seed))
+    algorithm = NSGA2(
+        pop_size=config.pop_size,
+        sampling=sampling,
+        crossover=SBX(prob=config.crossover_fraction, eta=15),
+        mutation=PM(eta=20),
+    )
+    algorithm.setup(problem, termination=("n_gen", config.max_generations), seed=seed, verbose=False)
+    converged = DefaultMultiObjectiveTermination(ftol=1e-4, n_max_gen=config.max_generations)
+    goal = np.array([config.goal_angle_deg / 180.0, config.goal_length_mm / 100.0])
+    while algorithm.has_next():
+        algorithm.next()
+        F = algorithm.opt.get("F")
+        if np.any(np.all(F <= goal, axis=1)) or converged.update(algorithm) >= 1.0:
+            break
+    X, F = algorithm.opt.get("X"), algorithm.opt.get("F")
+    order = np.argsort(F.sum(axis=1))[: max(1, int(round(config.pareto_fraction * config.pop_size)))]
+    X, F = X[order], F[order]
+    best = pick_final(X, F)
+    return Acquired(
+        start_mm=(float(start_mm[0]), float(start_mm[1])),
+        angle_deg=float(angle_deg),
+        length_mm=float(length_mm),
+        alpha_star=(float(X[best, 0]), float(X[best, 1])),
+        pareto=np.column_stack([X, F]).tolist(),
+        evaluations=problem.evaluations,
+        generations=int(algorithm.n_gen),
+        seconds=time.perf_counter() - t0,
+    )
