@@ -17,6 +17,11 @@
     <default class="nao">
       <!-- armature: reflected rotor inertia of the geared servos (kg m^2); damping in N m s/rad -->
       <joint damping="0.02" armature="0.002"/>
+      <default class="roll">
+        <!-- NAO's roll servos are geared ~1:150; a ~1e-6 kg m^2 rotor reflects to ~0.02 kg m^2, several
+             times the link inertia, which decouples the two joints' dynamics -->
+        <joint armature="0.02"/>
+      </default>
       <position forcelimited="true"/>
       <default class="visual">
         <geom type="capsule" contype="0" conaffinity="0" group="2" density="0" rgba="0.92 0.92 0.95 1"/>
@@ -38,14 +43,14 @@
         <geom class="visual" type="sphere" size="0.022"/>
         <body name="LBicep">
           <inertial pos="0.05 0 0" mass="0.158" diaginertia="2e-5 1.5e-4 1.5e-4"/>
-          <joint name="LShoulderRoll" axis="0 0 1" range="-0.3142 1.3265"/>
+          <joint name="LShoulderRoll" class="roll" axis="0 0 1" range="-0.3142 1.3265"/>
           <geom class="visual" size="0.018" fromto="0.01 0 0 0.095 0.013 0"/>
           <body name="LElbow" pos="0.105 0.015 0">
             <inertial pos="0.02 0 0" mass="0.065" diaginertia="1e-5 1e-5 1e-5"/>
             <joint name="LElbowYaw" axis="1 0 0" range="-2.0857 2.0857"/>
             <body name="LForeArm">
               <inertial pos="0.025 0 0" mass="0.078" diaginertia="1e-5 3e-5 3e-5"/>
-              <joint name="LElbowRoll" axis="0 0 1" range="-1.5446 -0.0349"/>
+              <joint name="LElbowRoll" class="roll" axis="0 0 1" range="-1.5446 -0.0349"/>
               <geom class="visual" size="0.016" fromto="0 0 0 0.055 0 0" rgba="0.35 0.45 0.85 1"/>
               <!-- the wrist frame is written at LWristYaw = -90 deg (ref), the drawing posture -->
               <body name="l_wrist" pos="0.05595 0 0" quat="0.70710678 -0.70710678 0 0">
@@ -84,10 +89,13 @@
   </equality>
 
   <actuator>
-    <!-- position servos; ctrl = joint target in rad, forcerange = NAO effort limit in N m -->
-    <position name="LShoulderRoll" class="nao" joint="LShoulderRoll" kp="8" kv="0.45"
+    <!-- position servos; ctrl = joint target in rad, forcerange = NAO effort limit in N m.
+         Both tuned to the same critically damped response, natural frequency 30 rad/s, for their
+         inertia at the drawing posture (armature + link: 0.0276 and 0.022 kg m^2): kp = I w^2,
+         kv = 2 I w. Matched servos keep the two joints in step, so a CPG action stays a straight line. -->
+    <position name="LShoulderRoll" class="nao" joint="LShoulderRoll" kp="24.8" kv="1.66"
               ctrlrange="-0.3142 1.3265" forcerange="-1.7835 1.7835"/>
-    <position name="LElbowRoll" class="nao" joint="LElbowRoll" kp="8" kv="0.25"
+    <position name="LElbowRoll" class="nao" joint="LElbowRoll" kp="19.8" kv="1.32"
               ctrlrange="-1.5446 -0.0349" forcerange="-1.532 1.532"/>
   </actuator>
 
