@@ -41,6 +41,25 @@ def build_parser() -> argparse.ArgumentParser:
     acq.add_argument("--out", type=Path, default=None, help="output folder (default runs/acquire__SEED__TIME)")
     acq.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    learn = sub.add_parser("learn", help="transfer the coordination over the sheet: SOM + IDW (paper sec. 4)")
+    learn.add_argument("--samples", type=int, default=100, help="number of start points (the first is the GA's)")
+    learn.add_argument(
+        "--method",
+        choices=["paper", "angle+length"],
+        default="paper",
+        help="refine the angle only (paper) or the angle and the length",
+    )
+    learn.add_argument("--max-trials", type=int, default=10, help="refinement trials per line")
+    learn.add_argument(
+        "--acquisition",
+        default=None,
+        help="acquisition.json for sample 1 (default: the shipped one; 'none' runs the GA)",
+    )
+    learn.add_argument("--seed", type=int, default=0)
+    learn.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    learn.add_argument("--out", type=Path, default=None, help="output folder (default runs/learn__SEED__TIME)")
+    learn.add_argument("--quiet", action="store_true", help="no progress bar")
+
     demo = sub.add_parser("demo", help="draw the 8 paper directions from the sheet centre with the shipped alphas")
     demo.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
     demo.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
@@ -57,6 +76,11 @@ def main(argv: list[str] | None = None) -> int:
             from scripts.acquire import run_acquire
 
             return run_acquire(args)
+        if args.command == "learn":
+            from scripts.learn import run_learn
+
+            args.argv = list(argv if argv is not None else sys.argv[1:])
+            return run_learn(args)
         if args.command == "demo":
             from scripts.demo import run_demo
 

@@ -50,3 +50,58 @@ def plot_acquisition(entries: list[dict], traces: dict, sheet_mm, path: str | Pa
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def _moving_average(x: np.ndarray, k: int = 10) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    out = np.empty_like(x)
+    for i in range(len(x)):
+        lo = max(0, i - k + 1)
+        out[i] = (c[i + 1] - c[lo]) / (i + 1 - lo)
+    return out
+
+
+def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 180, -135, -90, -45)) -> None:
+    """Figures 4 (initial errors of three samples), 5 (per angle over samples), 6 (mean, idw vs nearest)."""
+    out_dir = Path(out_dir)
+    err = np.array([r["initial_angle_error_deg"] for r in records])  # (samples, lines)
+    n_angles = len(angles)
+    first_len = err[:, :n_angles]  # the first learned length's lines, as the paper's 1.5 cm
+    picks = sorted({min(1, len(records) - 1), min(49, len(records) - 1), len(records) - 1})
+    fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 3.2), squeeze=False)
+    for ax, i in zip(axes[0], picks):
+        ax.bar([str(a) for a in angles], first_len[i], color="tab:blue")
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set(title=f"sample {i + 1}: initial errors", xlabel="desired angle (deg)", ylabel="angle error (deg)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "fig4_initial_errors.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 4, figsize=(14, 6), sharex=True, squeeze=False)
+    x = np.arange(1, len(records) + 1)
+    for k, ax in enumerate(axes.flat[:n_angles]):
+        ax.plot(x, np.abs(first_len[:, k]), ".", color="0.55", ms=3)
+        ax.plot(x, _moving_average(np.abs(first_len[:, k])), color="k", lw=1.2)
+        ax.set(title=f"{angles[k]} deg", xlabel="sample", ylabel="|initial error| (deg)")
+    fig.tight_layout()
+    fig.savefig(out_dir / "fig5_errors_per_angle.png", dpi=110)
+    plt.close(fig)
+
+    mean = np.abs(err).mean(axis=1)
+    how = np.array([r["estimate"] for r in records])
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for label, colour in (("nearest", "tab:blue"), ("idw", "tab:red"), ("ga", "k")):
+        m = how == label
+        ax.plot(x[m], mean[m], "o", ms=3.5, color=colour, label=label)
+    ax.plot(x, _moving_average(mean), color="k", lw=1.2, label="moving average")
+    ax.set(
+        xlabel="sample",
+        ylabel="mean |initial angle error| (deg)",
+        yscale="log",
+        title="initial error of the estimate, all lines",
+    )
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out_dir / "fig6_mean_error.png", dpi=110)
+    plt.close(fig)

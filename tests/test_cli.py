@@ -64,3 +64,36 @@ def test_demo_draws_eight_directions(tmp_path):
     assert gif.n_frames > 8
     png = np.asarray(Image.open(tmp_path / "strokes.png"))
     assert png.shape == (120, 160, 3)
+
+
+def test_learn_short_run_and_resume(tmp_path):
+    full, part = tmp_path / "full", tmp_path / "part"
+    r = cpgdraw("learn", "--samples", "4", "--seed", "3", "--quiet", "--out", str(full))
+    assert r.returncode == 0, r.stderr
+    records = json.loads((full / "learning.json").read_text())["records"]
+    assert len(records) == 4 and records[0]["estimate"] == "ga"
+    for key in (
+        "start_mm",
+        "estimate",
+        "initial_angle_error_deg",
+        "initial_length_error_mm",
+        "trials",
+        "final_angle_error_deg",
+        "final_length_error_mm",
+    ):
+        assert len(records[1][key]) == 16 or key in ("start_mm", "estimate")
+    for fig in ("fig4_initial_errors", "fig5_errors_per_angle", "fig6_mean_error"):
+        assert (full / f"{fig}.png").exists()
+    assert cpgdraw("learn", "--samples", "2", "--seed", "3", "--quiet", "--out", str(part)).returncode == 0
+    r = cpgdraw("learn", "--samples", "4", "--seed", "3", "--quiet", "--resume", "--out", str(part))
+    assert r.returncode == 0, r.stderr
+    assert json.loads((part / "learning.json").read_text())["records"] == records
+    r = cpgdraw("learn", "--samples", "4", "--seed", "4", "--quiet", "--resume", "--out", str(part))
+    assert r.returncode == 2 and "other settings" in r.stderr
+
+
+def test_learn_bad_acquisition_file(tmp_path):
+    bad = tmp_path / "a.json"
+    bad.write_text("[]")
+    r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "lacks lines" in r.stderr

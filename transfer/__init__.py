@@ -1,8 +1,29 @@
-"""Coordination learning: GA acquisition of signed alphas (paper section 3).
+"""Coordination learning: GA acquisition (paper sec. 3), SOM + IDW transfer (sec. 4), the CoordinationMap.
 
-Talks to the simulator only through the batched stroke interface of `envs`.
+Talks to the simulator only through the batched stroke interface of `envs` (StrokeSimulator).
 """
 
 from transfer.acquisition import Acquired, GAConfig, LineProblem, acquire_line, alpha_bounds, ik_guess, pick_final
+from transfer.coordination_map import CoordinationMap
+from transfer.idw import angle_idw, enclosing_triangle, idw
+from transfer.learning import METHODS, LearnConfig, Learner
+from transfer.som import SOM, SOMConfig
 
-__all__ = ["Acquired", "GAConfig", "LineProblem", "acquire_line", "alpha_bounds", "ik_guess", "pick_final"]
+__all__ = [
+    "METHODS",
+    "SOM",
+    "Acquired",
+    "CoordinationMap",
+    "GAConfig",
+    "LearnConfig",
+    "Learner",
+    "LineProblem",
+    "SOMConfig",
+    "acquire_line",
+    "alpha_bounds",
+    "angle_idw",
+    "enclosing_triangle",
+    "idw",
+    "ik_guess",
+    "pick_final",
+]

@@ -1,0 +1,95 @@
+"""`cpgdraw learn`: the transfer loop over N samples; map.json, learning.json, Figures 4-6."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import assets
+from envs.simulator import StrokeSimulator
+from scripts.io import read_json, write_json
+from scripts.plots import plot_learning
+from transfer.acquisition import GAConfig, acquire_line
+from transfer.learning import LearnConfig, Learner
+
+FIRST_START = (30.0, 30.0)
+
+
+def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple[np.ndarray, np.ndarray, str]:
+    """Sample 1: the GA's alphas at the acquisition start (from a file, or the GA when none is given)."""
+    targets = [(float(a), float(length)) for a, length in learner.targets]
+    if acquisition is not None:
+        data = read_json(acquisition)
+        entries = data.get("entries", []) if isinstance(data, dict) else []
+        by_target = {(e["angle_deg"], e["length_mm"]): e for e in entries if e.get("start_mm") == list(FIRST_START)}
+        missing = [t for t in targets if t not in by_target]
+        if missing:
+            raise ValueError(f"{acquisition} lacks lines {missing[:3]}... from {FIRST_START}; run `cpgdraw acquire`")
+        return np.array(FIRST_START), np.array([by_target[t]["alpha_star"] for t in targets]), "ga"
+    alphas = [
+        acquire_line(learner.sim, FIRST_START, a, length, GAConfig(), seed=seed + i).alpha_star
+        for i, (a, length) in enumerate(tqdm(targets, desc="GA for sample 1", unit="line"))
+    ]
+    return np.array(FIRST_START), np.array(alphas), "ga"
+
+
+def run_learn(args: argparse.Namespace) -> int:
+    from scripts.cli import run_dir
+
+    if args.samples < 1:
+        raise ValueError(f"--samples must be >= 1, got {args.samples}")
+    config = LearnConfig(method=args.method, max_trials=args.max_trials)
+    out: Path = args.out or run_dir("learn", args.seed)
+    checkpoint = out / "checkpoint.json"
+    sim = StrokeSimulator()
+    learner = Learner(sim, config, seed=args.seed)
+    t0 = time.perf_counter()
+    if args.resume:
+        if not checkpoint.exists():
+            raise ValueError(f"--resume: no checkpoint in {out}")
+        learner.restore(read_json(checkpoint))
+        print(f"resumed at sample {len(learner.records) + 1}")
+    if not learner.records:
+        acquisition = None if args.acquisition == "none" else Path(args.acquisition or assets.path("acquisition.json"))
+        start, alphas, how = first_alphas(learner, acquisition, args.seed)
+        learner.records.append(learner.refine(start, alphas, how))
+    meta = {"command": "cpgdraw " + " ".join(args.argv), "seed": args.seed, "method": args.method}
+    for index in tqdm(
+        range(len(learner.records), args.samples),
+        desc=f"learn ({args.method})",
+        unit="sample",
+        disable=args.quiet,
+        initial=len(learner.records),
+        total=args.samples,
+    ):
+        learner.learn_sample(index)
+        write_json(checkpoint, learner.state())  # an interrupted run resumes here and loses no sample
+    seconds = time.perf_counter() - t0
+    meta["samples"] = len(learner.records)
+    learner.coordination_map(meta).save(out / "map.json")
+    write_json(out / "learning.json", {**meta, "seconds": seconds, "records": learner.records})
+    write_json(checkpoint, learner.state())
+    plot_learning(learner.records, out)
+    summarise(learner.records, seconds)
+    print(f"wrote {out / 'map.json'}, {out / 'learning.json'} and fig4/5/6 PNGs in {out}")
+    return 0
+
+
+def summarise(records: list[dict], seconds: float) -> None:
+    late = records[80:100] if len(records) >= 100 else records[-max(1, len(records) // 5) :]
+    err = [np.abs(np.array(r["initial_angle_error_deg"]))[np.array(r.get("reachable", [True] * 16))] for r in late]
+    trials = np.concatenate(
+        [np.array(r["trials"])[np.array(r.get("reachable", [True] * 16))] for r in records[1:]] or [[0]]
+    )
+    fails = sum(
+        int(np.sum((np.abs(r["final_angle_error_deg"]) > 1.0) & np.array(r.get("reachable", True)))) for r in records
+    )
+    print(
+        f"mean |initial angle error| over the last {len(late)} samples: {np.mean(np.concatenate(err)):.2f} deg "
+        f"(reachable lines); trials per line median {np.median(trials):.0f}, 95th percentile "
+        f"{np.percentile(trials, 95):.0f}; {fails} reachable lines left above 1 deg; {seconds:.1f} s"
+    )

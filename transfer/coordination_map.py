@@ -1,0 +1,172 @@
+"""CoordinationMap: the learned SOM with its alpha vectors; plans the signed alphas of any line."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import assets
+from transfer.idw import angle_idw, enclosing_triangle, idw
+
+FORMAT = "cpgdraw.coordination_map"
+VERSION = 1
+DEFAULT_MAP = "coordination_map.json"
+
+
+def grid_neighbours(shape: tuple[int, int], v: int) -> np.ndarray:
+    rows, cols = shape
+    r, c = divmod(v, cols)
+    out = [
+        rr * cols + cc
+        for rr in range(r - 1, r + 2)
+        for cc in range(c - 1, c + 2)
+        if (rr, cc) != (r, c) and 0 <= rr < rows and 0 <= cc < cols
+    ]
+    return np.array(out, dtype=int)
+
+
+@dataclass
+class CoordinationMap:
+    """SOM neurons (sheet mm) with alpha* for every learned (length, angle); plans any line.
+
+    alphas: (n_neurons, n_lengths, n_angles, 2), NaN where a neuron is untrained.
+    """
+
+    weights: np.ndarray
+    grid_shape: tuple[int, int]
+    alphas: np.ndarray
+    angles_deg: np.ndarray
+    lengths_mm: np.ndarray
+    sheet_mm: tuple[float, float]
+    method: str = "paper"
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.weights = np.asarray(self.weights, dtype=float)
+        self.alphas = np.asarray(self.alphas, dtype=float)
+        self.angles_deg = np.asarray(self.angles_deg, dtype=float)
+        self.lengths_mm = np.asarray(self.lengths_mm, dtype=float)
+        n = self.grid_shape[0] * self.grid_shape[1]
+        expected = (n, len(self.lengths_mm), len(self.angles_deg), 2)
+        if self.weights.shape != (n, 2) or self.alphas.shape != expected:
+            raise ValueError(
+                f"map arrays have shapes {self.weights.shape}, {self.alphas.shape}; expected ({n}, 2), {expected}"
+            )
+        if not self.trained.any():
+            raise ValueError("the map has no trained neuron")
+
+    @property
+    def trained(self) -> np.ndarray:
+        return ~np.isnan(self.alphas.reshape(len(self.alphas), -1)).any(axis=1)
+
+    # -- estimation -----------------------------------------------------------------------------------
+    def estimate(self, start_mm) -> tuple[np.ndarray, str]:
+        """alphas (n_lengths, n_angles, 2) at a start: eq 11 over the enclosing triangle, else the nearest."""
+        p = self._check_start(start_mm)
+        tri = enclosing_triangle(p, self.weights, self.trained, lambda v: grid_neighbours(self.grid_shape, v))
+        if tri is not None:
+            idx = list(tri)
+            return idw(self.weights[idx], self.alphas[idx], p), "idw"
+        idx = np.flatnonzero(self.trained)
+        nearest = idx[np.argmin(np.linalg.norm(self.weights[idx] - p, axis=1))]
+        return self.alphas[nearest].copy(), "nearest"
+
+    def plan(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
+        """Signed alphas (alpha*_SR, alpha*_ER) for a line of any angle and length from a start on the sheet."""
+        if not np.isfinite(angle_deg):
+            raise ValueError(f"angle_deg must be finite, got {angle_deg}")
+        if not (np.isfinite(length_mm) and length_mm > 0):
+            raise ValueError(f"length_mm must be > 0, got {length_mm}")
+        per_length, _ = self.estimate(start_mm)
+        by_length = np.array([angle_idw(angle_deg, self.angles_deg, a) for a in per_length])  # eq 12 over directions
+        return self._scale_length(by_length, float(length_mm)) * self._chord_lambda(float(angle_deg))
+
+    def _chord_lambda(self, angle_deg: float) -> float:
+        """Length correction for eq 12 between two learned directions. Locally the stroke is about linear in
+        alpha, so the IDW of two alphas draws the IDW of their two displacement vectors, which is shorter
+        than either (a chord: 7.6% at 22.5 deg between directions 45 deg apart). lambda undoes that."""
+        unit = np.stack([np.cos(np.radians(self.angles_deg)), np.sin(np.radians(self.angles_deg))], axis=1)
+        mixed = angle_idw(angle_deg, self.angles_deg, unit)
+        return 1.0 / max(float(np.linalg.norm(mixed)), 1e-6)
+
+    def _scale_length(self, by_length: np.ndarray, length_mm: float) -> np.ndarray:
+        """One learned length: lambda = l_n / l_a (paper 5); several: linear in length between (or beyond)
+        the two nearest learned lengths, so lambda follows the measured, non-proportional growth."""
+        L = self.lengths_mm
+        if len(L) == 1:
+            return by_length[0] * (length_mm / L[0])
+        order = np.argsort(L)
+        L, by_length = L[order], by_length[order]
+        k = int(np.clip(np.searchsorted(L, length_mm) - 1, 0, len(L) - 2))
+        t = (length_mm - L[k]) / (L[k + 1] - L[k])
+        return (1 - t) * by_length[k] + t * by_length[k + 1]
+
+    def _check_start(self, start_mm) -> np.ndarray:
+        p = np.asarray(start_mm, dtype=float).reshape(-1)
+        w, h = self.sheet_mm
+        if p.shape != (2,) or not np.all(np.isfinite(p)) or not (0 <= p[0] <= w and 0 <= p[1] <= h):
+            raise ValueError(f"start_mm {start_mm!r} is outside the sheet [0, {w:g}] x [0, {h:g}] mm")
+        return p
+
+    # -- files ----------------------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "method": self.method,
+            "sheet_mm": list(self.sheet_mm),
+            "grid_shape": list(self.grid_shape),
+            "angles_deg": self.angles_deg.tolist(),
+            "lengths_mm": self.lengths_mm.tolist(),
+            "weights_mm": self.weights.tolist(),
+            "alphas": np.where(np.isnan(self.alphas), None, self.alphas).tolist(),
+            "meta": self.meta,
+        }
+
+    def save(self, path: str | Path) -> None:
+        from scripts.io import write_json
+
+        write_json(path, self.to_dict())
+
+    @classmethod
+    def from_dict(cls, d: dict) -> CoordinationMap:
+        if not isinstance(d, dict) or d.get("format") != FORMAT:
+            raise ValueError(f"not a cpgdraw coordination map (format field must be {FORMAT!r})")
+        if d.get("version") != VERSION:
+            raise ValueError(f"coordination map version {d.get('version')!r} is not supported (need {VERSION})")
+        try:
+            alphas = np.array(
+                [[[[np.nan if x is None else x for x in pair] for pair in ang] for ang in ln] for ln in d["alphas"]],
+                dtype=float,
+            )
+            return cls(
+                weights=np.array(d["weights_mm"], dtype=float),
+                grid_shape=tuple(int(v) for v in d["grid_shape"]),
+                alphas=alphas,
+                angles_deg=np.array(d["angles_deg"], dtype=float),
+                lengths_mm=np.array(d["lengths_mm"], dtype=float),
+                sheet_mm=tuple(float(v) for v in d["sheet_mm"]),
+                method=str(d.get("method", "paper")),
+                meta=dict(d.get("meta", {})),
+            )
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"corrupt coordination map: {e}") from None
+
+    @classmethod
+    def load(cls, path: str | Path) -> CoordinationMap:
+        path = Path(path)
+        if not path.exists():
+            raise ValueError(f"map file {path} does not exist; `cpgdraw learn --out DIR` makes DIR/map.json")
+        try:
+            d = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ValueError(f"map file {path} is not valid JSON: {e}") from None
+        return cls.from_dict(d)
+
+    @classmethod
+    def load_default(cls) -> CoordinationMap:
+        """The map shipped in assets/ (its meta records the command that made it)."""
+        return cls.load(assets.ASSETS_DIR / DEFAULT_MAP)

@@ -1,0 +1,213 @@
+"""The transfer loop (paper section 4): SOM over starts, IDW estimates, angle-IDW refinement."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from envs.measure import PAPER_ANGLES_DEG, wrap_deg
+from envs.scene import MARGIN_MM
+from envs.simulator import StrokeSimulator
+from transfer.coordination_map import CoordinationMap
+from transfer.idw import angle_idw
+from transfer.som import SOM, SOMConfig
+
+METHODS = ("paper", "angle+length")
+
+
+@dataclass(frozen=True)
+class LearnConfig:
+    """method "paper" refines the angle only (eq 12), exactly as the paper; "angle+length" also rescales
+    the alpha magnitude by l_d / l_expected each trial, until both tolerances hold."""
+
+    method: str = "paper"
+    max_trials: int = 10
+    angle_tol_deg: float = 1.0
+    length_tol_mm: float = 0.5
+    lengths_mm: tuple[float, ...] = (15.0, 25.0)
+    angles_deg: tuple[float, ...] = PAPER_ANGLES_DEG
+    som: SOMConfig = field(default_factory=SOMConfig)
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ValueError(f"unknown method {self.method!r}; valid: {', '.join(METHODS)}")
+        if self.max_trials < 1:
+            raise ValueError(f"max_trials must be >= 1, got {self.max_trials}")
+
+
+def sample_start(seed: int, index: int, sheet_mm: tuple[float, float]) -> np.ndarray:
+    """Start of sample `index`: uniform >= 10 mm inside the sheet, from its own stream (resumable)."""
+    rng = np.random.default_rng([seed, index])
+    return rng.uniform(MARGIN_MM, np.array(sheet_mm) - MARGIN_MM)
+
+
+class Learner:
+    """Holds the SOM, the samples (start, alphas (L, 8, 2)) and the per-sample log."""
+
+    def __init__(self, sim: StrokeSimulator, config: LearnConfig = LearnConfig(), seed: int = 0):
+        self.sim, self.config, self.seed = sim, config, seed
+        w, h = sim.sheet.width_mm, sim.sheet.height_mm
+        self.som = SOM((MARGIN_MM, MARGIN_MM, w - MARGIN_MM, h - MARGIN_MM), config.som, seed)
+        self.starts: list[np.ndarray] = []
+        self.alphas: list[np.ndarray] = []
+        self.records: list[dict] = []
+        L, A = len(config.lengths_mm), len(config.angles_deg)
+        self.targets = np.array([(a, length) for length in config.lengths_mm for a in config.angles_deg])  # (L*A, 2)
+        self.shape = (L, A, 2)
+
+    # -- map ------------------------------------------------------------------------------------------
+    def coordination_map(self, meta: dict | None = None) -> CoordinationMap:
+        neuron_alphas, _ = self.som.neuron_alphas(np.array(self.starts), np.array(self.alphas))
+        return CoordinationMap(
+            weights=self.som.flat_weights.copy(),
+            grid_shape=(self.config.som.rows, self.config.som.cols),
+            alphas=neuron_alphas,
+            angles_deg=np.array(self.config.angles_deg),
+            lengths_mm=np.array(self.config.lengths_mm),
+            sheet_mm=(self.sim.sheet.width_mm, self.sim.sheet.height_mm),
+            method=self.config.method,
+            meta=meta or {},
+        )
+
+    def add_sample(self, start: np.ndarray, alphas: np.ndarray) -> None:
+        self.starts.append(np.asarray(start, dtype=float))
+        self.alphas.append(np.asarray(alphas, dtype=float).reshape(self.shape))
+        self.som.update(start)
+
+    # -- one sample -----------------------------------------------------------------------------------
+    def execute(self, start: np.ndarray, alphas: np.ndarray):
+        """Draw the given lines (n, 2 alphas) from start in one batch; returns (angle, length) drawn."""
+        q = np.repeat(self.sim.sheet.joints_for(start)[None], len(alphas), 0)
+        batch = self.sim.evaluate(q, alphas)
+        return batch.measure.angle_deg, batch.measure.length_mm
+
+    def learn_sample(self, index: int) -> dict:
+        """Estimate at a new random start, refine every line, add it to the SOM; returns the log record."""
+        start = sample_start(self.seed, index, (self.sim.sheet.width_mm, self.sim.sheet.height_mm))
+        estimate, how = self.coordination_map().estimate(start)
+        record = self.refine(start, estimate.reshape(-1, 2), how)
+        self.records.append(record)
+        return record
+
+    def refine(self, start: np.ndarray, alphas: np.ndarray, how: str) -> dict:
+        """Angle-based IDW refinement (eq 12) of all lines at once, until within tolerance or max_trials.
+
+        Every line drawn at this start joins a pool; each trial proposes, for every line still off, the
+        IDW of the pooled lines of the same length drawn just below and above its desired angle. A line
+        keeps its best alphas so far (by the method's error).
+        """
+        targets = self.targets
+        alphas = np.array(alphas, dtype=float)
+        angle, length = self.execute(start, alphas)
+        pool = Pool(targets[:, 1].copy(), angle.copy(), length.copy(), alphas.copy())
+        initial_angle_err, initial_length_err = wrap_deg(angle - targets[:, 0]), length - targets[:, 1]
+        trials = np.zeros(len(targets), dtype=int)
+        reach = self.reachable(start)
+        done = self._within(angle, length) | ~reach  # a line the arm cannot finish is logged, not refined
+        while not done.all() and trials.max() < self.config.max_trials:
+            todo = np.flatnonzero(~done)
+            proposal = np.array([self._propose(i, pool, alphas[i], angle[i], length[i]) for i in todo])
+            a, ln = self.execute(start, proposal)
+            trials[todo] += 1
+            pool.add(targets[todo, 1], a, ln, proposal)
+            better = self._score(a, ln, todo) < self._score(angle[todo], length[todo], todo)
+            idx = todo[better]
+            angle[idx], length[idx], alphas[idx] = a[better], ln[better], proposal[better]
+            done = self._within(angle, length) | ~reach
+        self.add_sample(start, alphas)
+        return {
+            "start_mm": start.tolist(),
+            "estimate": how,
+            "initial_angle_error_deg": initial_angle_err.tolist(),
+            "initial_length_error_mm": initial_length_err.tolist(),
+            "trials": trials.tolist(),
+            "reachable": reach.tolist(),
+            "final_angle_error_deg": wrap_deg(angle - targets[:, 0]).tolist(),
+            "final_length_error_mm": (length - targets[:, 1]).tolist(),
+        }
+
+    def reachable(self, start: np.ndarray, margin_rad: float = 0.05) -> np.ndarray:
+        """Whether each desired line's end is within the arm's reach with `margin_rad` to the joint limits
+        (25 mm lines from starts near the near or far edge are not: the elbow folds or straightens fully)."""
+        a = np.radians(self.targets[:, 0])
+        ends = start + self.targets[:, 1:2] * np.stack([np.cos(a), np.sin(a)], axis=1)
+        q = self.sim.sheet.joints_for(ends)
+        low, high = self.sim.physics.ctrl_low + margin_rad, self.sim.physics.ctrl_high - margin_rad
+        return np.all((q >= low) & (q <= high), axis=1)  # NaN (out of reach) compares False
+
+    def _score(self, angle, length, idx=slice(None)) -> np.ndarray:
+        """Error in units of the tolerance: <= 1 is done. "paper" scores the angle only."""
+        a = np.abs(wrap_deg(angle - self.targets[idx, 0])) / self.config.angle_tol_deg
+        if self.config.method == "paper":
+            return a
+        return np.maximum(a, np.abs(length - self.targets[idx, 1]) / self.config.length_tol_mm)
+
+    def _within(self, angle, length) -> np.ndarray:
+        return self._score(angle, length) <= 1.0
+
+    def _propose(self, i: int, pool: Pool, current: np.ndarray, angle: float, length: float) -> np.ndarray:
+        """Eq 12 between the pooled lines of the same length drawn just below and above target i's angle.
+
+        angle+length: a line whose angle is already within tolerance only has its alphas rescaled by
+        lambda = l_d / l; otherwise the eq 12 estimate is rescaled by l_d over its IDW-expected length.
+        """
+        target_angle, target_length = self.targets[i]
+        angle_ok = abs(float(wrap_deg(angle - target_angle))) <= self.config.angle_tol_deg
+        if self.config.method == "angle+length" and angle_ok:
+            return current * (target_length / max(length, 1e-3))
+        same = pool.length_d == target_length
+        alpha = angle_idw(target_angle, pool.angle[same], pool.alpha[same])
+        if alpha is None:  # no bracket on one side: keep the current alphas
+            return current
+        if self.config.method == "angle+length":
+            expected = angle_idw(target_angle, pool.angle[same], pool.length[same][:, None])[0]
+            alpha = alpha * (target_length / max(float(expected), 1e-3))  # lambda ~ l_d / l (length refinement)
+        return alpha
+
+    # -- checkpoints ----------------------------------------------------------------------------------
+    def state(self) -> dict:
+        return {
+            "seed": self.seed,
+            "config": {
+                "method": self.config.method,
+                "max_trials": self.config.max_trials,
+                "lengths_mm": list(self.config.lengths_mm),
+                "angles_deg": list(self.config.angles_deg),
+                "som": asdict(self.config.som),
+            },
+            "som_weights": self.som.weights.tolist(),
+            "som_steps": self.som.steps,
+            "starts": [s.tolist() for s in self.starts],
+            "alphas": [a.tolist() for a in self.alphas],
+            "records": self.records,
+        }
+
+    def restore(self, state: dict) -> None:
+        mine = self.state()["config"]
+        if state.get("config") != mine or state.get("seed") != self.seed:
+            raise ValueError(
+                "the checkpoint was made with other settings (seed, method, lengths, SOM); "
+                "rerun without --resume or with the same settings"
+            )
+        self.som.weights = np.array(state["som_weights"], dtype=float)
+        self.som.steps = int(state["som_steps"])
+        self.starts = [np.array(s, dtype=float) for s in state["starts"]]
+        self.alphas = [np.array(a, dtype=float) for a in state["alphas"]]
+        self.records = list(state["records"])
+
+
+@dataclass
+class Pool:
+    """Every line drawn at one start: desired length, drawn angle and length, alphas (flat arrays)."""
+
+    length_d: np.ndarray
+    angle: np.ndarray
+    length: np.ndarray
+    alpha: np.ndarray
+
+    def add(self, length_d, angle, length, alpha) -> None:
+        self.length_d = np.concatenate([self.length_d, length_d])
+        self.angle = np.concatenate([self.angle, angle])
+        self.length = np.concatenate([self.length, length])
+        self.alpha = np.concatenate([self.alpha, alpha])
