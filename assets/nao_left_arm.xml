@@ -65,9 +65,13 @@
                        3 mm lower, so a settled pen presses with ~0.09 N plus its weight -->
                   <joint name="pen_slide" type="slide" axis="0 0 1" range="-0.006 0.015"
                          stiffness="30" springref="-0.003" damping="0.8" armature="0"/>
-                  <geom class="visual" type="cylinder" size="0.0045" fromto="0 0 0.015 0 0 -0.060"
+                  <geom class="visual" type="cylinder" size="0.0035" fromto="0 0 0.015 0 0 -0.058"
                         rgba="0.1 0.1 0.12 1"/>
-                  <geom class="visual" type="cylinder" size="0.0025" fromto="0 0 -0.060 0 0 -0.0695"
+                  <!-- calibration marker (paper 5.3): a red band, the pen's widest part so nothing above
+                       hides it from the head camera; its centre is 9 mm above the tip sphere's centre -->
+                  <geom name="pen_marker" class="visual" type="cylinder" size="0.004" fromto="0 0 -0.058 0 0 -0.064"
+                        rgba="0.85 0.08 0.08 1"/>
+                  <geom class="visual" type="cylinder" size="0.002" fromto="0 0 -0.064 0 0 -0.0695"
                         rgba="0.05 0.05 0.3 1"/>
                   <geom name="pen_tip" class="pen_tip" pos="0 0 -0.070"/>
                   <site name="pen_tip" pos="0 0 -0.070" size="0.0008" rgba="0 0 1 1" group="4"/>

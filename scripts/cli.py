@@ -60,6 +60,18 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("--out", type=Path, default=None, help="output folder (default runs/learn__SEED__TIME)")
     learn.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    cal = sub.add_parser("calibrate", help="image -> joint calibration: 2-6-2 MLP with trainbr (paper 5.3)")
+    cal.add_argument("--samples", type=int, default=200, help="postures seen over the sheet")
+    cal.add_argument("--seed", type=int, default=0)
+    cal.add_argument("--out", type=Path, default=None, help="output folder (default runs/calibrate__SEED__TIME)")
+    cal.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    per = sub.add_parser("perceive", help="straight lines from a camera image of the sheet (paper 5.1-5.2)")
+    per.add_argument("image", nargs="?", type=Path, default=None, help="camera image of the sheet with 4 blue markers")
+    per.add_argument("--pattern", type=Path, default=None, help="put this PNG on the sheet and render the camera")
+    per.add_argument("--sheet-mm", type=float, nargs=2, default=[60.0, 60.0], metavar=("W", "H"))
+    per.add_argument("--out", type=Path, default=None, help="output folder (default runs/perceive__0__TIME)")
+
     demo = sub.add_parser("demo", help="draw the 8 paper directions from the sheet centre with the shipped alphas")
     demo.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
     demo.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
@@ -81,6 +93,15 @@ def main(argv: list[str] | None = None) -> int:
 
             args.argv = list(argv if argv is not None else sys.argv[1:])
             return run_learn(args)
+        if args.command == "calibrate":
+            from scripts.calibrate import run_calibrate
+
+            args.argv = list(argv if argv is not None else sys.argv[1:])
+            return run_calibrate(args)
+        if args.command == "perceive":
+            from scripts.perceive import run_perceive
+
+            return run_perceive(args)
         if args.command == "demo":
             from scripts.demo import run_demo
 

@@ -105,3 +105,30 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
     fig.tight_layout()
     fig.savefig(out_dir / "fig6_mean_error.png", dpi=110)
     plt.close(fig)
+
+
+def plot_perception(image: np.ndarray, p, path: str | Path) -> None:
+    """Markers found, rectified sheet, skeleton, and the lines over the sheet."""
+    fig, axes = plt.subplots(1, 4, figsize=(16, 4.2))
+    axes[0].imshow(image)
+    for (x, y), name in zip(p.markers_px, ("BL", "BR", "TR", "TL")):
+        axes[0].plot(x, y, "+", color="yellow", ms=12, mew=2)
+        axes[0].annotate(name, (x, y), color="yellow", xytext=(5, 5), textcoords="offset points")
+    axes[0].set_title("camera image, markers")
+    w, h = p.rectifier.sheet_mm
+    extent = (0, w, 0, h)
+    axes[1].imshow(p.sheet_rgb, extent=extent)
+    axes[1].set_title("rectified sheet (eq 13)")
+    axes[2].imshow(p.skeleton, cmap="gray_r", extent=extent)
+    axes[2].set_title("thinned ink")
+    axes[3].imshow(p.sheet_rgb, extent=extent, alpha=0.5)
+    for i, line in enumerate(p.lines):
+        (x0, y0), (x1, y1) = line.start_mm, line.end_mm
+        axes[3].plot([x0, x1], [y0, y1], "-o", lw=2, ms=3)
+        axes[3].annotate(str(i), ((x0 + x1) / 2, (y0 + y1) / 2), fontsize=9)
+    axes[3].set_title(f"{len(p.lines)} straight lines (mm)")
+    for ax in axes[1:]:
+        ax.set(xlabel="x (mm)", ylabel="y (mm)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -97,3 +97,36 @@ def test_learn_bad_acquisition_file(tmp_path):
     bad.write_text("[]")
     r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "lacks lines" in r.stderr
+
+
+def test_perceive_rendered_pattern_and_bad_inputs(tmp_path):
+    import imageio.v2 as imageio
+
+    from perception.patterns import figure_lines, render_pattern
+
+    imageio.imwrite(tmp_path / "Y.png", render_pattern(figure_lines("Y")))
+    r = cpgdraw("perceive", "--pattern", str(tmp_path / "Y.png"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    lines = json.loads((tmp_path / "o" / "lines.json").read_text())
+    assert lines["sheet_mm"] == [60.0, 60.0] and len(lines["lines"]) == 3
+    assert (tmp_path / "o" / "perception.png").exists() and (tmp_path / "o" / "camera.png").exists()
+    r = cpgdraw("perceive", str(tmp_path / "o" / "camera.png"), "--out", str(tmp_path / "o2"))
+    assert r.returncode == 0 and len(json.loads((tmp_path / "o2" / "lines.json").read_text())["lines"]) == 3
+    (tmp_path / "junk.png").write_bytes(b"not an image")
+    imageio.imwrite(tmp_path / "blank.png", np.full((60, 80, 3), 255, np.uint8))
+    imageio.imwrite(tmp_path / "edge.png", render_pattern(np.array([[[0.0, 30.0], [40.0, 30.0]]])))
+    for args, match in (
+        ([str(tmp_path / "junk.png")], "cannot read"),
+        ([str(tmp_path / "blank.png")], "found 0 blue"),
+        (["--pattern", str(tmp_path / "edge.png")], "runs off"),
+        ([], "IMAGE or --pattern"),
+    ):
+        r = cpgdraw("perceive", *args, "--out", str(tmp_path / "x"))
+        assert r.returncode == 2 and match in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_calibrate_small_run(tmp_path):
+    r = cpgdraw("calibrate", "--samples", "30", "--quiet", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    cal = json.loads((tmp_path / "calibration.json").read_text())
+    assert cal["meta"]["samples"] == 30 and cal["meta"]["accuracy"]["rms_mm"] < 3.0

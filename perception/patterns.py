@@ -1,0 +1,111 @@
+"""Figures made of straight lines, pattern PNGs that cover the sheet, and synthetic camera photos.
+
+A pattern of w x h pixels covers the sheet exactly: pixel (u, v) is sheet point (u W / w, (1 - v / h) H).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+# letters and shapes in a unit box (x right, y up); scaled into the sheet by `figure_lines`
+FIGURES: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
+    "A": [((0.0, 0.0), (0.5, 1.0)), ((0.5, 1.0), (1.0, 0.0)), ((0.25, 0.45), (0.75, 0.45))],
+    "X": [((0.0, 0.0), (1.0, 1.0)), ((0.0, 1.0), (1.0, 0.0))],
+    "Y": [((0.0, 1.0), (0.5, 0.5)), ((1.0, 1.0), (0.5, 0.5)), ((0.5, 0.5), (0.5, 0.0))],
+    "Z": [((0.0, 1.0), (1.0, 1.0)), ((1.0, 1.0), (0.0, 0.0)), ((0.0, 0.0), (1.0, 0.0))],
+    "T": [((0.0, 1.0), (1.0, 1.0)), ((0.5, 1.0), (0.5, 0.0))],
+    "H": [((0.0, 0.0), (0.0, 1.0)), ((1.0, 0.0), (1.0, 1.0)), ((0.0, 0.5), (1.0, 0.5))],
+    "K": [((0.0, 0.0), (0.0, 1.0)), ((0.0, 0.45), (0.9, 1.0)), ((0.3, 0.63), (0.9, 0.0))],
+    "N": [((0.0, 0.0), (0.0, 1.0)), ((0.0, 1.0), (1.0, 0.0)), ((1.0, 0.0), (1.0, 1.0))],
+    "E": [((0.0, 0.0), (0.0, 1.0)), ((0.0, 1.0), (0.9, 1.0)), ((0.0, 0.5), (0.7, 0.5)), ((0.0, 0.0), (0.9, 0.0))],
+    "triangle": [((0.0, 0.0), (1.0, 0.0)), ((1.0, 0.0), (0.5, 0.9)), ((0.5, 0.9), (0.0, 0.0))],
+    "square": [((0.0, 0.0), (1.0, 0.0)), ((1.0, 0.0), (1.0, 1.0)), ((1.0, 1.0), (0.0, 1.0)), ((0.0, 1.0), (0.0, 0.0))],
+    "plus": [((0.0, 0.5), (1.0, 0.5)), ((0.5, 0.0), (0.5, 1.0))],
+}
+
+
+def figure_lines(name: str, sheet_mm=(60.0, 60.0), box_mm=(14.0, 14.0, 46.0, 46.0)) -> np.ndarray:
+    """Lines (n, 2, 2) of a built-in figure in sheet mm, scaled into box_mm = (x0, y0, x1, y1)."""
+    try:
+        unit = np.array(FIGURES[name], dtype=float)
+    except KeyError:
+        raise ValueError(f"unknown figure {name!r}; built in: {', '.join(FIGURES)}") from None
+    x0, y0, x1, y1 = box_mm
+    return unit * [x1 - x0, y1 - y0] + [x0, y0]
+
+
+def render_pattern(
+    lines_mm: np.ndarray, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, width_mm: float = 1.2
+) -> np.ndarray:
+    """A white RGB picture covering the sheet with the lines drawn in black."""
+    w, h = int(round(sheet_mm[0] * px_per_mm)), int(round(sheet_mm[1] * px_per_mm))
+    img = np.full((h, w, 3), 255, np.uint8)
+    shift = 4
+    for a, b in np.asarray(lines_mm, dtype=float):
+        pa = _to_px(a, sheet_mm, (w, h), shift)
+        pb = _to_px(b, sheet_mm, (w, h), shift)
+        cv2.line(img, pa, pb, (0, 0, 0), max(1, int(round(width_mm * px_per_mm))), cv2.LINE_AA, shift)
+    return img
+
+
+def _to_px(p, sheet_mm, size, shift: int) -> tuple[int, int]:
+    u = p[0] / sheet_mm[0] * size[0]
+    v = (1.0 - p[1] / sheet_mm[1]) * size[1]
+    return int(round(u * (1 << shift))), int(round(v * (1 << shift)))
+
+
+def with_markers(
+    pattern: np.ndarray, sheet_mm, margin_mm: float = 8.0, marker_mm: float = 6.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sheet picture on a larger white page with blue markers centred on the sheet's corners.
+    Returns the page and the sheet corners' page pixels (BL, BR, TR, TL)."""
+    h, w = pattern.shape[:2]
+    ppm = w / sheet_mm[0]
+    m = int(round(margin_mm * ppm))
+    page = np.full((h + 2 * m, w + 2 * m, 3), 250, np.uint8)
+    page[m : m + h, m : m + w] = pattern
+    corners = np.array([[m, m + h], [m + w, m + h], [m + w, m], [m, m]], dtype=float)
+    half = marker_mm * ppm / 2
+    for cx, cy in corners:
+        cv2.rectangle(page, (int(cx - half), int(cy - half)), (int(cx + half), int(cy + half)), (20, 40, 210), -1)
+    return page, corners
+
+
+def synthetic_photo(
+    pattern: np.ndarray,
+    sheet_mm,
+    rng: np.random.Generator,
+    size=(640, 480),
+    noise: float = 6.0,
+    blur: float = 0.8,
+    light: float = 0.35,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A camera-like photo of the page: random perspective, uneven light, blur and noise.
+
+    Returns the photo (H, W, 3 uint8) and the homography page pixel -> photo pixel.
+    """
+    page, corners = with_markers(pattern, sheet_mm)
+    ph, pw = page.shape[:2]
+    W, H = size
+    src = np.array([[0, 0], [pw, 0], [pw, ph], [0, ph]], dtype=np.float32)
+    # a tilted view: the far edge shorter than the near one, random rotation, shift and skew
+    scale = rng.uniform(0.55, 0.75) * min(W / pw, H / ph)
+    top = rng.uniform(0.65, 0.95)
+    base = np.array([[-0.5 * top, -0.5], [0.5 * top, -0.5], [0.5, 0.5], [-0.5, 0.5]]) * [pw * scale, ph * scale * 0.8]
+    angle = np.radians(rng.uniform(-12, 12))
+    R = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    dst = base @ R.T + [W / 2 + rng.uniform(-0.08, 0.08) * W, H / 2 + rng.uniform(-0.08, 0.08) * H]
+    dst += rng.normal(scale=0.01 * W, size=dst.shape)
+    M = cv2.getPerspectiveTransform(src, dst.astype(np.float32))
+    grey = rng.uniform(60, 140)
+    background = np.array([grey * 1.1, grey, grey * 0.8]).clip(0, 255).astype(np.uint8)  # a brownish table
+    photo = cv2.warpPerspective(page, M, (W, H), flags=cv2.INTER_AREA, borderValue=tuple(int(v) for v in background))
+    yy, xx = np.mgrid[0:H, 0:W] / max(W, H)
+    gx, gy = rng.uniform(-1, 1, size=2)
+    gain = 1.0 - light * (0.5 + 0.5 * (gx * (xx - 0.5) + gy * (yy - 0.5)) / max(abs(gx) + abs(gy), 1e-6))
+    photo = photo.astype(np.float32) * gain[..., None]
+    if blur > 0:
+        photo = cv2.GaussianBlur(photo, (0, 0), blur)
+    photo += rng.normal(scale=noise, size=photo.shape)
+    return np.clip(photo, 0, 255).astype(np.uint8), M

@@ -1,0 +1,70 @@
+"""extract_lines: camera image of the sheet -> straight lines in sheet mm (paper 5.1-5.2)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perception.binarize import ink_mask
+from perception.homography import Rectifier, rectifier
+from perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
+from perception.markers import find_markers
+from perception.skeleton import segments, skeletonize
+
+
+@dataclass
+class Perception:
+    """Every intermediate result, for plots and debugging."""
+
+    markers_px: np.ndarray
+    rectifier: Rectifier
+    sheet_rgb: np.ndarray
+    ink: np.ndarray
+    skeleton: np.ndarray
+    lines: list[Line] = field(default_factory=list)
+
+
+def check_image(image_rgb) -> np.ndarray:
+    image = np.asarray(image_rgb)
+    if image.ndim != 3 or image.shape[2] not in (3, 4) or image.shape[0] < 16 or image.shape[1] < 16:
+        raise ValueError(f"expected an RGB image of at least 16 x 16 pixels, got shape {image.shape}")
+    if image.dtype != np.uint8:
+        raise ValueError(f"expected an 8-bit RGB image, got dtype {image.dtype}")
+    return np.ascontiguousarray(image[..., :3])
+
+
+def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: LineConfig = LineConfig()) -> Perception:
+    """Markers -> homography (eq 13) -> rectified sheet -> ink -> thinning -> segments -> lines (eq 14)."""
+    image = check_image(image_rgb)
+    w, h = (float(v) for v in sheet_mm)
+    if not (w > 0 and h > 0):
+        raise ValueError(f"sheet_mm must be positive, got {sheet_mm}")
+    markers = find_markers(image)
+    rect = rectifier(markers, (w, h), px_per_mm)
+    sheet = rect.warp(image)
+    ink = ink_mask(sheet, px_per_mm)
+    skel = skeletonize(ink)
+    segs, junctions_rc = segments(skel)
+    junctions_xy = junctions_rc[:, ::-1] if len(junctions_rc) else np.zeros((0, 2))
+    spur = config.spur_mm * px_per_mm
+    segs = [s for s in segs if not (len(s.pixels) < spur and -1 in s.end_nodes)]  # thinning's spurs at line ends
+    pieces = [p for s in segs for p in segment_lines(s, junctions_xy, px_per_mm, config)]
+    pieces = merge_collinear(pieces, px_per_mm, config)
+    pieces = close_corners(pieces, config.merge_gap_mm * px_per_mm)
+    lines = []
+    for p in pieces:
+        a, b = rect.pixel_to_mm(p)  # eq 14: pixel projections scaled by the sheet rectangle's size
+        line = make_line(a, b)
+        if line.length_mm >= config.min_length_mm:
+            lines.append(line)
+    lines.sort(key=lambda ln: (-ln.length_mm, ln.start_mm))
+    return Perception(markers, rect, sheet, ink, skel, lines)
+
+
+def extract_lines(image_rgb, sheet_mm=(60.0, 60.0)) -> list[Line]:
+    """Straight lines (start_mm, end_mm, angle_deg, length_mm) of a camera image of the sheet.
+
+    ValueError for an image without exactly 4 blue markers, or that is not an 8-bit RGB image.
+    """
+    return perceive(image_rgb, sheet_mm).lines

@@ -1,0 +1,97 @@
+"""Thinning (Lam, Lee & Suen 1992 via skimage), end points and junctions, segments between them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy import ndimage
+from skimage.morphology import thin
+
+_NEIGHBOURS = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]])
+_STEPS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A pixel path (k, 2) of (row, col) between nodes; ends are junction ids or -1 for a free end."""
+
+    pixels: np.ndarray
+    end_nodes: tuple[int, int]
+    closed: bool = False
+
+
+def skeletonize(mask: np.ndarray) -> np.ndarray:
+    """skimage's thin (Lam, Lee & Suen 1992) on the ink's bounding box only: same result, less work."""
+    out = np.zeros_like(mask, dtype=bool)
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return out
+    r0, r1 = max(rows[0] - 1, 0), rows[-1] + 2
+    c0, c1 = max(cols[0] - 1, 0), cols[-1] + 2
+    out[r0:r1, c0:c1] = thin(mask[r0:r1, c0:c1])
+    return out
+
+
+def neighbour_count(skel: np.ndarray) -> np.ndarray:
+    return ndimage.convolve(skel.astype(np.uint8), _NEIGHBOURS, mode="constant") * skel
+
+
+def junctions(skel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Junction clusters: label image (0 = none) and centroids (n, 2) in (row, col). A junction pixel has
+    3 or more skeleton neighbours; touching junction pixels form one junction."""
+    junction = (neighbour_count(skel) >= 3) & skel
+    labels, n = ndimage.label(junction, structure=np.ones((3, 3)))
+    centres = np.array(ndimage.center_of_mass(junction, labels, range(1, n + 1))).reshape(-1, 2)
+    return labels, centres
+
+
+def end_points(skel: np.ndarray) -> np.ndarray:
+    return np.argwhere((neighbour_count(skel) == 1) & skel)
+
+
+def segments(skel: np.ndarray) -> tuple[list[Segment], np.ndarray]:
+    """Split the skeleton at its junctions into ordered pixel paths; returns segments and junction centres."""
+    skel = skel.astype(bool)
+    jlabels, jcentres = junctions(skel)
+    body = skel & (jlabels == 0)
+    grown = cv2.dilate((jlabels > 0).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    labels, n = ndimage.label(body, structure=np.ones((3, 3)))
+    out = []
+    for k in range(1, n + 1):
+        pix = np.argwhere(labels == k)
+        path, closed = _order_path(pix)
+        ends = tuple(_touching_junction(p, jlabels, grown) for p in (path[0], path[-1]))
+        out.append(Segment(path, ends, closed and ends == (-1, -1)))
+    return out, jcentres
+
+
+def _touching_junction(p, jlabels: np.ndarray, grown: np.ndarray) -> int:
+    r, c = p
+    if not grown[r, c]:
+        return -1
+    window = jlabels[max(0, r - 1) : r + 2, max(0, c - 1) : c + 2]
+    ids = window[window > 0]
+    return int(ids[0]) - 1 if len(ids) else -1
+
+
+def _order_path(pix: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Walk a thin connected pixel set from one end to the other (any pixel of a loop)."""
+    index = {tuple(p): i for i, p in enumerate(pix)}
+    neigh = [[index[(r + dr, c + dc)] for dr, dc in _STEPS if (r + dr, c + dc) in index] for r, c in pix]
+    degree = np.array([len(n) for n in neigh])
+    ends = np.flatnonzero(degree <= 1)
+    start = int(ends[0]) if len(ends) else 0
+    order, seen = [start], {start}
+    current = start
+    while True:
+        nxt = [j for j in neigh[current] if j not in seen]
+        if not nxt:
+            break
+        # prefer 4-connected steps so diagonal shortcuts don't skip pixels
+        nxt.sort(key=lambda j: abs(pix[j] - pix[current]).sum())
+        current = nxt[0]
+        order.append(current)
+        seen.add(current)
+    return pix[order], len(ends) == 0
