@@ -71,7 +71,7 @@
     </body>
 
     <!-- facing the robot across the table (the sheet appears upside down, as to a person sitting there) -->
-    <camera name="overview" pos="0.30 0.09 0.30" xyaxes="0 1 0 -0.9075 0 0.4201" fovy="35"/>
+    <camera name="overview" pos="0.28 0.09 0.22" xyaxes="0 1 0 -0.864 0 0.504" fovy="32"/>
     <!-- straight down onto the sheet, sheet x to the right and sheet y up: for pictures of the drawing -->
     <camera name="top" pos="0.175 0.09 0.30" xyaxes="0 -1 0 1 0 0" fovy="16"/>
   </worldbody>

@@ -47,6 +47,8 @@ class SceneRenderer:
         self.board_half_mm = 1000.0 * model.geom_size[geom, :2]  # along sheet x, sheet y
         self.px_per_mm = self.tex_w / (2 * self.board_half_mm[0])
         self.pattern: np.ndarray | None = None
+        self.show_pattern = True
+        self._strokes: list[tuple[np.ndarray, np.ndarray]] = []  # every ink trajectory, to repaint
         self.base = self._paint_base()
         self.paper = self.base.copy()
         self.upload()
@@ -64,7 +66,7 @@ class SceneRenderer:
         img[:] = BOARD_RGB
         (c0, r1), (c1, r0) = self.to_pixels(np.array([[0.0, 0.0], [self.sheet.width_mm, self.sheet.height_mm]]))
         r0, r1, c0, c1 = (int(round(v)) for v in (r0, r1, c0, c1))
-        if self.pattern is None:
+        if self.pattern is None or not self.show_pattern:
             img[r0:r1, c0:c1] = SHEET_RGB
         else:
             img[r0:r1, c0:c1] = cv2.resize(self.pattern, (c1 - c0, r1 - r0), interpolation=cv2.INTER_AREA)
@@ -92,7 +94,17 @@ class SceneRenderer:
         self.clear_ink()
 
     def clear_ink(self) -> None:
+        self._strokes = []
         self.paper = self.base.copy()
+        self.upload()
+
+    def set_pattern_visible(self, visible: bool) -> None:
+        """Show or hide the pattern under the ink (the ink stays): e.g. a picture of the drawing alone."""
+        self.show_pattern = visible
+        self.base = self._paint_base()
+        self.paper = self.base.copy()
+        for tip, inked in self._strokes:
+            self._paint(tip, inked)
         self.upload()
 
     def paint_ink(self, tip_mm: np.ndarray, inked: np.ndarray, upload: bool = True) -> None:
@@ -100,6 +112,12 @@ class SceneRenderer:
         tip_mm, inked = np.asarray(tip_mm, dtype=float), np.asarray(inked, dtype=bool)
         if tip_mm.size == 0:
             return
+        self._strokes.append((tip_mm.copy(), inked.copy()))
+        self._paint(tip_mm, inked)
+        if upload:
+            self.upload()
+
+    def _paint(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
         px = np.round(self.to_pixels(tip_mm) * (1 << _SUB)).astype(np.int32)
         width = max(1, int(round(INK_WIDTH_MM * self.px_per_mm)))
         both = inked[:-1] & inked[1:]
@@ -107,8 +125,11 @@ class SceneRenderer:
             cv2.line(self.paper, tuple(px[i]), tuple(px[i + 1]), INK_RGB, width, cv2.LINE_AA, _SUB)
         for i in np.flatnonzero(inked & ~np.r_[False, both] & ~np.r_[both, False]):  # isolated dots
             cv2.circle(self.paper, tuple(px[i]), width << (_SUB - 1), INK_RGB, -1, cv2.LINE_AA, _SUB)
-        if upload:
-            self.upload()
+
+    def sheet_scan(self) -> np.ndarray:
+        """The sheet's part of the paper texture (sheet, pattern if shown, ink): a scan of the drawing."""
+        (c0, r1), (c1, r0) = self.to_pixels(np.array([[0.0, 0.0], [self.sheet.width_mm, self.sheet.height_mm]]))
+        return self.paper[int(round(r0)) : int(round(r1)), int(round(c0)) : int(round(c1))].copy()
 
     def upload(self) -> None:
         adr = self.model.tex_adr[self.tex_id]

@@ -39,3 +39,42 @@ def match_lines(true_mm: np.ndarray, found: list[Line], tol_mm: float = 3.0) -> 
         "endpoint_mm": np.array(endpoint),
         "angle_deg": np.array(angle),
     }
+
+
+def _segment_distances(points: np.ndarray, lines_mm: np.ndarray) -> np.ndarray:
+    """Distance (n,) of each point to the nearest of the segments (m, 2, 2)."""
+    if len(points) == 0 or len(lines_mm) == 0:
+        return np.full(len(points), np.inf)
+    a, b = lines_mm[:, 0][None], lines_mm[:, 1][None]  # (1, m, 2)
+    d = b - a
+    t = np.clip(np.sum((points[:, None] - a) * d, axis=2) / np.maximum(np.sum(d * d, axis=2), 1e-12), 0, 1)
+    nearest = a + t[..., None] * d
+    return np.min(np.linalg.norm(points[:, None] - nearest, axis=2), axis=1)
+
+
+def sample_lines(lines_mm: np.ndarray, step_mm: float = 0.25) -> np.ndarray:
+    out = [np.linspace(a, b, max(2, int(np.ceil(np.linalg.norm(b - a) / step_mm)) + 1)) for a, b in lines_mm]
+    return np.concatenate(out) if out else np.zeros((0, 2))
+
+
+def drawing_metrics(ink_mm: np.ndarray, lines_mm: np.ndarray, tol_mm: float = 2.0) -> dict:
+    """Ink (n, 2) against target lines (m, 2, 2): coverage = share of the lines (sampled every 0.25 mm)
+    within tol of ink; precision = share of ink within tol of a line; chamfer = mean of the two mean
+    nearest distances (ink -> lines, lines -> ink), all in mm."""
+    from scipy.spatial import cKDTree
+
+    ink_mm, lines_mm = (
+        np.asarray(ink_mm, dtype=float).reshape(-1, 2),
+        np.asarray(lines_mm, dtype=float).reshape(-1, 2, 2),
+    )
+    targets = sample_lines(lines_mm)
+    if len(ink_mm) == 0:
+        return {"coverage": 0.0, "precision": 0.0, "chamfer_mm": float("inf"), "tolerance_mm": tol_mm}
+    line_to_ink, _ = cKDTree(ink_mm).query(targets)
+    ink_to_line = _segment_distances(ink_mm, lines_mm)
+    return {
+        "coverage": float(np.mean(line_to_ink <= tol_mm)),
+        "precision": float(np.mean(ink_to_line <= tol_mm)),
+        "chamfer_mm": float(0.5 * (line_to_ink.mean() + ink_to_line.mean())),
+        "tolerance_mm": tol_mm,
+    }

@@ -50,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="refine the angle only (paper) or the angle and the length",
     )
     learn.add_argument("--max-trials", type=int, default=10, help="refinement trials per line")
+    learn.add_argument("--lengths", type=float, nargs="+", default=[15.0, 25.0], help="line lengths learned, mm")
     learn.add_argument(
         "--acquisition",
         default=None,
@@ -72,7 +73,30 @@ def build_parser() -> argparse.ArgumentParser:
     per.add_argument("--sheet-mm", type=float, nargs=2, default=[60.0, 60.0], metavar=("W", "H"))
     per.add_argument("--out", type=Path, default=None, help="output folder (default runs/perceive__0__TIME)")
 
-    demo = sub.add_parser("demo", help="draw the 8 paper directions from the sheet centre with the shipped alphas")
+    draw = sub.add_parser("draw", help="copy a figure: perceive its lines and draw each with one CPG stroke")
+    draw.add_argument("pattern", nargs="?", type=Path, default=None, help="PNG covering the sheet (the figure)")
+    draw.add_argument("--figure", default=None, help="a built-in figure instead of a PNG (A, X, Y, Z, ...)")
+    draw.add_argument("--sheet-mm", type=float, nargs=2, default=[60.0, 60.0], metavar=("W", "H"))
+    draw.add_argument("--fit", action="store_true", help="scale a sheet too large for the arm into its reach")
+    draw.add_argument("--map", type=Path, default=None, help="map.json (default: the shipped map of --method)")
+    draw.add_argument(
+        "--method",
+        choices=["paper", "angle+length"],
+        default="angle+length",
+        help="which shipped map: made by the paper's angle refinement or angle+length",
+    )
+    draw.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
+    draw.add_argument("--width", type=int, default=480, help="video width")
+    draw.add_argument("--height", type=int, default=360, help="video height")
+    draw.add_argument("--out", type=Path, default=Path("runs/draw"))
+
+    demo = sub.add_parser("demo", help="the main job: draw the paper's letters A, X, Y, Z with the shipped map")
+    demo.add_argument("--letters", nargs="+", default=["A", "X", "Y", "Z"], help="built-in figures to draw")
+    demo.add_argument(
+        "--directions",
+        action="store_true",
+        help="instead, draw the 8 paper directions from the sheet centre with the shipped GA alphas",
+    )
     demo.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
     demo.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
     demo.add_argument("--width", type=int, default=480)
@@ -102,6 +126,10 @@ def main(argv: list[str] | None = None) -> int:
             from scripts.perceive import run_perceive
 
             return run_perceive(args)
+        if args.command == "draw":
+            from scripts.draw import run_draw
+
+            return run_draw(args)
         if args.command == "demo":
             from scripts.demo import run_demo
 

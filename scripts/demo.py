@@ -1,4 +1,7 @@
-"""`cpgdraw demo`: the 8 paper directions from the sheet centre with the shipped alphas: PNG + GIF."""
+"""`cpgdraw demo`: the main job with shipped defaults: draw the paper's letters A, X, Y, Z (Figure 8).
+
+`--directions` draws instead the 8 paper directions from the sheet centre with the shipped GA alphas.
+"""
 
 from __future__ import annotations
 
@@ -25,6 +28,42 @@ def render_arm_at_rest(env, camera: str = "top") -> np.ndarray:
 
 
 def run_demo(args: argparse.Namespace) -> int:
+    if args.directions:
+        return run_directions(args)
+    import time
+
+    from scripts.cli import build_parser
+    from scripts.draw import run_draw
+
+    t0, rows = time.perf_counter(), []
+    for letter in args.letters:
+        draw_args = build_parser().parse_args(
+            [
+                "draw",
+                "--figure",
+                letter,
+                "--width",
+                str(args.width),
+                "--height",
+                str(args.height),
+                "--out",
+                str(args.out / letter),
+            ]
+        )
+        run_draw(draw_args)
+        m = read_json(args.out / letter / "result.json")["metrics_vs_figure"]
+        rows.append((letter, m))
+    print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}")
+    for letter, m in rows:
+        print(f"{letter:8}{100 * m['coverage']:9.1f}%{100 * m['precision']:10.1f}%{m['chamfer_mm']:8.2f} mm")
+    print(
+        f"demo done in {time.perf_counter() - t0:.0f} s: videos {args.out}/<letter>/drawing.mp4, "
+        f"reports {args.out}/<letter>/result.json, pictures {args.out}/<letter>/compare.png"
+    )
+    return 0
+
+
+def run_directions(args: argparse.Namespace) -> int:
     path = args.acquisition or assets.path("acquisition.json")
     data = read_json(path)
     entries = [e for e in data.get("entries", []) if e["length_mm"] == args.length and e["start_mm"] == [30.0, 30.0]]

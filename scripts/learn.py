@@ -20,21 +20,23 @@ FIRST_START = (30.0, 30.0)
 
 
 def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple[np.ndarray, np.ndarray, str]:
-    """Sample 1: the GA's alphas at the acquisition start (from a file, or the GA when none is given)."""
+    """Sample 1: the GA's alphas at the acquisition start, from a file; lines it lacks are run by the GA."""
     targets = [(float(a), float(length)) for a, length in learner.targets]
+    by_target: dict = {}
     if acquisition is not None:
         data = read_json(acquisition)
         entries = data.get("entries", []) if isinstance(data, dict) else []
-        by_target = {(e["angle_deg"], e["length_mm"]): e for e in entries if e.get("start_mm") == list(FIRST_START)}
-        missing = [t for t in targets if t not in by_target]
-        if missing:
-            raise ValueError(f"{acquisition} lacks lines {missing[:3]}... from {FIRST_START}; run `cpgdraw acquire`")
-        return np.array(FIRST_START), np.array([by_target[t]["alpha_star"] for t in targets]), "ga"
-    alphas = [
-        acquire_line(learner.sim, FIRST_START, a, length, GAConfig(), seed=seed + i).alpha_star
-        for i, (a, length) in enumerate(tqdm(targets, desc="GA for sample 1", unit="line"))
-    ]
-    return np.array(FIRST_START), np.array(alphas), "ga"
+        by_target = {
+            (e["angle_deg"], e["length_mm"]): e["alpha_star"]
+            for e in entries
+            if isinstance(e, dict) and e.get("start_mm") == list(FIRST_START)
+        }
+        if not by_target:
+            raise ValueError(f"{acquisition} lacks lines from {FIRST_START}; run `cpgdraw acquire`")
+    missing = [t for t in targets if t not in by_target]
+    for i, (a, length) in enumerate(tqdm(missing, desc="GA for sample 1", unit="line", disable=not missing)):
+        by_target[(a, length)] = acquire_line(learner.sim, FIRST_START, a, length, GAConfig(), seed=seed + i).alpha_star
+    return np.array(FIRST_START), np.array([by_target[t] for t in targets]), "ga"
 
 
 def run_learn(args: argparse.Namespace) -> int:
@@ -42,7 +44,7 @@ def run_learn(args: argparse.Namespace) -> int:
 
     if args.samples < 1:
         raise ValueError(f"--samples must be >= 1, got {args.samples}")
-    config = LearnConfig(method=args.method, max_trials=args.max_trials)
+    config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))
     out: Path = args.out or run_dir("learn", args.seed)
     checkpoint = out / "checkpoint.json"
     sim = StrokeSimulator()

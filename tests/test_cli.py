@@ -55,7 +55,7 @@ def test_acquire_bad_input_is_one_line_and_non_zero(tmp_path):
 
 
 def test_demo_draws_eight_directions(tmp_path):
-    r = cpgdraw("demo", "--width", "160", "--height", "120", "--out", str(tmp_path))
+    r = cpgdraw("demo", "--directions", "--width", "160", "--height", "120", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     strokes = json.loads((tmp_path / "strokes.json").read_text())["strokes"]
     assert len(strokes) == 8
@@ -96,7 +96,7 @@ def test_learn_bad_acquisition_file(tmp_path):
     bad = tmp_path / "a.json"
     bad.write_text("[]")
     r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
-    assert r.returncode == 2 and "lacks lines" in r.stderr
+    assert r.returncode == 2 and "lacks lines" in r.stderr, r.stderr
 
 
 def test_perceive_rendered_pattern_and_bad_inputs(tmp_path):
@@ -130,3 +130,68 @@ def test_calibrate_small_run(tmp_path):
     assert r.returncode == 0, r.stderr
     cal = json.loads((tmp_path / "calibration.json").read_text())
     assert cal["meta"]["samples"] == 30 and cal["meta"]["accuracy"]["rms_mm"] < 3.0
+
+
+def test_draw_one_letter_writes_the_documented_result(tmp_path):
+    import imageio.v2 as imageio
+
+    r = cpgdraw("draw", "--figure", "T", "--width", "160", "--height", "120", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "result.json").read_text())
+    assert set(res) >= {"sheet_mm", "lines_detected", "strokes", "metrics", "timing_s"}
+    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2
+    for line in res["lines_detected"]:
+        assert set(line) >= {"start_mm", "end_mm", "angle_deg", "length_mm"}
+    w, h = res["sheet_mm"]
+    for s in res["strokes"]:
+        assert set(s) >= {"line", "alpha_star", "start_joint_rad", "trace_mm", "angle_deg", "length_mm"}
+        trace = np.array(s["trace_mm"])
+        assert len(trace) > 100 and np.all((trace >= 0) & (trace <= [w, h]))
+    m = res["metrics_vs_figure"]
+    assert m["coverage"] > 0.9 and m["precision"] > 0.9 and m["chamfer_mm"] < 1.5
+    assert set(res["timing_s"]) >= {"perceive", "plan", "simulate", "render", "total"}
+    reader = imageio.get_reader(tmp_path / "drawing.mp4")
+    assert reader.count_frames() > 40 and reader.get_data(0).shape[:2] == (120, 160)
+    for name in ("drawing.gif", "final.png", "camera.png", "compare.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_draw_bad_input(tmp_path):
+    r = cpgdraw("draw", "--figure", "A", "--sheet-mm", "120", "120", "--out", str(tmp_path / "a"))
+    assert r.returncode == 2 and "--fit" in r.stderr and "larger than" in r.stderr and "Traceback" not in r.stderr
+    r = cpgdraw("draw", "--figure", "A", "--map", str(tmp_path / "none.json"), "--out", str(tmp_path / "b"))
+    assert r.returncode == 2 and "cpgdraw learn" in r.stderr
+    r = cpgdraw("draw", "--figure", "A", "--calibration", str(tmp_path / "none.json"), "--out", str(tmp_path / "c"))
+    assert r.returncode == 2 and "cpgdraw calibrate" in r.stderr
+    r = cpgdraw("draw", "--figure", "omega", "--out", str(tmp_path / "d"))
+    assert r.returncode == 2 and "built in" in r.stderr
+
+
+def test_draw_fit_and_short_lines(tmp_path):
+    import imageio.v2 as imageio
+
+    from perception.patterns import render_pattern
+
+    lines = np.array([[[20.0, 20.0], [45.0, 20.0]], [[30.0, 40.0], [33.0, 40.0]]])  # the second is 3 mm
+    imageio.imwrite(tmp_path / "p.png", render_pattern(lines, (60.0, 60.0)))
+    r = cpgdraw("draw", str(tmp_path / "p.png"), "--width", "96", "--height", "72", "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "o" / "result.json").read_text())
+    assert len(res["strokes"]) == 1 and any("shorter than" in w for w in res["warnings"])
+    r = cpgdraw(
+        "draw",
+        str(tmp_path / "p.png"),
+        "--sheet-mm",
+        "90",
+        "90",
+        "--fit",
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--out",
+        str(tmp_path / "f"),
+    )
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "f" / "result.json").read_text())
+    assert res["sheet_mm"][0] < 90 and any("scaled" in w for w in res["warnings"])
