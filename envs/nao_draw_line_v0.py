@@ -129,6 +129,7 @@ class NaoDrawLineEnv(gym.Env):
         self._frames: list[np.ndarray] = []
         self._data = mujoco.MjData(self.model)
         self._state = self.sim.posed_states(self.sheet.joints_for(np.array([30.0, 30.0])))[0]
+        self._tip, self._qroll = np.array([30.0, 30.0]), self.sheet.joints_for(np.array([30.0, 30.0]))
         self._q_start = np.zeros(2)
         self._target = np.array([0.0, self.lengths_mm[0]])
 
@@ -153,7 +154,8 @@ class NaoDrawLineEnv(gym.Env):
         q_start = self._start_joints(options)
         self._target = self._parse_target(options.get("target"))
         self._q_start = q_start
-        self._state = self.sim.settle(q_start[None])[0]
+        states, tip, q = self.sim.settle(q_start[None], readout=True)
+        self._state, self._tip, self._qroll = states[0], tip[0], q[0]
         self._frames = []
         if self._renderer is not None and not options.get("keep_ink", False):
             self._renderer.clear_ink()
@@ -166,19 +168,35 @@ class NaoDrawLineEnv(gym.Env):
         if action.shape != (2,) or not np.all(np.isfinite(action)):
             raise ValueError(f"action must be 2 finite signed alphas, got {action!r}")
         alpha = np.clip(action, self.action_space.low, self.action_space.high)
-        clipped = bool(np.any(alpha != action))
         record = self.render_mode is not None
         batch = self.sim.run(self._state[None], self._q_start[None], alpha[None], self._target[None], record=record)
-        info = stroke_info(batch, 0, self._target)
-        info["action_clipped"] = clipped
+        info = self._finish(batch)
+        info["action_clipped"] = bool(np.any(alpha != action))
         info["alpha_star"] = alpha.copy()
-        if record:
+        reward = -(info["f1"] + info["f2"])
+        return self._obs(), float(reward), True, False, info
+
+    def stroke_targets(self, joint_targets: np.ndarray):
+        """Like `step`, but the stroke follows given joint targets (n_steps, 2) rad instead of the CPG's:
+        for baseline controllers (e.g. envs.ik_baseline), measured and rendered the same way."""
+        batch = self.sim.run_targets(
+            self._state[None],
+            np.asarray(joint_targets, float)[None],
+            self._target[None],
+            record=self.render_mode is not None,
+        )
+        info = self._finish(batch)
+        return self._obs(), float(-(info["f1"] + info["f2"])), True, False, info
+
+    def _finish(self, batch: StrokeBatch) -> dict[str, Any]:
+        info = stroke_info(batch, 0, self._target)
+        if self.render_mode is not None:
             self._paint_stroke(batch)
         self._state = batch.final_state[0].copy()
         self._q_start = batch.final_qroll[0].copy()  # a further step strokes on from where the pen stopped
+        self._tip, self._qroll = batch.final_tip_mm[0].copy(), batch.final_qroll[0].copy()
         self._state[0] = 0.0
-        reward = -(info["f1"] + info["f2"])
-        return self._obs(), float(reward), True, False, info
+        return info
 
     def _start_joints(self, options: dict[str, Any]) -> np.ndarray:
         if "start_mm" in options and "start_joint_rad" in options:
@@ -198,12 +216,7 @@ class NaoDrawLineEnv(gym.Env):
         return validate_target(target)
 
     def _obs(self) -> np.ndarray:
-        mujoco.mj_setState(self.model, self._data, self._state, FULL)
-        mujoco.mj_kinematics(self.model, self._data)
-        tip = self.sheet.to_sheet(self._data.site("pen_tip").xpos[:2])
-        q = self._data.qpos[self.sim.physics.roll_qpos]
-        a = np.radians(self._target[0])
-        return np.array([tip[0], tip[1], np.cos(a), np.sin(a), self._target[1], q[0], q[1]])
+        return observation(self._tip[None], self._qroll[None], self._target[None])[0]
 
     # -- rendering ----------------------------------------------------------------------------------
     @property
@@ -248,6 +261,12 @@ class NaoDrawLineEnv(gym.Env):
 
 
 # -- shared helpers (also used by the vector env) -----------------------------------------------------
+def observation(tip_mm: np.ndarray, q_roll: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Observations (n, 7) from the pen-tip and joint sensors' readings and the targets (angle_deg, length_mm)."""
+    a = np.radians(target[:, 0])
+    return np.column_stack([tip_mm, np.cos(a), np.sin(a), target[:, 1], q_roll])
+
+
 def make_spaces() -> tuple[spaces.Box, spaces.Box]:
     """(action_space, observation_space) of one stroke, as tabled in NaoDrawLineEnv's docstring."""
     action = spaces.Box(-ALPHA_MAX, ALPHA_MAX, (2,), np.float64)

@@ -47,7 +47,8 @@ class StrokeBatch:
     f2: np.ndarray
     joint_limit_hit: np.ndarray
     final_state: np.ndarray  # (n, nstate)
-    final_qroll: np.ndarray  # (n, 2)
+    final_qroll: np.ndarray  # (n, 2) rad, the roll joints' last sensor reading
+    final_tip_mm: np.ndarray  # (n, 2) the pen tip's last sensor reading, sheet mm
     sim_steps: int
     states: np.ndarray | None = None  # (n, T, nstate) when recorded, for rendering
     inked: np.ndarray | None = None  # (n, T) when recorded
@@ -98,14 +99,24 @@ class StrokeSimulator:
         warm = np.zeros((n, self.model.nv))
         return self._pool.rollout(self.model, self._datas, states, ctrl, initial_warmstart=warm)
 
-    def settle(self, q_start: np.ndarray) -> np.ndarray:
-        """Pose the arm at q_start (n, 2) and let the pen settle on the board; returns states (n, nstate)."""
+    def settle(self, q_start: np.ndarray, readout: bool = False):
+        """Pose the arm at q_start (n, 2) and let the pen settle on the board; returns states (n, nstate),
+        and with readout=True also the pen tip (n, 2) mm and roll joints (n, 2) rad its sensors last read."""
         q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
         ctrl = np.repeat(q_start[:, None, :], self.settle_steps, axis=1)
-        state, _ = self._rollout(self.posed_states(q_start), ctrl)
+        state, sensordata = self._rollout(self.posed_states(q_start), ctrl)
         final = state[:, -1].copy()
         final[:, 0] = 0.0  # the stroke's clock starts at the pulse onset
-        return final
+        if not readout:
+            return final
+        return (final, *self.readout(sensordata[:, -1]))
+
+    def readout(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pen tip (..., 2) in sheet mm and roll joints (..., 2) rad from sensor rows (..., nsensordata)."""
+        s = self.physics.sensor
+        tip = sensordata[..., s["pen_tip_sheet"]][..., :2] * 1000.0
+        q = np.concatenate([sensordata[..., s["LShoulderRoll"]], sensordata[..., s["LElbowRoll"]]], axis=-1)
+        return tip, q
 
     # -- strokes ------------------------------------------------------------------------------------
     def run(
@@ -123,14 +134,22 @@ class StrokeSimulator:
         q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
         alpha_star = np.atleast_2d(np.asarray(alpha_star, dtype=float))
         targets = cpg.joint_targets(alpha_star, q_start, self.times, self.config.pattern, self.config.cpg)
+        return self.run_targets(states, targets, target, record)
+
+    def run_targets(
+        self, states: np.ndarray, targets: np.ndarray, target: np.ndarray | None = None, record: bool = False
+    ) -> StrokeBatch:
+        """Run n strokes from `states` with given joint-target trajectories (n, n_steps, 2) in rad: the
+        CPG's (via `run`) or a baseline controller's. Measured exactly like a CPG stroke."""
+        targets = np.asarray(targets, dtype=float)
+        if targets.shape != (len(states), self.n_steps, 2):
+            raise ValueError(f"targets must have shape ({len(states)}, {self.n_steps}, 2), got {targets.shape}")
         low, high = self.physics.ctrl_low, self.physics.ctrl_high
         commanded_past_limit = np.any((targets < low) | (targets > high), axis=(1, 2))
         state, sensordata = self._rollout(states, np.clip(targets, low, high))
-        s = self.physics.sensor
-        tip = sensordata[:, :, s["pen_tip_sheet"]] * 1000.0
-        tip_mm = tip[..., :2]
-        inked = tip[..., 2] - self.tip_radius_mm <= self.config.ink_gap_mm
-        q_roll = np.concatenate([sensordata[:, :, s["LShoulderRoll"]], sensordata[:, :, s["LElbowRoll"]]], axis=2)
+        tip_mm, q_roll = self.readout(sensordata)
+        height_mm = 1000.0 * sensordata[:, :, self.physics.sensor["pen_tip_sheet"]][..., 2] - self.tip_radius_mm
+        inked = height_mm <= self.config.ink_gap_mm
         margin = self.config.limit_margin_rad
         at_limit = np.any((q_roll < low + margin) | (q_roll > high - margin), axis=(1, 2))
         limit_hit = commanded_past_limit | at_limit
@@ -149,6 +168,7 @@ class StrokeSimulator:
             joint_limit_hit=limit_hit,
             final_state=state[:, -1].copy(),
             final_qroll=q_roll[:, -1].copy(),
+            final_tip_mm=tip_mm[:, -1].copy(),
             sim_steps=self.n_steps,
             states=state if record else None,
             inked=inked if record else None,

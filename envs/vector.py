@@ -4,23 +4,22 @@ from __future__ import annotations
 
 from typing import Any
 
-import mujoco
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from envs.measure import PAPER_ANGLES_DEG
+from envs.measure import PAPER_ANGLES_DEG, wrap_deg
 from envs.nao_draw_line_v0 import (
     DEFAULT_LENGTHS_MM,
     OPTION_KEYS,
     make_spaces,
+    observation,
     start_joints_for,
-    stroke_info,
     validate_start_joints,
     validate_target,
 )
 from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, make_sheet
-from envs.simulator import FULL, StrokeConfig, StrokeSimulator
+from envs.simulator import StrokeConfig, StrokeSimulator
 
 
 class NaoDrawLineVectorEnv(VectorEnv):
@@ -98,7 +97,7 @@ class NaoDrawLineVectorEnv(VectorEnv):
             lengths = np.asarray(self.lengths_mm)[self.np_random.integers(len(self.lengths_mm), size=n)]
             targets = np.stack([angles, lengths], axis=1)
         self._q_start, self._targets = q, targets
-        self._states = self.sim.settle(q)
+        self._states, self._tip, self._qroll = self.sim.settle(q, readout=True)
 
     def step(self, actions):
         actions = np.asarray(actions, dtype=np.float64)
@@ -107,14 +106,10 @@ class NaoDrawLineVectorEnv(VectorEnv):
         alpha = np.clip(actions, self.single_action_space.low, self.single_action_space.high)
         batch = self.sim.run(self._states, self._q_start, alpha, self._targets)
         rewards = -(batch.f1 + batch.f2)
-        per_env = [stroke_info(batch, i, self._targets[i]) for i in range(self.num_envs)]
-        final_info = {k: _stack([d[k] for d in per_env]) for k in per_env[0]}
+        final_info = batch_info(batch, self._targets)
         final_info["action_clipped"] = np.any(alpha != actions, axis=1)
         final_info["alpha_star"] = alpha
-        self._states = batch.final_state.copy()
-        self._states[:, 0] = 0.0
-        self._q_start = batch.final_qroll.copy()
-        final_obs = self._obs()
+        final_obs = observation(batch.final_tip_mm, batch.final_qroll, self._targets)
         self._begin_episodes({})  # SAME_STEP autoreset: the next episodes start now
         infos = {
             "final_obs": final_obs,
@@ -126,23 +121,28 @@ class NaoDrawLineVectorEnv(VectorEnv):
         return self._obs(), rewards, terminated, np.zeros(self.num_envs, dtype=bool), infos
 
     def _obs(self) -> np.ndarray:
-        d = self.sim._scratch
-        tips = np.empty((self.num_envs, 2))
-        for i, state in enumerate(self._states):
-            mujoco.mj_setState(self.sim.model, d, state, FULL)
-            mujoco.mj_kinematics(self.sim.model, d)
-            tips[i] = self.sheet.to_sheet(d.site("pen_tip").xpos[:2])
-        a = np.radians(self._targets[:, 0])
-        q = self._states[:, 1 + self.sim.physics.roll_qpos]
-        return np.column_stack([tips, np.cos(a), np.sin(a), self._targets[:, 1], q])
+        return observation(self._tip, self._qroll, self._targets)
 
     def close_extras(self, **kwargs):
         self.sim.close()
 
 
-def _stack(values: list) -> np.ndarray:
-    if isinstance(values[0], np.ndarray) and values[0].ndim == 2:  # variable-length traces
-        out = np.empty(len(values), dtype=object)
-        out[:] = values
-        return out
-    return np.asarray(values)
+def batch_info(batch, targets: np.ndarray) -> dict:
+    """The single env's info keys as arrays over envs, built without a per-env loop."""
+    m = batch.measure
+    traces = np.empty(len(m.traces), dtype=object)
+    traces[:] = m.traces
+    return {
+        "angle_deg": m.angle_deg,
+        "length_mm": m.length_mm,
+        "start_mm": m.start_mm,
+        "end_mm": m.end_mm,
+        "trace_mm": traces,
+        "angle_error_deg": wrap_deg(m.angle_deg - targets[:, 0]),
+        "length_error_mm": m.length_mm - targets[:, 1],
+        "f1": batch.f1,
+        "f2": batch.f2,
+        "straightness_mm": m.straightness_mm,
+        "joint_limit_hit": batch.joint_limit_hit,
+        "sim_steps": np.full(len(targets), batch.sim_steps),
+    }

@@ -32,18 +32,13 @@ def best_of(fn, repeats: int) -> float:
     return min(times)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--strokes", type=int, default=64)
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
-    n = args.strokes
-
+def env_speed(n: int = 64, repeats: int = 5) -> dict:
+    """Single env, vector env and raw rollout rates measured back to back (same scene, batch, steps)."""
     venv = gym.make_vec(envs.ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
     venv.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-0.04, 0.04, size=(n, 2))
     venv.step(actions)  # warm-up
-    t_vec = best_of(lambda: venv.step(actions), args.repeats)
+    t_vec = best_of(lambda: venv.step(actions), repeats)
     sim = venv.unwrapped.sim
     steps_per_stroke = sim.n_steps + sim.settle_steps
 
@@ -57,20 +52,41 @@ def main() -> None:
     with rollout.Rollout(nthread=sim.nthread) as pool:
         run = lambda: pool.rollout(model, datas, states, ctrl, state=state_out, sensordata=sens_out)  # noqa: E731
         run()
-        t_raw = best_of(run, args.repeats)
-
+        t_raw = best_of(run, repeats)
     single = gym.make(envs.ENV_ID)
-    single_sps = benchmark_step(single, target_duration=3, seed=0)
-
-    raw_sps = n * steps_per_stroke / t_raw
-    vec_sps = n * steps_per_stroke / t_vec
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}")
-    print(f"steps per stroke: {sim.n_steps} stroke + {sim.settle_steps} settle, dt {model.opt.timestep} s")
-    print(f"single env (gymnasium benchmark_step): {single_sps:8.1f} strokes/s")
-    print(f"vector env, {n} strokes per step:      {n / t_vec:8.1f} strokes/s  ({vec_sps:,.0f} physics steps/s)")
-    print(f"raw mujoco.rollout, same batch/steps:  {n / t_raw:8.1f} strokes/s  ({raw_sps:,.0f} physics steps/s)")
-    print(f"vector env / raw rollout ratio:        {vec_sps / raw_sps:8.3f}")
+    single_sps = benchmark_step(single, target_duration=3 if repeats > 2 else 1, seed=0)
     venv.close()
+    single.close()
+    return {
+        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, mujoco {mujoco.__version__}",
+        "threads": sim.nthread,
+        "steps_per_stroke": steps_per_stroke,
+        "single_env_strokes_per_s": single_sps,
+        "vector_env_strokes": n,
+        "vector_env_strokes_per_s": n / t_vec,
+        "vector_env_steps_per_s": n * steps_per_stroke / t_vec,
+        "raw_rollout_steps_per_s": n * steps_per_stroke / t_raw,
+        "vector_to_raw_ratio": t_raw / t_vec,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--strokes", type=int, default=64)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    r = env_speed(args.strokes, args.repeats)
+    print(f"machine: {r['machine']}; {r['steps_per_stroke']} physics steps per stroke (stroke + settle)")
+    print(f"single env (gymnasium benchmark_step): {r['single_env_strokes_per_s']:8.1f} strokes/s")
+    print(
+        f"vector env, {args.strokes} strokes per step:      {r['vector_env_strokes_per_s']:8.1f} strokes/s  "
+        f"({r['vector_env_steps_per_s']:,.0f} physics steps/s)"
+    )
+    print(
+        f"raw mujoco.rollout, same batch/steps:  {r['raw_rollout_steps_per_s'] / r['steps_per_stroke']:8.1f} "
+        f"strokes/s  ({r['raw_rollout_steps_per_s']:,.0f} physics steps/s)"
+    )
+    print(f"vector env / raw rollout ratio:        {r['vector_to_raw_ratio']:8.3f}")
 
 
 if __name__ == "__main__":

@@ -86,9 +86,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="which shipped map: made by the paper's angle refinement or angle+length",
     )
     draw.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
+    draw.add_argument(
+        "--controller",
+        choices=["cpg", "ik"],
+        default="cpg",
+        help="one CPG action per line (the paper), or the IK point-to-point baseline",
+    )
     draw.add_argument("--width", type=int, default=480, help="video width")
     draw.add_argument("--height", type=int, default=360, help="video height")
     draw.add_argument("--out", type=Path, default=Path("runs/draw"))
+
+    bench = sub.add_parser("bench", help="speed and accuracy figures in one run; CPG vs IK drawing")
+    bench.add_argument("--quick", action="store_true", help="a CI-sized run (under a minute)")
+    bench.add_argument("--out", type=Path, default=Path("runs/bench"))
 
     demo = sub.add_parser("demo", help="the main job: draw the paper's letters A, X, Y, Z with the shipped map")
     demo.add_argument("--letters", nargs="+", default=["A", "X", "Y", "Z"], help="built-in figures to draw")
@@ -130,6 +140,10 @@ def main(argv: list[str] | None = None) -> int:
             from scripts.draw import run_draw
 
             return run_draw(args)
+        if args.command == "bench":
+            from scripts.bench import run_bench
+
+            return run_bench(args)
         if args.command == "demo":
             from scripts.demo import run_demo
 

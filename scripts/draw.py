@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 import assets
+from envs.ik_baseline import ik_line
 from envs.nao_draw_line_v0 import NaoDrawLineEnv
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from perception import perceive
@@ -153,33 +154,10 @@ def run_draw(args: argparse.Namespace) -> int:
             )
             continue
         angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
-        t0 = time.perf_counter()
-        q_start = cal.joints_for(to_frame(a, sheet_mm, _cal_sheet(cal)))
-        alpha = cmap.plan(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length)
-        t_plan += time.perf_counter() - t0
-        film.transfer(q_start)
-        t0 = time.perf_counter()
-        env.reset(options={"start_joint_rad": q_start, "target": (angle, length), "keep_ink": True})
-        _, _, _, _, info = env.step(alpha)
-        t_sim += time.perf_counter() - t0
-        film.frames += env.render()
-        film.q = info_q(env)
-        strokes.append(
-            {
-                "line": i,
-                "alpha_star": alpha.tolist(),
-                "start_joint_rad": q_start.tolist(),
-                "trace_mm": info["trace_mm"].tolist(),
-                "angle_deg": info["angle_deg"],
-                "length_mm": info["length_mm"],
-                "target_start_mm": a.tolist(),
-                "target_end_mm": b.tolist(),
-                "angle_error_deg": info["angle_error_deg"],
-                "length_error_mm": info["length_error_mm"],
-                "straightness_mm": info["straightness_mm"],
-                "joint_limit_hit": info["joint_limit_hit"],
-            }
-        )
+        stroke, plan_s, sim_s = draw_line(env, film, args.controller, cmap, cal, sheet_mm, a, b, angle, length)
+        stroke["line"] = i
+        strokes.append(stroke)
+        t_plan, t_sim = t_plan + plan_s, t_sim + sim_s
     timing["plan"], timing["simulate"] = t_plan, t_sim
     for w in warnings:
         print(f"warning: {w}")
@@ -196,7 +174,7 @@ def run_draw(args: argparse.Namespace) -> int:
         "strokes": strokes,
         "metrics": drawing_metrics(ink, detected),
         "timing_s": timing,
-        "controller": "cpg",
+        "controller": args.controller,
         "method": cmap.method,
         "warnings": warnings,
     }
@@ -213,6 +191,51 @@ def run_draw(args: argparse.Namespace) -> int:
     print(f"wrote {out}/result.json, drawing.mp4, drawing.gif, final.png, camera.png, compare.png")
     env.close()
     return 0
+
+
+def draw_line(env, film: Film, controller: str, cmap, cal, sheet_mm, a, b, angle: float, length: float):
+    """One line: start joints from the calibration, one CPG action (or IK waypoints), physics, film."""
+    t0 = time.perf_counter()
+    q_start = cal.joints_for(to_frame(a, sheet_mm, _cal_sheet(cal)))
+    if controller == "cpg":
+        alpha, commands = cmap.plan(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length), 1
+    else:
+        ik = ik_line(env.sheet, a, b, env.sim.n_steps)
+        alpha, commands = None, ik.commands
+    plan_s = time.perf_counter() - t0
+    film.transfer(q_start)
+    t0 = time.perf_counter()
+    env.reset(options={"start_joint_rad": q_start, "target": (angle, length), "keep_ink": True})
+    _, _, _, _, info = env.step(alpha) if controller == "cpg" else env.stroke_targets(ik.targets)
+    sim_s = time.perf_counter() - t0
+    film.frames += env.render()
+    film.q = info_q(env)
+    stroke = {
+        "alpha_star": None if alpha is None else alpha.tolist(),
+        "start_joint_rad": q_start.tolist(),
+        "trace_mm": info["trace_mm"].tolist(),
+        "angle_deg": info["angle_deg"],
+        "length_mm": info["length_mm"],
+        "target_start_mm": a.tolist(),
+        "target_end_mm": b.tolist(),
+        "angle_error_deg": info["angle_error_deg"],
+        "length_error_mm": info["length_error_mm"],
+        "straightness_mm": info["straightness_mm"],
+        "joint_limit_hit": info["joint_limit_hit"],
+        "commands": commands,
+        "plan_s": plan_s,
+        "jerk_m2_s6": mean_squared_jerk(info["trace_mm"], env.model.opt.timestep),
+    }
+    return stroke, plan_s, sim_s
+
+
+def mean_squared_jerk(trace_mm, dt: float) -> float:
+    """Mean squared jerk of the pen tip along the ink, (m/s^3)^2, third differences at the physics step."""
+    p = np.asarray(trace_mm, float) / 1000.0
+    if len(p) < 4:
+        return float("nan")
+    jerk = np.diff(p, n=3, axis=0) / dt**3
+    return float(np.mean(np.sum(jerk**2, axis=1)))
 
 
 def _cal_sheet(cal: Calibration) -> tuple[float, float]:

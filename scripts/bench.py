@@ -1,0 +1,151 @@
+"""`cpgdraw bench`: every speed and accuracy figure in one run, and the CPG vs IK comparison."""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+
+from envs.simulator import StrokeSimulator
+from scripts.bench_env import env_speed
+from scripts.io import read_json, write_json
+
+
+def ga_speed(n_targets: int) -> dict:
+    from transfer.acquisition import GAConfig, acquire_line
+
+    sim = StrokeSimulator()
+    targets = [((30.0, 30.0), a, 15.0) for a in (0.0, 45.0, 90.0, 135.0, 180.0, -135.0, -90.0, -45.0)][:n_targets]
+    runs = [acquire_line(sim, s, a, length, GAConfig(), seed=i) for i, (s, a, length) in enumerate(targets)]
+    return {
+        "targets": len(runs),
+        "seconds_per_target_median": float(np.median([r.seconds for r in runs])),
+        "evaluations_per_target_median": float(np.median([r.evaluations for r in runs])),
+    }
+
+
+def learning_speed(samples: int) -> dict:
+    import assets
+    from transfer.learning import LearnConfig, Learner
+
+    sim = StrokeSimulator()
+    learner = Learner(sim, LearnConfig(method="angle+length"), seed=0)
+    entries = read_json(assets.path("acquisition.json"))["entries"]
+    by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == [30.0, 30.0]}
+    learner.refine(np.array([30.0, 30.0]), np.array([by[tuple(t)] for t in learner.targets.tolist()]), "ga")
+    t0 = time.perf_counter()
+    for i in range(1, samples):
+        learner.learn_sample(i)
+    return {"samples": samples - 1, "seconds_per_sample": (time.perf_counter() - t0) / max(1, samples - 1)}
+
+
+def perception_speed() -> dict:
+    from perception import extract_lines
+    from perception.patterns import figure_lines, render_pattern
+    from scripts.views import camera_view
+
+    images = [camera_view(render_pattern(figure_lines(n))) for n in "AXYZ"]
+    times = []
+    for image in images * 3:
+        t0 = time.perf_counter()
+        extract_lines(image)
+        times.append(time.perf_counter() - t0)
+    return {"images": len(times), "ms_per_image_median": 1000 * float(np.median(times)), "size": "640x480"}
+
+
+def draw_comparison(letters, out: Path) -> dict:
+    from scripts.cli import build_parser
+    from scripts.draw import run_draw
+
+    rows = {}
+    for controller in ("cpg", "ik"):
+        for letter in letters:
+            folder = out / f"{controller}_{letter}"
+            args = build_parser().parse_args(
+                [
+                    "draw",
+                    "--figure",
+                    letter,
+                    "--controller",
+                    controller,
+                    "--width",
+                    "160",
+                    "--height",
+                    "120",
+                    "--out",
+                    str(folder),
+                ]
+            )
+            t0 = time.perf_counter()
+            run_draw(args)
+            seconds = time.perf_counter() - t0
+            res = read_json(folder / "result.json")
+            strokes = res["strokes"]
+            rows[f"{controller}:{letter}"] = {
+                **res["metrics_vs_figure"],
+                "jerk_m2_s6": float(np.mean([s["jerk_m2_s6"] for s in strokes])),
+                "commands_per_line": float(np.mean([s["commands"] for s in strokes])),
+                "plan_ms_per_line": 1000 * float(np.mean([s["plan_s"] for s in strokes])),
+                "seconds": seconds,
+            }
+    return rows
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    t_start = time.perf_counter()
+    quick = args.quick
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    letters = ["A", "X"] if quick else ["A", "X", "Y", "Z"]
+    print("benchmarking the env ...", flush=True)
+    result = {"quick": quick, "python": platform.python_version()}
+    result["env"] = env_speed(64, 2 if quick else 5)
+    print("GA ...", flush=True)
+    result["ga"] = ga_speed(2 if quick else 8)
+    print("learning ...", flush=True)
+    result["learning"] = learning_speed(10 if quick else 50)
+    print("perception ...", flush=True)
+    result["perception"] = perception_speed()
+    print("drawing (CPG and IK) ...", flush=True)
+    result["drawing"] = draw_comparison(letters, out / "draw")
+    result["peak_memory_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    result["duration_s"] = time.perf_counter() - t_start
+    write_json(out / "bench.json", result)
+    print_table(result, letters)
+    print(f"wrote {out / 'bench.json'}")
+    return 0
+
+
+def print_table(r: dict, letters) -> None:
+    e = r["env"]
+    print(f"\nmachine: {e['machine']} ({e['threads']} rollout threads)")
+    print(f"raw mujoco.rollout          {e['raw_rollout_steps_per_s']:>12,.0f} steps/s")
+    print(
+        f"vector env (64 strokes)     {e['vector_env_strokes_per_s']:>12,.1f} strokes/s = "
+        f"{e['vector_env_steps_per_s']:,.0f} steps/s, ratio to raw {e['vector_to_raw_ratio']:.3f}"
+    )
+    print(f"single env benchmark_step   {e['single_env_strokes_per_s']:>12,.1f} strokes/s")
+    print(
+        f"GA                          {r['ga']['seconds_per_target_median']:>12.2f} s/target "
+        f"({r['ga']['evaluations_per_target_median']:.0f} evaluations)"
+    )
+    print(f"learning                    {r['learning']['seconds_per_sample']:>12.3f} s/sample")
+    print(f"extract_lines               {r['perception']['ms_per_image_median']:>12.1f} ms/image (640x480)")
+    cpg_s = np.mean([r["drawing"][f"cpg:{x}"]["seconds"] for x in letters])
+    print(f"drawing one letter (CPG)    {cpg_s:>12.2f} s (small video)")
+    print(f"peak memory                 {r['peak_memory_mb']:>12.0f} MB; whole bench {r['duration_s']:.0f} s")
+    print(
+        f"\n{'letter':7}{'ctrl':5}{'coverage':>9}{'precision':>10}{'chamfer':>9}{'jerk (m/s^3)^2':>16}"
+        f"{'commands/line':>14}{'plan ms/line':>13}"
+    )
+    for key, row in r["drawing"].items():
+        controller, letter = key.split(":")
+        print(
+            f"{letter:7}{controller:5}{100 * row['coverage']:8.1f}%{100 * row['precision']:9.1f}%"
+            f"{row['chamfer_mm']:7.2f}mm{row['jerk_m2_s6']:16.3g}{row['commands_per_line']:14.1f}"
+            f"{row['plan_ms_per_line']:13.3f}"
+        )
