@@ -74,6 +74,7 @@ class StrokeSimulator:
         self.times = np.arange(self.n_steps) * dt  # ctrl of step k acts from t_k = k dt (t = 0: pulse onset)
         self.nstate = mujoco.mj_stateSize(self.model, FULL)
         self._scratch = mujoco.MjData(self.model)
+        self._buffers: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.tip_radius_mm = 1000.0 * float(self.model.geom_size[self.model.geom("pen_tip").id, 0])
         cpg.joint_offsets(np.zeros(1), self.times, config.pattern, config.cpg)  # fill the RG cache once
 
@@ -94,10 +95,18 @@ class StrokeSimulator:
         return out
 
     def _rollout(self, states: np.ndarray, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        n = len(states)
+        """One multi-threaded rollout into reused output buffers (valid until the next call)."""
+        n, nstep = ctrl.shape[:2]
+        key = (n, nstep)
+        if key not in self._buffers:
+            if len(self._buffers) > 8:
+                self._buffers.clear()
+            self._buffers[key] = (np.empty((n, nstep, self.nstate)), np.empty((n, nstep, self.model.nsensordata)),
+                                  np.zeros((n, self.model.nv)))
+        state, sensordata, warm = self._buffers[key]
         # zero warm start for every rollout: results must not depend on what a thread ran before
-        warm = np.zeros((n, self.model.nv))
-        return self._pool.rollout(self.model, self._datas, states, ctrl, initial_warmstart=warm)
+        return self._pool.rollout(self.model, self._datas, np.ascontiguousarray(states), np.ascontiguousarray(ctrl),
+                                  initial_warmstart=warm, state=state, sensordata=sensordata)
 
     def settle(self, q_start: np.ndarray, readout: bool = False):
         """Pose the arm at q_start (n, 2) and let the pen settle on the board; returns states (n, nstate),
@@ -170,7 +179,7 @@ class StrokeSimulator:
             final_qroll=q_roll[:, -1].copy(),
             final_tip_mm=tip_mm[:, -1].copy(),
             sim_steps=self.n_steps,
-            states=state if record else None,
+            states=state.copy() if record else None,
             inked=inked if record else None,
             tip_mm=tip_mm if record else None,
         )

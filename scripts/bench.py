@@ -103,7 +103,7 @@ def run_bench(args: argparse.Namespace) -> int:
     letters = ["A", "X"] if quick else ["A", "X", "Y", "Z"]
     print("benchmarking the env ...", flush=True)
     result = {"quick": quick, "python": platform.python_version()}
-    result["env"] = env_speed(64, 2 if quick else 5)
+    result["env"] = env_speed(64, 3 if quick else 9)
     print("GA ...", flush=True)
     result["ga"] = ga_speed(2 if quick else 8)
     print("learning ...", flush=True)

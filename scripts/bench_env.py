@@ -38,7 +38,6 @@ def env_speed(n: int = 64, repeats: int = 5) -> dict:
     venv.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-0.04, 0.04, size=(n, 2))
     venv.step(actions)  # warm-up
-    t_vec = best_of(lambda: venv.step(actions), repeats)
     sim = venv.unwrapped.sim
     steps_per_stroke = sim.n_steps + sim.settle_steps
 
@@ -52,7 +51,11 @@ def env_speed(n: int = 64, repeats: int = 5) -> dict:
     with rollout.Rollout(nthread=sim.nthread) as pool:
         run = lambda: pool.rollout(model, datas, states, ctrl, state=state_out, sensordata=sens_out)  # noqa: E731
         run()
-        t_raw = best_of(run, repeats)
+        # interleaved, best of each: a burst of load on the shared host then hits both sides alike
+        t_vec, t_raw = np.inf, np.inf
+        for _ in range(repeats):
+            t_vec = min(t_vec, best_of(lambda: venv.step(actions), 1))
+            t_raw = min(t_raw, best_of(run, 1))
     single = gym.make(envs.ENV_ID)
     single_sps = benchmark_step(single, target_duration=3 if repeats > 2 else 1, seed=0)
     venv.close()
@@ -73,7 +76,7 @@ def env_speed(n: int = 64, repeats: int = 5) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--strokes", type=int, default=64)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=9)
     args = parser.parse_args()
     r = env_speed(args.strokes, args.repeats)
     print(f"machine: {r['machine']}; {r['steps_per_stroke']} physics steps per stroke (stroke + settle)")
