@@ -101,12 +101,22 @@ class StrokeSimulator:
         if key not in self._buffers:
             if len(self._buffers) > 8:
                 self._buffers.clear()
-            self._buffers[key] = (np.empty((n, nstep, self.nstate)), np.empty((n, nstep, self.model.nsensordata)),
-                                  np.zeros((n, self.model.nv)))
+            self._buffers[key] = (
+                np.empty((n, nstep, self.nstate)),
+                np.empty((n, nstep, self.model.nsensordata)),
+                np.zeros((n, self.model.nv)),
+            )
         state, sensordata, warm = self._buffers[key]
         # zero warm start for every rollout: results must not depend on what a thread ran before
-        return self._pool.rollout(self.model, self._datas, np.ascontiguousarray(states), np.ascontiguousarray(ctrl),
-                                  initial_warmstart=warm, state=state, sensordata=sensordata)
+        return self._pool.rollout(
+            self.model,
+            self._datas,
+            np.ascontiguousarray(states),
+            np.ascontiguousarray(ctrl),
+            initial_warmstart=warm,
+            state=state,
+            sensordata=sensordata,
+        )
 
     def settle(self, q_start: np.ndarray, readout: bool = False):
         """Pose the arm at q_start (n, 2) and let the pen settle on the board; returns states (n, nstate),

@@ -29,8 +29,8 @@ from perception.camera import camera_pose, find_red_blob
 from perception.homography import rectifier
 from perception.markers import find_markers
 from scripts.io import write_json
+from scripts.views import REST_RAD
 
-REST_RAD = (1.3, -0.05)  # the arm swung out of the camera's view
 SIZE = (640, 480)
 
 

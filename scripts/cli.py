@@ -9,10 +9,8 @@ from pathlib import Path
 
 from envs.measure import PAPER_ANGLES_DEG
 
-DEFAULT_STARTS = (
-    (30.0, 30.0),
-    (15.0, 45.0),
-)  # the sheet centre and one near a corner (every 25 mm line from it stays in reach)
+# the sheet centre and one near a corner (every 25 mm line from it stays in reach)
+DEFAULT_STARTS = ((30.0, 30.0), (15.0, 45.0))
 
 
 def run_dir(command: str, seed: int) -> Path:
@@ -100,6 +98,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--quick", action="store_true", help="a CI-sized run (under a minute)")
     bench.add_argument("--out", type=Path, default=Path("runs/bench"))
 
+    figs = sub.add_parser("figures", help="the paper's Figures 2, 4, 5, 6 and 8 from our data")
+    figs.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: shipped)")
+    figs.add_argument("--learning", type=Path, default=None, help="learning.json (default: the shipped map's)")
+    figs.add_argument("--no-drawing", action="store_true", help="skip Figure 8 (it draws A, X, Y, Z)")
+    figs.add_argument("--out", type=Path, default=Path("runs/figures"))
+
     demo = sub.add_parser("demo", help="the main job: draw the paper's letters A, X, Y, Z with the shipped map")
     demo.add_argument("--letters", nargs="+", default=["A", "X", "Y", "Z"], help="built-in figures to draw")
     demo.add_argument(
@@ -144,6 +148,10 @@ def main(argv: list[str] | None = None) -> int:
             from scripts.bench import run_bench
 
             return run_bench(args)
+        if args.command == "figures":
+            from scripts.figures import run_figures
+
+            return run_figures(args)
         if args.command == "demo":
             from scripts.demo import run_demo
 

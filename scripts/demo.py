@@ -15,14 +15,13 @@ import numpy as np
 import assets
 import envs
 from scripts.io import read_json, write_json
-
-REST_POSTURE_RAD = (1.3, -0.05)  # LShoulderRoll, LElbowRoll: the arm swung out of the camera's view
+from scripts.views import REST_RAD
 
 
 def render_arm_at_rest(env, camera: str = "top") -> np.ndarray:
     """The sheet with its ink, the arm moved aside (kinematics only: the ink is already laid)."""
     data = env.data
-    data.qpos[env.sim.physics.roll_qpos] = REST_POSTURE_RAD
+    data.qpos[env.sim.physics.roll_qpos] = REST_RAD
     mujoco.mj_kinematics(env.model, data)
     return env.renderer.render(data, camera)
 

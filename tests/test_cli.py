@@ -205,3 +205,18 @@ def test_bench_quick(tmp_path):
     assert set(bench["drawing"]) == {"cpg:A", "cpg:X", "ik:A", "ik:X"}
     assert bench["drawing"]["ik:A"]["commands_per_line"] > 1 and bench["drawing"]["cpg:A"]["commands_per_line"] == 1
     assert "ratio to raw" in r.stdout and "jerk" in r.stdout
+
+
+def test_figures_from_shipped_data(tmp_path):
+    r = cpgdraw("figures", "--no-drawing", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    for name in ("fig2_acquisition", "fig4_initial_errors", "fig5_errors_per_angle", "fig6_mean_error"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+    r = cpgdraw("figures", "--no-drawing", "--learning", str(tmp_path / "none.json"), "--out", str(tmp_path))
+    assert r.returncode == 2 and "does not exist" in r.stderr
+
+
+def test_every_command_has_help():
+    for command in ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo"):
+        r = cpgdraw(command, "--help")
+        assert r.returncode == 0 and "usage: cpgdraw " + command in r.stdout
