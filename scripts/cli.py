@@ -113,6 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
     demo.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
+    demo.add_argument("--start-mm", type=float, nargs=2, default=None, metavar=("X", "Y"),
+                      help="which start of the acquisition file (default: its first)")
     demo.add_argument("--width", type=int, default=480)
     demo.add_argument("--height", type=int, default=360)
     demo.add_argument("--out", type=Path, default=Path("runs/demo"))
@@ -156,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
             from scripts.demo import run_demo
 
             return run_demo(args)
-    except ValueError as e:
+    except (ValueError, OSError) as e:  # bad input or a missing file: one line, no traceback
         print(f"cpgdraw {args.command}: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

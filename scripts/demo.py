@@ -1,6 +1,7 @@
 """`cpgdraw demo`: the main job with shipped defaults: draw the paper's letters A, X, Y, Z (Figure 8).
 
-`--directions` draws instead the 8 paper directions from the sheet centre with the shipped GA alphas.
+`--directions` draws instead the 8 paper directions from one start with GA alphas (default: the shipped
+acquisition's first start, the sheet centre).
 """
 
 from __future__ import annotations
@@ -65,9 +66,11 @@ def run_demo(args: argparse.Namespace) -> int:
 def run_directions(args: argparse.Namespace) -> int:
     path = args.acquisition or assets.path("acquisition.json")
     data = read_json(path)
-    entries = [e for e in data.get("entries", []) if e["length_mm"] == args.length and e["start_mm"] == [30.0, 30.0]]
+    entries = data.get("entries", []) if isinstance(data, dict) else []
+    start = list(args.start_mm) if args.start_mm else (entries[0]["start_mm"] if entries else None)
+    entries = [e for e in entries if e["length_mm"] == args.length and e["start_mm"] == start]
     if not entries:
-        raise ValueError(f"{path} has no lines of {args.length:g} mm from the sheet centre; run `cpgdraw acquire`")
+        raise ValueError(f"{path} has no lines of {args.length:g} mm from {start}; run `cpgdraw acquire`")
     env = gym.make(envs.ENV_ID, render_mode="rgb_array_list", width=args.width, height=args.height).unwrapped
     frames, strokes = [], []
     for i, e in enumerate(entries):
