@@ -48,7 +48,7 @@ def run_acquire(args: argparse.Namespace) -> int:
     targets = [(s, a, length) for s in starts for length in args.lengths for a in args.angles]
     entries: list[dict] = []
     meta = {
-        "command": "cpgdraw acquire",
+        "command": "cpgdraw " + " ".join(args.argv),
         "seed": args.seed,
         "ga": dataclasses.asdict(config),
         "sheet_mm": [sim.sheet.width_mm, sim.sheet.height_mm],

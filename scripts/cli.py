@@ -113,8 +113,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
     demo.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
-    demo.add_argument("--start-mm", type=float, nargs=2, default=None, metavar=("X", "Y"),
-                      help="which start of the acquisition file (default: its first)")
+    demo.add_argument(
+        "--start-mm",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("X", "Y"),
+        help="which start of the acquisition file (default: its first)",
+    )
     demo.add_argument("--width", type=int, default=480)
     demo.add_argument("--height", type=int, default=360)
     demo.add_argument("--out", type=Path, default=Path("runs/demo"))
@@ -127,6 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "acquire":
             from scripts.acquire import run_acquire
 
+            args.argv = list(argv if argv is not None else sys.argv[1:])
             return run_acquire(args)
         if args.command == "learn":
             from scripts.learn import run_learn
