@@ -48,9 +48,14 @@ def ik_guess(sim: StrokeSimulator, q_start: np.ndarray, start_mm, angle_deg: flo
     a = np.radians(angle_deg)
     end = np.asarray(start_mm, dtype=float) + length_mm * np.array([np.cos(a), np.sin(a)])
     dq = sim.sheet.joints_for(end) - q_start
+    return np.sign(dq) * alpha_for_offset(sim, np.abs(dq))
+
+
+def alpha_for_offset(sim: StrokeSimulator, offset_rad: np.ndarray) -> np.ndarray:
+    """|alpha*| whose CPG offset at the stroke's end equals offset_rad (it grows monotonically with |alpha*|)."""
     grid = np.linspace(0.0, 1.0, 2001)
     final_offset = cpg.joint_offsets(grid, sim.times, sim.config.pattern, sim.config.cpg)[:, -1]
-    return np.sign(dq) * np.interp(np.abs(dq), final_offset, grid)
+    return np.interp(offset_rad, final_offset, grid)
 
 
 def initial_population(problem: LineProblem, guess: np.ndarray, config: GAConfig, rng: np.random.Generator):
@@ -75,9 +80,7 @@ def alpha_bounds(sim: StrokeSimulator, max_line_mm: float = 40.0, margin: float 
     q0 = planar_ik(sim.sheet.to_torso(starts))[:, None, :]
     q1 = planar_ik(sim.sheet.to_torso(ends))
     need = np.nanmax(np.abs(q1 - q0).reshape(-1, 2), axis=0) * margin
-    grid = np.linspace(0.0, 1.0, 2001)
-    final_offset = cpg.joint_offsets(grid, sim.times, sim.config.pattern, sim.config.cpg)[:, -1]
-    return np.interp(need, final_offset, grid)
+    return alpha_for_offset(sim, need)
 
 
 class LineProblem(Problem):
