@@ -1,6 +1,14 @@
-"""Shipped MJCF models and data files; `path(name)` locates one."""
+"""Shipped MJCF models and data files, and how every cpgdraw data file is read and written.
+
+`path(name)` locates a shipped file; `write_json` / `read_json` / `load_format` are the one way artifacts
+are written (atomically) and read (format and version checked); `CpgdrawError` is the one error type
+for bad input.
+"""
 
 from pathlib import Path
+
+from assets.errors import CpgdrawError
+from assets.io import atomic_write, load_format, publish, read_json, write_json
 
 ASSETS_DIR = Path(__file__).resolve().parent
 
@@ -11,3 +19,6 @@ def path(name: str) -> Path:
     if not p.exists():
         raise FileNotFoundError(f"asset {name!r} not found in {ASSETS_DIR}")
     return p
+
+
+__all__ = ["ASSETS_DIR", "CpgdrawError", "atomic_write", "load_format", "path", "publish", "read_json", "write_json"]

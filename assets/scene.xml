@@ -43,7 +43,8 @@
       <!-- visual surface; xyaxes align its local frame with the sheet frame so the texture maps 1:1 -->
       <geom name="paper" type="box" size="0.08 0.08 0.005" pos="0 0 -0.005" xyaxes="0 -1 0 1 0 0"
             material="paper" contype="0" conaffinity="0" group="1"/>
-      <geom name="table" type="box" size="0.2 0.25 0.01" pos="0 0 -0.02" material="table"
+      <!-- the table, visual only: from 5 cm in front of the torso outwards -->
+      <geom name="table" type="box" size="0.15 0.25 0.01" pos="0.025 0 -0.02" material="table"
             contype="0" conaffinity="0" group="1"/>
       <!-- sheet frame: x = torso -y, y = torso +x, z up. Positions are set for a 60 x 60 mm sheet. -->
       <site name="sheet_origin" pos="-0.030 0.030 0" xyaxes="0 -1 0 1 0 0" size="0.001" group="4"/>
@@ -62,7 +63,12 @@
          HeadYaw and HeadPitch are fixed in this scene (values inside NAO limits +-2.0857, -0.672..0.5149). -->
     <body name="HeadYaw" pos="0 0 0.1265" axisangle="0 0 1 0.475">
       <body name="HeadPitch" axisangle="0 1 0 0.0">
-        <geom class="visual" type="sphere" size="0.055" pos="-0.005 0 0.05" rgba="0.9 0.9 0.92 0.25"/>
+        <!-- NAO's head (visual only): white shell, grey face and eyes, just behind the cameras -->
+        <geom class="visual" type="sphere" size="0.055" pos="-0.012 0 0.055"/>
+        <geom class="grey" type="ellipsoid" size="0.01 0.04 0.025" pos="0.038 0 0.062"/>
+        <geom class="grey" type="cylinder" size="0.022 0.058" pos="-0.012 0 0.055" euler="1.5708 0 0"/>
+        <geom class="visual" type="sphere" size="0.009" pos="0.046 0.022 0.068" rgba="0.15 0.3 0.8 1"/>
+        <geom class="visual" type="sphere" size="0.009" pos="0.046 -0.022 0.068" rgba="0.15 0.3 0.8 1"/>
         <body name="CameraBottom" pos="0.05071 0 0.01774" axisangle="0 1 0 0.6929">
           <!-- NAO camera looks along the body's +x; vertical field of view 43.7 deg, 640 x 480 native -->
           <camera name="nao_bottom" xyaxes="0 -1 0 0 0 1" fovy="43.7"/>
@@ -72,7 +78,10 @@
 
     <!-- facing the robot across the table (the sheet appears upside down, as to a person sitting there) -->
     <camera name="overview" pos="0.28 0.09 0.22" xyaxes="0 1 0 -0.864 0 0.504" fovy="32"/>
-    <!-- straight down onto the sheet, sheet x to the right and sheet y up: for pictures of the drawing -->
+    <!-- from the front side, framing the whole robot and the board (as the paper's Figure 8 photos) -->
+    <camera name="front" pos="0.50 -0.22 0.30" xyaxes="0.5450 0.8384 0 -0.3892 0.2530 0.8858" fovy="45"/>
+    <!-- straight down onto the sheet, sheet x to the right and sheet y up: for pictures of the drawing and the
+         film's close-up (rendered with the robot's shell, geom group 2, hidden: the pen, group 1, stays) -->
     <camera name="top" pos="0.175 0.09 0.30" xyaxes="0 -1 0 1 0 0" fovy="16"/>
   </worldbody>
 

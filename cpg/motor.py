@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from assets.errors import CpgdrawError
 from cpg.patterns import RGPattern
 from cpg.rhythm import RGConfig, rg_response
 
@@ -57,9 +58,9 @@ def joint_offsets(
     """
     alpha_star = np.asarray(alpha_star, dtype=float)
     if alpha_star.ndim != 1:
-        raise ValueError(f"alpha_star must be 1-D, got shape {alpha_star.shape}")
+        raise CpgdrawError(f"alpha_star must be 1-D, got shape {alpha_star.shape}")
     if not np.all(np.isfinite(alpha_star)):
-        raise ValueError("alpha_star must be finite")
+        raise CpgdrawError("alpha_star must be finite")
     v_plus, v_minus = rg_response(times, pattern, config.rg)
     positive = (alpha_star >= 0.0)[:, None]
     v_flexor = np.where(positive, v_plus, v_minus)  # the flexor gets +I when alpha* > 0 (eq 8)
@@ -85,7 +86,7 @@ def joint_targets(
     alpha_star = np.atleast_2d(np.asarray(alpha_star, dtype=float))
     q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
     if alpha_star.shape != q_start.shape:
-        raise ValueError(f"alpha_star {alpha_star.shape} and q_start {q_start.shape} must have the same shape")
+        raise CpgdrawError(f"alpha_star {alpha_star.shape} and q_start {q_start.shape} must have the same shape")
     n, n_joints = alpha_star.shape
     offsets = joint_offsets(alpha_star.reshape(-1), times, pattern, config)  # (n * n_joints, T)
     offsets = offsets.reshape(n, n_joints, -1).transpose(0, 2, 1)

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from assets.errors import CpgdrawError
+
 
 @dataclass(frozen=True)
 class RGPattern:
@@ -49,4 +51,4 @@ def get_pattern(pattern: str | RGPattern) -> RGPattern:
     try:
         return PATTERNS[pattern]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown RG pattern {pattern!r}; valid: {', '.join(PATTERNS)}") from None
+        raise CpgdrawError(f"unknown RG pattern {pattern!r}; valid: {', '.join(PATTERNS)}") from None

@@ -12,6 +12,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from assets.errors import CpgdrawError
 from cpg.patterns import RGPattern, get_pattern
 
 
@@ -55,9 +56,9 @@ def _rk4(state: np.ndarray, i_inj: np.ndarray, h: float, n: int, cell: RGPattern
 def _validate_times(times: np.ndarray) -> np.ndarray:
     times = np.asarray(times, dtype=float)
     if times.ndim != 1 or times.size == 0:
-        raise ValueError(f"times must be a non-empty 1-D array, got shape {times.shape}")
+        raise CpgdrawError(f"times must be a non-empty 1-D array, got shape {times.shape}")
     if not np.all(np.isfinite(times)) or times.min() < 0.0:
-        raise ValueError("times must be finite and >= 0 (t = 0 is the onset of the current pulse)")
+        raise CpgdrawError("times must be finite and >= 0 (t = 0 is the onset of the current pulse)")
     return times
 
 

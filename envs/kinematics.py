@@ -26,6 +26,7 @@ JOINT_LIMITS = {
 ROLL_JOINTS = ("LShoulderRoll", "LElbowRoll")
 ROLL_LOW = np.array([JOINT_LIMITS[j][0] for j in ROLL_JOINTS])
 ROLL_HIGH = np.array([JOINT_LIMITS[j][1] for j in ROLL_JOINTS])
+HOME_ROLL_RAD = (np.radians(20.0), np.radians(-55.0))  # the authors' start posture (LShoulderRoll, LElbowRoll)
 DRAWING_POSTURE = {"LShoulderPitch": 0.0, "LElbowYaw": 0.0, "LWristYaw": -np.pi / 2}
 
 _LINK1 = ELBOW_OFFSET[:2]

@@ -7,14 +7,12 @@ from typing import Any
 import gymnasium as gym
 import mujoco
 import numpy as np
-from gymnasium import spaces
 
-from envs.measure import PAPER_ANGLES_DEG
-from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, make_sheet
-from envs.simulator import ALPHA_MAX, FULL, StrokeBatch, StrokeConfig, StrokeSimulator
+from assets.errors import CpgdrawError
+from envs.episode import DEFAULT_LENGTHS_MM, batch_info, check_alphas, make_spaces, observation, parse_options, row_info
+from envs.scene import DEFAULT_SHEET_MM, make_sheet
+from envs.simulator import FULL, StrokeBatch, StrokeConfig, StrokeSimulator
 
-OPTION_KEYS = ("start_mm", "start_joint_rad", "target", "keep_ink")
-DEFAULT_LENGTHS_MM = (15.0, 25.0)
 CAMERAS = ("overview", "nao_bottom", "top")
 
 
@@ -114,22 +112,23 @@ class NaoDrawLineEnv(gym.Env):
         height: int = 360,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
+            raise CpgdrawError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
         if duration_s <= 0 or settle_s <= 0:
-            raise ValueError("duration_s and settle_s must be > 0 seconds")
+            raise CpgdrawError("duration_s and settle_s must be > 0 seconds")
         self.render_mode, self.camera = render_mode, camera
         self.lengths_mm = tuple(float(v) for v in lengths_mm)
         self.sim = StrokeSimulator(make_sheet(sheet_mm), StrokeConfig(duration_s, settle_s, pattern), nthread=1)
         self.sheet = self.sim.sheet
         if camera not in CAMERAS:
-            raise ValueError(f"camera {camera!r} not in {CAMERAS}")
+            raise CpgdrawError(f"camera {camera!r} not in {CAMERAS}")
         self.action_space, self.observation_space = make_spaces()
         self._width, self._height = width, height
         self._renderer = None
         self._frames: list[np.ndarray] = []
         self._data = mujoco.MjData(self.model)
-        self._state = self.sim.posed_states(self.sheet.joints_for(np.array([30.0, 30.0])))[0]
-        self._tip, self._qroll = np.array([30.0, 30.0]), self.sheet.joints_for(np.array([30.0, 30.0]))
+        centre = self.sheet.centre_mm  # until the first reset: the pen at the sheet's centre
+        self._state = self.sim.posed_states(self.sheet.joints_for(centre))[0]
+        self._tip, self._qroll = centre, self.sheet.joints_for(centre)
         self._q_start = np.zeros(2)
         self._target = np.array([0.0, self.lengths_mm[0]])
 
@@ -147,31 +146,23 @@ class NaoDrawLineEnv(gym.Env):
     # -- episode ------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - set(OPTION_KEYS)
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(OPTION_KEYS)}")
-        q_start = self._start_joints(options)
-        self._target = self._parse_target(options.get("target"))
-        self._q_start = q_start
-        states, tip, q = self.sim.settle(q_start[None], readout=True)
+        episode = parse_options(options, None, self.sim, self.np_random, self.lengths_mm)
+        self._q_start, self._target = episode.q_start[0], episode.targets[0]
+        states, tip, q = self.sim.settle(self._q_start[None], readout=True)
         self._state, self._tip, self._qroll = states[0], tip[0], q[0]
         self._frames = []
-        if self._renderer is not None and not options.get("keep_ink", False):
+        if self._renderer is not None and not episode.keep_ink:
             self._renderer.clear_ink()
         if self.render_mode == "rgb_array_list":
             self._frames.append(self._render_state(self._state))
-        return self._obs(), {"start_joint_rad": q_start.copy(), "target": self._target.copy()}
+        return self._obs(), {"start_joint_rad": self._q_start.copy(), "target": self._target.copy()}
 
     def step(self, action):
-        action = np.asarray(action, dtype=np.float64).reshape(-1)
-        if action.shape != (2,) or not np.all(np.isfinite(action)):
-            raise ValueError(f"action must be 2 finite signed alphas, got {action!r}")
-        alpha = np.clip(action, self.action_space.low, self.action_space.high)
+        alpha, clipped = check_alphas(np.asarray(action, dtype=np.float64).reshape(-1), (2,), self.action_space)
         record = self.render_mode is not None
         batch = self.sim.run(self._state[None], self._q_start[None], alpha[None], self._target[None], record=record)
         info = self._finish(batch)
-        info["action_clipped"] = bool(np.any(alpha != action))
+        info["action_clipped"] = bool(clipped[0])
         info["alpha_star"] = alpha.copy()
         reward = -(info["f1"] + info["f2"])
         return self._obs(), float(reward), True, False, info
@@ -189,7 +180,7 @@ class NaoDrawLineEnv(gym.Env):
         return self._obs(), float(-(info["f1"] + info["f2"])), True, False, info
 
     def _finish(self, batch: StrokeBatch) -> dict[str, Any]:
-        info = stroke_info(batch, 0, self._target)
+        info = row_info(batch_info(batch, self._target[None]), 0)
         if self.render_mode is not None:
             self._paint_stroke(batch)
         self._state = batch.final_state[0].copy()
@@ -197,23 +188,6 @@ class NaoDrawLineEnv(gym.Env):
         self._tip, self._qroll = batch.final_tip_mm[0].copy(), batch.final_qroll[0].copy()
         self._state[0] = 0.0
         return info
-
-    def _start_joints(self, options: dict[str, Any]) -> np.ndarray:
-        if "start_mm" in options and "start_joint_rad" in options:
-            raise ValueError("give start_mm or start_joint_rad, not both")
-        if "start_joint_rad" in options:
-            return validate_start_joints(options["start_joint_rad"], self.sim)
-        if "start_mm" in options:
-            return start_joints_for(options["start_mm"], self.sheet)
-        lo, hi = MARGIN_MM, np.array([self.sheet.width_mm, self.sheet.height_mm]) - MARGIN_MM
-        return start_joints_for(self.np_random.uniform(lo, hi), self.sheet)
-
-    def _parse_target(self, target) -> np.ndarray:
-        if target is None:
-            angle = PAPER_ANGLES_DEG[int(self.np_random.integers(len(PAPER_ANGLES_DEG)))]
-            length = self.lengths_mm[int(self.np_random.integers(len(self.lengths_mm)))]
-            return np.array([angle, length])
-        return validate_target(target)
 
     def _obs(self) -> np.ndarray:
         return observation(self._tip[None], self._qroll[None], self._target[None])[0]
@@ -228,9 +202,7 @@ class NaoDrawLineEnv(gym.Env):
         return self._renderer
 
     def _render_state(self, state: np.ndarray) -> np.ndarray:
-        mujoco.mj_setState(self.model, self._data, state, FULL)
-        mujoco.mj_forward(self.model, self._data)
-        return self.renderer.render(self._data, self.camera)
+        return self.renderer.render_state(state, self.camera)
 
     def _paint_stroke(self, batch: StrokeBatch) -> None:
         tip, inked, states = batch.tip_mm[0], batch.inked[0], batch.states[0]
@@ -238,11 +210,7 @@ class NaoDrawLineEnv(gym.Env):
             self.renderer.paint_ink(tip, inked)
             return
         stride = max(1, int(round(1.0 / (self.metadata["render_fps"] * self.model.opt.timestep))))
-        painted = 0
-        for k in list(range(stride - 1, len(states), stride)) + [len(states) - 1]:
-            self.renderer.paint_ink(tip[painted : k + 1], inked[painted : k + 1])
-            painted = k
-            self._frames.append(self._render_state(states[k]))
+        self._frames += [f[0] for f in self.renderer.film_stroke(states, tip, inked, stride, (self.camera,))]
 
     def render(self):
         if self.render_mode is None:
@@ -258,76 +226,3 @@ class NaoDrawLineEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
         self.sim.close()
-
-
-# -- shared helpers (also used by the vector env) -----------------------------------------------------
-def observation(tip_mm: np.ndarray, q_roll: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Observations (n, 7) from the pen-tip and joint sensors' readings and the targets (angle_deg, length_mm)."""
-    a = np.radians(target[:, 0])
-    return np.column_stack([tip_mm, np.cos(a), np.sin(a), target[:, 1], q_roll])
-
-
-def make_spaces() -> tuple[spaces.Box, spaces.Box]:
-    """(action_space, observation_space) of one stroke, as tabled in NaoDrawLineEnv's docstring."""
-    action = spaces.Box(-ALPHA_MAX, ALPHA_MAX, (2,), np.float64)
-    low = np.array([-1000.0, -1000.0, -1.0, -1.0, 0.0, -np.pi, -np.pi])
-    high = np.array([1000.0, 1000.0, 1.0, 1.0, 1000.0, np.pi, np.pi])
-    return action, spaces.Box(low, high, dtype=np.float64)
-
-
-def start_joints_for(start_mm, sheet) -> np.ndarray:
-    start = np.asarray(start_mm, dtype=float).reshape(-1)
-    if start.shape != (2,) or not np.all(np.isfinite(start)):
-        raise ValueError(f"start_mm must be two finite numbers (x, y) in mm, got {start_mm!r}")
-    if not sheet.contains(start):
-        raise ValueError(f"start_mm {start.tolist()} is outside {sheet.region()}; the pen can only start on the sheet")
-    q = sheet.joints_for(start)
-    if np.any(np.isnan(q)):
-        raise ValueError(f"start_mm {start.tolist()} is out of the pen's reach; reachable: {sheet.region()}")
-    return q
-
-
-def validate_start_joints(q, sim: StrokeSimulator) -> np.ndarray:
-    q = np.asarray(q, dtype=float).reshape(-1)
-    low, high = sim.physics.ctrl_low, sim.physics.ctrl_high
-    if q.shape != (2,) or not np.all(np.isfinite(q)) or np.any(q < low) or np.any(q > high):
-        raise ValueError(
-            f"start_joint_rad must be (LShoulderRoll, LElbowRoll) within [{low[0]}, {high[0]}] x "
-            f"[{low[1]}, {high[1]}] rad, got {q!r}"
-        )
-    tip = sim.sheet.pen_mm(q)
-    if not sim.sheet.contains(tip):
-        raise ValueError(
-            f"start_joint_rad {q.tolist()} puts the pen at {tip.round(1).tolist()} mm, outside {sim.sheet.region()}"
-        )
-    return q
-
-
-def validate_target(target) -> np.ndarray:
-    t = np.asarray(target, dtype=float).reshape(-1)
-    if t.shape != (2,) or not np.all(np.isfinite(t)) or t[1] <= 0:
-        raise ValueError(f"target must be (angle_deg, length_mm) with length_mm > 0, got {target!r}")
-    from envs.measure import wrap_deg
-
-    return np.array([float(wrap_deg(t[0])), t[1]])
-
-
-def stroke_info(batch: StrokeBatch, i: int, target: np.ndarray) -> dict[str, Any]:
-    """The documented info dict of stroke i of a batch."""
-    m = batch.measure
-    from envs.measure import wrap_deg
-
-    return {
-        "angle_deg": float(m.angle_deg[i]),
-        "length_mm": float(m.length_mm[i]),
-        "start_mm": m.start_mm[i].copy(),
-        "end_mm": m.end_mm[i].copy(),
-        "trace_mm": m.traces[i],
-        "angle_error_deg": float(wrap_deg(m.angle_deg[i] - target[0])),
-        "length_error_mm": float(m.length_mm[i] - target[1]),
-        "f1": float(batch.f1[i]),
-        "f2": float(batch.f2[i]),
-        "straightness_mm": float(m.straightness_mm[i]),
-        "joint_limit_hit": bool(batch.joint_limit_hit[i]),
-        "sim_steps": int(batch.sim_steps),
-    }

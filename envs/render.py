@@ -9,13 +9,17 @@ from __future__ import annotations
 
 import os
 
+from assets.errors import CpgdrawError
+
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import cv2
 import mujoco
 import numpy as np
 
-from envs.scene import SheetFrame
+from envs.scene import Physics, SheetFrame
+
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 BOARD_RGB = (232, 232, 228)
 SHEET_RGB = (255, 255, 255)
@@ -24,6 +28,8 @@ MARKER_RGB = (13, 38, 217)
 MARKER_MM = 6.0
 INK_WIDTH_MM = 1.0
 _SUB = 4  # cv2 fixed-point bits for sub-pixel line ends
+SHELL_GROUP = 2  # geom group of the robot's visual shell (the pen's visual geoms are in group 1)
+SHELL_HIDDEN_CAMERAS = ("top",)  # cameras looking down on the sheet: the arm would hide the pen and the ink
 
 
 class SceneRenderer:
@@ -35,12 +41,16 @@ class SceneRenderer:
 
     def __init__(self, model: mujoco.MjModel, sheet: SheetFrame, width: int = 640, height: int = 480):
         if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
-            raise ValueError(
+            raise CpgdrawError(
                 f"render size {width}x{height} exceeds the offscreen buffer "
                 f"{model.vis.global_.offwidth}x{model.vis.global_.offheight}"
             )
         self.model, self.sheet = model, sheet
+        self.physics = Physics(model)
+        self._data = mujoco.MjData(model)
         self.renderer = mujoco.Renderer(model, height, width)
+        self._no_shell = mujoco.MjvOption()
+        self._no_shell.geomgroup[SHELL_GROUP] = 0
         self.tex_id = model.texture("paper").id
         self.tex_h, self.tex_w = int(model.tex_height[self.tex_id]), int(model.tex_width[self.tex_id])
         geom = model.geom("paper").id
@@ -86,7 +96,7 @@ class SceneRenderer:
         if pattern_rgb is not None:
             pattern_rgb = np.asarray(pattern_rgb)
             if pattern_rgb.ndim != 3 or pattern_rgb.shape[2] != 3 or pattern_rgb.dtype != np.uint8:
-                raise ValueError(
+                raise CpgdrawError(
                     f"pattern must be an (h, w, 3) uint8 RGB image, got {pattern_rgb.shape} {pattern_rgb.dtype}"
                 )
         self.pattern = pattern_rgb
@@ -137,10 +147,32 @@ class SceneRenderer:
         self.model.tex_data[adr : adr + n] = self.paper.reshape(-1)
         mujoco.mjr_uploadTexture(self.model, self.renderer._mjr_context, self.tex_id)
 
-    # -- frames -------------------------------------------------------------------------------------
+    # -- frames ---------------------------------------------------------------------------------------
     def render(self, data: mujoco.MjData, camera: str = "overview") -> np.ndarray:
-        self.renderer.update_scene(data, camera)
+        option = self._no_shell if camera in SHELL_HIDDEN_CAMERAS else None
+        self.renderer.update_scene(data, camera, scene_option=option)
         return self.renderer.render().copy()
+
+    def render_state(self, state: np.ndarray, camera: str = "overview") -> np.ndarray:
+        """A frame of a full physics state (e.g. one step of a recorded stroke)."""
+        mujoco.mj_setState(self.model, self._data, state, FULL)
+        mujoco.mj_forward(self.model, self._data)
+        return self.render(self._data, camera)
+
+    def render_pose(self, q_roll, camera: str = "overview", pen_lift_mm: float = 0.0) -> np.ndarray:
+        """A frame with the arm at rest at roll angles q_roll and the pen lifted by pen_lift_mm in the hand."""
+        self.physics.pose(self._data, q_roll, pen_lift_mm)
+        return self.render(self._data, camera)
+
+    def film_stroke(self, states, tip_mm, inked, stride: int, cameras: tuple[str, ...]) -> list[list[np.ndarray]]:
+        """Paint a recorded stroke's ink step by step and render every `stride`-th step (and the last):
+        for each frame, one picture per camera. The ink is laid as the pen reaches it."""
+        frames, painted = [], 0
+        for k in list(range(stride - 1, len(states), stride)) + [len(states) - 1]:
+            self.paint_ink(tip_mm[painted : k + 1], inked[painted : k + 1])
+            painted = k
+            frames.append([self.render_state(states[k], c) for c in cameras])
+        return frames
 
     def close(self) -> None:
         self.renderer.close()

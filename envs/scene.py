@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+from assets.errors import CpgdrawError
+
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on the CPU through Mesa
 
 import mujoco
@@ -49,6 +51,10 @@ class SheetFrame:
             & (p_mm[..., 1] <= self.height_mm - margin_mm)
         )
 
+    @property
+    def centre_mm(self) -> np.ndarray:
+        return np.array([self.width_mm / 2, self.height_mm / 2])
+
     def region(self) -> str:
         return f"the sheet [0, {self.width_mm:g}] x [0, {self.height_mm:g}] mm"
 
@@ -65,14 +71,14 @@ def make_sheet(sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM) -> SheetFrame:
     """Sheet of W x H mm centred on the board; ValueError if any of it is out of the pen's reach."""
     w, h = (float(v) for v in sheet_mm)
     if not (np.isfinite(w) and np.isfinite(h) and w > 0 and h > 0):
-        raise ValueError(f"sheet_mm must be two positive numbers, got {sheet_mm}")
+        raise CpgdrawError(f"sheet_mm must be two positive numbers, got {sheet_mm}")
     origin = (SHEET_CENTRE_TORSO[0] - h / 2000.0, SHEET_CENTRE_TORSO[1] + w / 2000.0)
     sheet = SheetFrame(w, h, origin)
     # the whole rectangle must be reachable: sample its boundary and interior densely
     u = np.linspace(0.0, 1.0, 61)
     grid = np.stack(np.meshgrid(u * w, u * h), axis=-1).reshape(-1, 2)
     if not np.all(reachable(sheet.to_torso(grid))):
-        raise ValueError(
+        raise CpgdrawError(
             f"sheet {w:g} x {h:g} mm is not wholly inside the pen's reachable region; the largest "
             "square sheet centred on the board is about 70 x 70 mm"
         )
@@ -94,12 +100,11 @@ def load_model(sheet: SheetFrame | None = None) -> mujoco.MjModel:
 
 
 class Physics:
-    """Named queries on one MjModel/MjData pair (ids looked up once)."""
+    """Named queries on one MjModel (ids looked up once), and posing an MjData by name."""
 
     def __init__(self, model: mujoco.MjModel):
         self.model = model
         self.roll_qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in ROLL_JOINTS])
-        self.roll_dof = np.array([model.jnt_dofadr[model.joint(j).id] for j in ROLL_JOINTS])
         self.pen_qpos = model.jnt_qposadr[model.joint("pen_slide").id]
         self.home_key = model.key("home").id
         self.sensor = {
@@ -109,5 +114,16 @@ class Physics:
         self.ctrl_low, self.ctrl_high = model.actuator_ctrlrange[:, 0].copy(), model.actuator_ctrlrange[:, 1].copy()
         assert np.allclose(self.ctrl_low, ROLL_LOW) and np.allclose(self.ctrl_high, ROLL_HIGH)
 
-    def home_qpos(self) -> np.ndarray:
-        return self.model.key_qpos[self.home_key].copy()
+    @property
+    def home_roll(self) -> np.ndarray:
+        """(LShoulderRoll, LElbowRoll) of the `home` keyframe: the authors' start posture."""
+        return self.model.key_qpos[self.home_key][self.roll_qpos].copy()
+
+    def pose(self, data: mujoco.MjData, q_roll, pen_lift_mm: float = 0.0, forward: bool = True) -> None:
+        """Reset `data` to the home keyframe with the roll joints at q_roll and the pen slid up by
+        pen_lift_mm in the hand (0: the tip just touches the board); at rest, kinematics computed."""
+        mujoco.mj_resetDataKeyframe(self.model, data, self.home_key)
+        data.qpos[self.roll_qpos] = q_roll
+        data.qpos[self.pen_qpos] = pen_lift_mm / 1000.0
+        if forward:
+            mujoco.mj_forward(self.model, data)

@@ -14,6 +14,7 @@ import numpy as np
 from mujoco import rollout
 
 import cpg
+from assets.errors import CpgdrawError
 from envs.measure import PENALTY, LineMeasure, measure_lines, objectives
 from envs.scene import Physics, SheetFrame, load_model, make_sheet
 
@@ -88,9 +89,7 @@ class StrokeSimulator:
         out = np.empty((len(q_start), self.nstate))
         d = self._scratch
         for i, q in enumerate(q_start):
-            mujoco.mj_resetDataKeyframe(self.model, d, self.physics.home_key)
-            d.qpos[self.physics.roll_qpos] = q
-            d.qpos[self.physics.pen_qpos] = 0.0
+            self.physics.pose(d, q, forward=False)
             mujoco.mj_getState(self.model, d, out[i], FULL)
         return out
 
@@ -137,6 +136,11 @@ class StrokeSimulator:
         q = np.concatenate([sensordata[..., s["LShoulderRoll"]], sensordata[..., s["LElbowRoll"]]], axis=-1)
         return tip, q
 
+    def inked(self, sensordata: np.ndarray) -> np.ndarray:
+        """True (...) where the pen lays ink, the tip within `ink_gap_mm` of the board; rows (..., nsensordata)."""
+        height_mm = 1000.0 * sensordata[..., self.physics.sensor["pen_tip_sheet"]][..., 2] - self.tip_radius_mm
+        return height_mm <= self.config.ink_gap_mm
+
     # -- strokes ------------------------------------------------------------------------------------
     def run(
         self,
@@ -162,13 +166,12 @@ class StrokeSimulator:
         CPG's (via `run`) or a baseline controller's. Measured exactly like a CPG stroke."""
         targets = np.asarray(targets, dtype=float)
         if targets.shape != (len(states), self.n_steps, 2):
-            raise ValueError(f"targets must have shape ({len(states)}, {self.n_steps}, 2), got {targets.shape}")
+            raise CpgdrawError(f"targets must have shape ({len(states)}, {self.n_steps}, 2), got {targets.shape}")
         low, high = self.physics.ctrl_low, self.physics.ctrl_high
         commanded_past_limit = np.any((targets < low) | (targets > high), axis=(1, 2))
         state, sensordata = self._rollout(states, np.clip(targets, low, high))
         tip_mm, q_roll = self.readout(sensordata)
-        height_mm = 1000.0 * sensordata[:, :, self.physics.sensor["pen_tip_sheet"]][..., 2] - self.tip_radius_mm
-        inked = height_mm <= self.config.ink_gap_mm
+        inked = self.inked(sensordata)
         margin = self.config.limit_margin_rad
         at_limit = np.any((q_roll < low + margin) | (q_roll > high - margin), axis=(1, 2))
         limit_hit = commanded_past_limit | at_limit

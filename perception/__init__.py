@@ -5,15 +5,17 @@ Knows nothing of the CPG.
 
 from perception.lines import Line, LineConfig, make_line
 from perception.markers import find_markers, order_corners
-from perception.pipeline import Perception, extract_lines, perceive
+from perception.pipeline import Perception, check_lines, extract_lines, perceive, perceive_pattern
 
 __all__ = [
     "Line",
     "LineConfig",
     "Perception",
+    "check_lines",
     "extract_lines",
     "find_markers",
     "make_line",
     "order_corners",
     "perceive",
+    "perceive_pattern",
 ]

@@ -8,13 +8,15 @@ with H = 2 beta J'J + 2 alpha I the Gauss-Newton Hessian of F. Inputs and target
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
+from assets import ASSETS_DIR, load_format, write_json
+from assets.errors import CpgdrawError
+
 FORMAT = "cpgdraw.calibration"
+VERSION = 1
 DEFAULT_CALIBRATION = "calibration.json"
 
 
@@ -150,7 +152,7 @@ class Calibration:
     ) -> tuple[Calibration, TrainResult]:
         positions_mm, joints_rad = np.asarray(positions_mm, float), np.asarray(joints_rad, float)
         if len(positions_mm) < 10 or positions_mm.shape != joints_rad.shape or positions_mm.shape[1] != 2:
-            raise ValueError(f"need >= 10 (position, joints) pairs of shape (n, 2), got {positions_mm.shape}")
+            raise CpgdrawError(f"need >= 10 (position, joints) pairs of shape (n, 2), got {positions_mm.shape}")
         xr, yr = _minmax(positions_mm), _minmax(joints_rad)
         X = 2 * (positions_mm - xr[0]) / xr[1] - 1
         Y = 2 * (joints_rad - yr[0]) / yr[1] - 1
@@ -168,10 +170,10 @@ class Calibration:
         """(q_sr, q_er) in rad for a sheet point (2,) or points (n, 2) in mm."""
         p = np.asarray(start_mm, dtype=float)
         if p.shape[-1] != 2 or not np.all(np.isfinite(p)):
-            raise ValueError(f"start_mm must be finite (x, y) in mm, got {start_mm!r}")
+            raise CpgdrawError(f"start_mm must be finite (x, y) in mm, got {start_mm!r}")
         lo, span = self.x_range
         if np.any(p < lo - 0.05 * span) or np.any(p > lo + 1.05 * span):
-            raise ValueError(
+            raise CpgdrawError(
                 f"start_mm {np.round(p, 1).tolist()} is outside the calibrated region "
                 f"[{lo[0]:.0f}, {lo[0] + span[0]:.0f}] x [{lo[1]:.0f}, {lo[1] + span[1]:.0f}] mm"
             )
@@ -183,7 +185,7 @@ class Calibration:
     def to_dict(self) -> dict:
         return {
             "format": FORMAT,
-            "version": 1,
+            "version": VERSION,
             "hidden": self.hidden,
             "weights": self.weights.tolist(),
             "x_min": self.x_range[0].tolist(),
@@ -194,19 +196,12 @@ class Calibration:
         }
 
     def save(self, path) -> None:
-        from scripts.io import write_json
-
         write_json(path, self.to_dict())
 
     @classmethod
     def load(cls, path) -> Calibration:
-        path = Path(path)
-        if not path.exists():
-            raise ValueError(f"calibration file {path} does not exist; `cpgdraw calibrate --out DIR` makes one")
+        d = load_format(path, FORMAT, (VERSION,), "cpgdraw calibrate --out DIR")
         try:
-            d = json.loads(path.read_text())
-            if d.get("format") != FORMAT:
-                raise ValueError(f"not a cpgdraw calibration (format must be {FORMAT!r})")
             arr = lambda k: np.array(d[k], dtype=float)  # noqa: E731
             cal = cls(
                 arr("weights"),
@@ -215,14 +210,12 @@ class Calibration:
                 (arr("y_min"), arr("y_span")),
                 dict(d.get("meta", {})),
             )
-            if cal.weights.size != MLP(2, cal.hidden, 2).n_params:
-                raise ValueError("weights do not fit a 2-hidden-2 network")
-            return cal
-        except (json.JSONDecodeError, KeyError, TypeError, AttributeError) as e:
-            raise ValueError(f"corrupt calibration file {path}: {e}") from None
+        except (KeyError, TypeError, ValueError) as e:
+            raise CpgdrawError(f"corrupt calibration file {path}: {e}") from None
+        if cal.weights.size != MLP(2, cal.hidden, 2).n_params or not np.all(np.isfinite(cal.weights)):
+            raise CpgdrawError(f"corrupt calibration file {path}: weights do not fit a 2-{cal.hidden}-2 network")
+        return cal
 
     @classmethod
     def load_default(cls) -> Calibration:
-        from assets import ASSETS_DIR
-
         return cls.load(ASSETS_DIR / DEFAULT_CALIBRATION)

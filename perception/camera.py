@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from assets.errors import CpgdrawError
+
 
 @dataclass(frozen=True)
 class CameraPose:
@@ -41,7 +43,7 @@ def camera_pose(corners_px: np.ndarray, sheet_mm, image_size, fovy_deg: float) -
     K = intrinsics(image_size, fovy_deg)
     ok, rvec, tvec = cv2.solvePnP(obj, np.asarray(corners_px, dtype=np.float64), K, None, flags=cv2.SOLVEPNP_IPPE)
     if not ok:
-        raise ValueError("could not solve the camera pose from the four markers")
+        raise CpgdrawError("could not solve the camera pose from the four markers")
     return CameraPose(K, cv2.Rodrigues(rvec)[0], tvec.reshape(3, 1))
 
 

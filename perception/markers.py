@@ -5,6 +5,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from assets.errors import CpgdrawError
+
 CORNERS = ("bottom-left", "bottom-right", "top-right", "top-left")  # sheet (0,0), (W,0), (W,H), (0,H)
 
 
@@ -30,7 +32,7 @@ def find_markers(image_rgb: np.ndarray, min_area_frac: float = 2e-5, relative_ar
     centres = centroids[keep]
     if len(centres) != 4:
         where = ", ".join(f"({x:.0f}, {y:.0f})" for x, y in centres) or "nowhere"
-        raise ValueError(f"found {len(centres)} blue markers (need 4, one per sheet corner) at {where}")
+        raise CpgdrawError(f"found {len(centres)} blue markers (need 4, one per sheet corner) at {where}")
     return order_corners(centres)
 
 

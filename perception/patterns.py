@@ -8,6 +8,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from assets.errors import CpgdrawError
+
 # letters and shapes in a unit box (x right, y up); scaled into the sheet by `figure_lines`
 FIGURES: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
     "A": [((0.0, 0.0), (0.5, 1.0)), ((0.5, 1.0), (1.0, 0.0)), ((0.25, 0.45), (0.75, 0.45))],
@@ -25,12 +27,25 @@ FIGURES: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
 }
 
 
-def figure_lines(name: str, sheet_mm=(60.0, 60.0), box_mm=(14.0, 14.0, 46.0, 46.0)) -> np.ndarray:
-    """Lines (n, 2, 2) of a built-in figure in sheet mm, scaled into box_mm = (x0, y0, x1, y1)."""
+FIGURE_SHARE = 28.0 / 60.0  # a built-in figure's box side over the sheet's shorter side: 28 mm on 60 x 60
+
+
+def figure_box(sheet_mm=(60.0, 60.0)) -> tuple[float, float, float, float]:
+    """The box (x0, y0, x1, y1) mm a built-in figure fills: a square centred on the sheet, FIGURE_SHARE of
+    its shorter side (its 40 mm diagonals stay short enough for one stroke each)."""
+    w, h = (float(v) for v in sheet_mm)
+    half = FIGURE_SHARE * min(w, h) / 2
+    return (w / 2 - half, h / 2 - half, w / 2 + half, h / 2 + half)
+
+
+def figure_lines(name: str, sheet_mm=(60.0, 60.0), box_mm=None) -> np.ndarray:
+    """Lines (n, 2, 2) of a built-in figure in sheet mm, scaled into box_mm = (x0, y0, x1, y1)
+    (default: `figure_box(sheet_mm)`)."""
+    box_mm = figure_box(sheet_mm) if box_mm is None else box_mm
     try:
         unit = np.array(FIGURES[name], dtype=float)
     except KeyError:
-        raise ValueError(f"unknown figure {name!r}; built in: {', '.join(FIGURES)}") from None
+        raise CpgdrawError(f"unknown figure {name!r}; built in: {', '.join(FIGURES)}") from None
     x0, y0, x1, y1 = box_mm
     return unit * [x1 - x0, y1 - y0] + [x0, y0]
 

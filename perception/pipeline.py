@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from assets.errors import CpgdrawError
 from perception.binarize import ink_mask
 from perception.homography import Rectifier, rectifier
 from perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
@@ -28,9 +29,9 @@ class Perception:
 def check_image(image_rgb) -> np.ndarray:
     image = np.asarray(image_rgb)
     if image.ndim != 3 or image.shape[2] not in (3, 4) or image.shape[0] < 16 or image.shape[1] < 16:
-        raise ValueError(f"expected an RGB image of at least 16 x 16 pixels, got shape {image.shape}")
+        raise CpgdrawError(f"expected an RGB image of at least 16 x 16 pixels, got shape {image.shape}")
     if image.dtype != np.uint8:
-        raise ValueError(f"expected an 8-bit RGB image, got dtype {image.dtype}")
+        raise CpgdrawError(f"expected an 8-bit RGB image, got dtype {image.dtype}")
     return np.ascontiguousarray(image[..., :3])
 
 
@@ -39,7 +40,7 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
     image = check_image(image_rgb)
     w, h = (float(v) for v in sheet_mm)
     if not (w > 0 and h > 0):
-        raise ValueError(f"sheet_mm must be positive, got {sheet_mm}")
+        raise CpgdrawError(f"sheet_mm must be positive, got {sheet_mm}")
     markers = find_markers(image)
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
@@ -60,6 +61,31 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
             lines.append(line)
     lines.sort(key=lambda ln: (-ln.length_mm, ln.start_mm))
     return Perception(markers, rect, sheet, ink, skel, lines)
+
+
+def perceive_pattern(pattern_rgb, sheet_mm=(60.0, 60.0)) -> Perception:
+    """Perceive a flat picture that covers the sheet (no camera): put it on a page with its 4 markers."""
+    from perception.patterns import with_markers
+
+    page, _ = with_markers(check_image(pattern_rgb), sheet_mm)
+    return perceive(page, sheet_mm)
+
+
+EDGE_MM = 1.0  # a perceived end this close to the edge: the ink runs on past the sheet
+
+
+def check_lines(p: Perception, sheet_mm) -> None:
+    """No lines, or a line that runs to the sheet's edge (it leaves the sheet) -> CpgdrawError."""
+    if not p.lines:
+        raise CpgdrawError("no straight lines found on the sheet (is the figure dark on light paper?)")
+    w, h = sheet_mm
+    for i, line in enumerate(p.lines):
+        for x, y in (line.start_mm, line.end_mm):
+            if x < EDGE_MM or y < EDGE_MM or x > w - EDGE_MM or y > h - EDGE_MM:
+                raise CpgdrawError(
+                    f"line {i} from {np.round(line.start_mm, 1).tolist()} to "
+                    f"{np.round(line.end_mm, 1).tolist()} mm runs off the {w:g} x {h:g} mm sheet"
+                )
 
 
 def extract_lines(image_rgb, sheet_mm=(60.0, 60.0)) -> list[Line]:

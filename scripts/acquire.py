@@ -11,10 +11,12 @@ import numpy as np
 from tqdm import tqdm
 
 import envs
+from assets.errors import CpgdrawError
+from assets.io import write_json
 from envs.simulator import StrokeSimulator
-from scripts.io import write_json
 from scripts.plots import plot_acquisition
-from transfer.acquisition import GAConfig, acquire_line
+from scripts.runs import command_line, run_dir
+from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig, acquire_line
 
 
 def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
@@ -31,15 +33,11 @@ def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
 
 
 def run_acquire(args: argparse.Namespace) -> int:
-    from scripts.cli import DEFAULT_STARTS, run_dir
-
-    starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS)]
-    config = GAConfig()
-    overrides = {k: v for k, v in (("max_generations", args.max_generations), ("pop_size", args.pop_size)) if v}
-    config = dataclasses.replace(config, **overrides)
+    starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS_MM)]
+    config = dataclasses.replace(GAConfig(), max_generations=args.max_generations, pop_size=args.pop_size)
     for length in args.lengths:
         if not 0 < length <= config.max_line_mm:
-            raise ValueError(f"--lengths must be in (0, {config.max_line_mm:g}] mm, got {length:g}")
+            raise CpgdrawError(f"--lengths must be in (0, {config.max_line_mm:g}] mm, got {length:g}")
     out: Path = args.out or run_dir("acquire", args.seed)
     sim = StrokeSimulator()
     env = gym.make(envs.ENV_ID).unwrapped
@@ -48,7 +46,7 @@ def run_acquire(args: argparse.Namespace) -> int:
     targets = [(s, a, length) for s in starts for length in args.lengths for a in args.angles]
     entries: list[dict] = []
     meta = {
-        "command": "cpgdraw " + " ".join(args.argv),
+        "command": command_line(args),
         "seed": args.seed,
         "ga": dataclasses.asdict(config),
         "sheet_mm": [sim.sheet.width_mm, sim.sheet.height_mm],

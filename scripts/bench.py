@@ -10,16 +10,18 @@ from pathlib import Path
 
 import numpy as np
 
+from assets import read_json, write_json
+from envs.measure import PAPER_ANGLES_DEG
 from envs.simulator import StrokeSimulator
 from scripts.bench_env import env_speed
-from scripts.io import read_json, write_json
+from transfer.acquisition import DEFAULT_STARTS_MM
 
 
 def ga_speed(n_targets: int) -> dict:
     from transfer.acquisition import GAConfig, acquire_line
 
     sim = StrokeSimulator()
-    targets = [((30.0, 30.0), a, 15.0) for a in (0.0, 45.0, 90.0, 135.0, 180.0, -135.0, -90.0, -45.0)][:n_targets]
+    targets = [(DEFAULT_STARTS_MM[0], a, 15.0) for a in PAPER_ANGLES_DEG][:n_targets]
     runs = [acquire_line(sim, s, a, length, GAConfig(), seed=i) for i, (s, a, length) in enumerate(targets)]
     return {
         "targets": len(runs),
@@ -35,8 +37,9 @@ def learning_speed(samples: int) -> dict:
     sim = StrokeSimulator()
     learner = Learner(sim, LearnConfig(method="angle+length"), seed=0)
     entries = read_json(assets.path("acquisition.json"))["entries"]
-    by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == [30.0, 30.0]}
-    learner.refine(np.array([30.0, 30.0]), np.array([by[tuple(t)] for t in learner.targets.tolist()]), "ga")
+    first = list(DEFAULT_STARTS_MM[0])
+    by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == first}
+    learner.refine(np.array(first), np.array([by[tuple(t)] for t in learner.targets.tolist()]), "ga")
     t0 = time.perf_counter()
     for i in range(1, samples):
         learner.learn_sample(i)
@@ -44,9 +47,9 @@ def learning_speed(samples: int) -> dict:
 
 
 def perception_speed() -> dict:
+    from drawing import camera_view
     from perception import extract_lines
     from perception.patterns import figure_lines, render_pattern
-    from scripts.views import camera_view
 
     images = [camera_view(render_pattern(figure_lines(n))) for n in "AXYZ"]
     times = []
@@ -58,35 +61,21 @@ def perception_speed() -> dict:
 
 
 def draw_comparison(letters, out: Path) -> dict:
-    from scripts.cli import build_parser
-    from scripts.draw import run_draw
+    """Each letter drawn by the CPG and by the IK baseline (same calibration and physics), small videos."""
+    from drawing import FilmConfig
+    from perception.patterns import figure_lines, render_pattern
+    from scripts.draw import figure_drawing, save_drawing
 
     rows = {}
     for controller in ("cpg", "ik"):
         for letter in letters:
-            folder = out / f"{controller}_{letter}"
-            args = build_parser().parse_args(
-                [
-                    "draw",
-                    "--figure",
-                    letter,
-                    "--controller",
-                    controller,
-                    "--width",
-                    "160",
-                    "--height",
-                    "120",
-                    "--out",
-                    str(folder),
-                ]
-            )
             t0 = time.perf_counter()
-            run_draw(args)
+            drawing = figure_drawing(letter, film=FilmConfig(160, 120), controller=controller)
+            save_drawing(out / f"{controller}_{letter}", drawing, render_pattern(figure_lines(letter)), letter)
             seconds = time.perf_counter() - t0
-            res = read_json(folder / "result.json")
-            strokes = res["strokes"]
+            strokes = drawing.strokes
             rows[f"{controller}:{letter}"] = {
-                **res["metrics_vs_figure"],
+                **drawing.metrics_vs_figure,
                 "jerk_m2_s6": float(np.mean([s["jerk_m2_s6"] for s in strokes])),
                 "commands_per_line": float(np.mean([s["commands"] for s in strokes])),
                 "plan_ms_per_line": 1000 * float(np.mean([s["plan_s"] for s in strokes])),

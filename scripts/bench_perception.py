@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
+from drawing import camera_view
 from perception import extract_lines
 from perception.evaluate import match_lines
 from perception.patterns import FIGURES, figure_lines, render_pattern, synthetic_photo
-from scripts.views import camera_view
 
 
 def run(cases) -> dict:

@@ -9,9 +9,10 @@ import imageio.v2 as imageio
 import numpy as np
 
 import assets
+from assets import read_json
+from assets.errors import CpgdrawError
 from envs.simulator import StrokeSimulator
 from scripts.acquire import front_traces
-from scripts.io import read_json
 from scripts.plots import plot_acquisition, plot_learning
 
 
@@ -21,27 +22,25 @@ def run_figures(args: argparse.Namespace) -> int:
     acquisition = read_json(args.acquisition or assets.path("acquisition.json"))
     entries = acquisition.get("entries") if isinstance(acquisition, dict) else None
     if not entries:
-        raise ValueError("the acquisition file has no entries; `cpgdraw acquire --out DIR` makes one")
+        raise CpgdrawError("the acquisition file has no entries; `cpgdraw acquire --out DIR` makes one")
     sim = StrokeSimulator()
     plot_acquisition(entries, front_traces(sim, entries), acquisition["sheet_mm"], out / "fig2_acquisition.png")
     learning = read_json(args.learning or assets.path("learning.json"))
     records = learning.get("records") if isinstance(learning, dict) else None
     if not records:
-        raise ValueError("the learning file has no records; `cpgdraw learn --out DIR` makes one")
+        raise CpgdrawError("the learning file has no records; `cpgdraw learn --out DIR` makes one")
     plot_learning(records, out)
     written = ["fig2_acquisition.png", "fig4_initial_errors.png", "fig5_errors_per_angle.png", "fig6_mean_error.png"]
     if not args.no_drawing:
-        from scripts.cli import build_parser
-        from scripts.draw import run_draw
+        from drawing import FilmConfig
+        from perception.patterns import figure_lines, render_pattern
+        from scripts.draw import figure_drawing, save_drawing
 
         panels = []
         for letter in "AXYZ":
             folder = out / "fig8" / letter
-            run_draw(
-                build_parser().parse_args(
-                    ["draw", "--figure", letter, "--width", "160", "--height", "120", "--out", str(folder)]
-                )
-            )
+            drawing = figure_drawing(letter, film=FilmConfig(160, 120))
+            save_drawing(folder, drawing, render_pattern(figure_lines(letter)), letter)
             panels.append(imageio.imread(folder / "compare.png"))
         imageio.imwrite(out / "fig8_letters.png", np.concatenate(panels, axis=0))
         written.append("fig8_letters.png")

@@ -10,13 +10,15 @@ import numpy as np
 from tqdm import tqdm
 
 import assets
+from assets import read_json, write_json
+from assets.errors import CpgdrawError
 from envs.simulator import StrokeSimulator
-from scripts.io import read_json, write_json
 from scripts.plots import plot_learning
-from transfer.acquisition import GAConfig, acquire_line
+from scripts.runs import command_line, run_dir
+from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig, acquire_line
 from transfer.learning import LearnConfig, Learner
 
-FIRST_START = (30.0, 30.0)
+FIRST_START = DEFAULT_STARTS_MM[0]  # sample 1: the GA's lines from the acquisition's first start
 
 
 def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple[np.ndarray, np.ndarray, str]:
@@ -32,7 +34,7 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
             if isinstance(e, dict) and e.get("start_mm") == list(FIRST_START)
         }
         if not by_target:
-            raise ValueError(f"{acquisition} lacks lines from {FIRST_START}; run `cpgdraw acquire`")
+            raise CpgdrawError(f"{acquisition} lacks lines from {FIRST_START}; run `cpgdraw acquire`")
     missing = [t for t in targets if t not in by_target]
     for i, (a, length) in enumerate(tqdm(missing, desc="GA for sample 1", unit="line", disable=not missing)):
         by_target[(a, length)] = acquire_line(learner.sim, FIRST_START, a, length, GAConfig(), seed=seed + i).alpha_star
@@ -40,10 +42,8 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
 
 
 def run_learn(args: argparse.Namespace) -> int:
-    from scripts.cli import run_dir
-
     if args.samples < 1:
-        raise ValueError(f"--samples must be >= 1, got {args.samples}")
+        raise CpgdrawError(f"--samples must be >= 1, got {args.samples}")
     config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))
     out: Path = args.out or run_dir("learn", args.seed)
     checkpoint = out / "checkpoint.json"
@@ -52,14 +52,14 @@ def run_learn(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     if args.resume:
         if not checkpoint.exists():
-            raise ValueError(f"--resume: no checkpoint in {out}")
+            raise CpgdrawError(f"--resume: no checkpoint in {out}")
         learner.restore(read_json(checkpoint))
         print(f"resumed at sample {len(learner.records) + 1}")
     if not learner.records:
         acquisition = None if args.acquisition == "none" else Path(args.acquisition or assets.path("acquisition.json"))
         start, alphas, how = first_alphas(learner, acquisition, args.seed)
         learner.records.append(learner.refine(start, alphas, how))
-    meta = {"command": "cpgdraw " + " ".join(args.argv), "seed": args.seed, "method": args.method}
+    meta = {"command": command_line(args), "seed": args.seed, "method": args.method}
     for index in tqdm(
         range(len(learner.records), args.samples),
         desc=f"learn ({args.method})",

@@ -151,7 +151,7 @@ def test_draw_one_letter_writes_the_documented_result(tmp_path):
     assert m["coverage"] > 0.9 and m["precision"] > 0.9 and m["chamfer_mm"] < 1.5
     assert set(res["timing_s"]) >= {"perceive", "plan", "simulate", "render", "total"}
     reader = imageio.get_reader(tmp_path / "drawing.mp4")
-    assert reader.count_frames() > 40 and reader.get_data(0).shape[:2] == (120, 160)
+    assert reader.count_frames() > 40 and reader.get_data(0).shape[:2] == (120, 2 * 160 + 8)  # wide | close-up
     for name in ("drawing.gif", "final.png", "camera.png", "compare.png"):
         assert (tmp_path / name).stat().st_size > 1000
 

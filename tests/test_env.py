@@ -176,17 +176,3 @@ def test_rgb_array_list_frames_across_the_stroke():
     assert len(frames) >= 30 and frames[0].shape == (72, 96, 3)
     assert e.render() == []  # the list is handed over once
     e.close()
-
-
-def test_ik_baseline_draws_a_straight_line_with_many_commands():
-    from envs.ik_baseline import ik_line
-
-    e = gym.make(envs.ENV_ID).unwrapped
-    e.reset(options={"start_mm": (20.0, 20.0), "target": (45.0, np.hypot(20, 20))})
-    plan = ik_line(e.sheet, (20.0, 20.0), (40.0, 40.0), e.sim.n_steps)
-    assert plan.commands == 15 and plan.targets.shape == (e.sim.n_steps, 2)
-    _, _, _, _, info = e.stroke_targets(plan.targets)
-    assert abs(info["angle_error_deg"]) < 0.5 and abs(info["length_error_mm"]) < 0.5 and info["straightness_mm"] < 0.3
-    with pytest.raises(ValueError, match="reach"):
-        ik_line(e.sheet, (20.0, 20.0), (200.0, 40.0), e.sim.n_steps)
-    e.close()

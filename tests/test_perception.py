@@ -82,7 +82,7 @@ def test_blank_sheet_has_no_lines():
 
 @pytest.mark.parametrize("name", ["A", "X", "Y", "Z"])
 def test_rendered_camera_view_of_the_papers_letters(name):
-    from scripts.views import camera_view
+    from drawing import camera_view
 
     true = figure_lines(name)
     image = camera_view(render_pattern(true))

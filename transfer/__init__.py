@@ -3,13 +3,23 @@
 Talks to the simulator only through the batched stroke interface of `envs` (StrokeSimulator).
 """
 
-from transfer.acquisition import Acquired, GAConfig, LineProblem, acquire_line, alpha_bounds, ik_guess, pick_final
+from transfer.acquisition import (
+    DEFAULT_STARTS_MM,
+    Acquired,
+    GAConfig,
+    LineProblem,
+    acquire_line,
+    alpha_bounds,
+    ik_guess,
+    pick_final,
+)
 from transfer.coordination_map import CoordinationMap
 from transfer.idw import angle_idw, enclosing_triangle, idw
 from transfer.learning import METHODS, LearnConfig, Learner
 from transfer.som import SOM, SOMConfig
 
 __all__ = [
+    "DEFAULT_STARTS_MM",
     "METHODS",
     "SOM",
     "Acquired",

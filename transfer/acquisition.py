@@ -12,13 +12,18 @@ from dataclasses import dataclass
 import numpy as np
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
+from pymoo.core.termination import TerminateIfAny, Termination
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 from pymoo.termination.default import DefaultMultiObjectiveTermination
 
 import cpg
+from assets.errors import CpgdrawError
 from envs.kinematics import planar_ik
 from envs.simulator import StrokeSimulator
+
+# the sheet centre and one near a corner (every 25 mm line from it stays in reach); the first is sample 1
+DEFAULT_STARTS_MM = ((30.0, 30.0), (15.0, 45.0))
 
 
 @dataclass(frozen=True)
@@ -91,15 +96,13 @@ class LineProblem(Problem):
         self.sim = sim
         self.q_start = sim.sheet.joints_for(np.asarray(start_mm, dtype=float))
         if np.any(np.isnan(self.q_start)):
-            raise ValueError(f"start {tuple(start_mm)} mm is out of reach; valid: {sim.sheet.region()}")
+            raise CpgdrawError(f"start {tuple(start_mm)} mm is out of reach; valid: {sim.sheet.region()}")
         self.state = sim.settle(self.q_start[None])[0]  # every individual starts from the same settled pen
         self.target = np.array([angle_deg, length_mm], dtype=float)
-        self.evaluations = 0
 
     def _evaluate(self, X, out, *args, **kwargs):
         n = len(X)
         batch = self.sim.run(np.repeat(self.state[None], n, 0), np.repeat(self.q_start[None], n, 0), X, self.target)
-        self.evaluations += n
         out["F"] = np.column_stack([batch.f1, batch.f2])
 
 
@@ -115,7 +118,26 @@ class Acquired:
     seconds: float
 
 
-def pick_final(X: np.ndarray, F: np.ndarray) -> int:
+class GoalReached(Termination):
+    """Stops when a member of the current front has f1 <= goal[0] and f2 <= goal[1]: the line is good enough."""
+
+    def __init__(self, goal_f: np.ndarray):
+        super().__init__()
+        self.goal_f = np.asarray(goal_f, dtype=float)
+
+    def _update(self, algorithm) -> float:
+        F = algorithm.opt.get("F")
+        return 1.0 if np.any(np.all(F <= self.goal_f, axis=1)) else 0.0
+
+
+def termination(config: GAConfig) -> Termination:
+    """The first of: the goal (GoalReached), pymoo's multi-objective convergence test, max_generations."""
+    goal = np.array([config.goal_angle_deg / 180.0, config.goal_length_mm / 100.0])  # eq 9 units
+    converged = DefaultMultiObjectiveTermination(ftol=1e-4, n_max_gen=config.max_generations)
+    return TerminateIfAny(GoalReached(goal), converged)
+
+
+def pick_final(F: np.ndarray) -> int:
     """The rule for the final solution: least f1 + f2 on the front (equal weight to 1 deg and 0.56 mm)."""
     return int(np.argmin(F.sum(axis=1)))
 
@@ -125,7 +147,7 @@ def acquire_line(
 ) -> Acquired:
     """Run NSGA-II for one desired line from one start; returns the chosen alphas and the kept front."""
     if length_mm <= 0 or length_mm > config.max_line_mm:
-        raise ValueError(f"length_mm must be in (0, {config.max_line_mm}] mm, got {length_mm}")
+        raise CpgdrawError(f"length_mm must be in (0, {config.max_line_mm}] mm, got {length_mm}")
     t0 = time.perf_counter()
     problem = LineProblem(sim, start_mm, angle_deg, length_mm, alpha_bounds(sim, config.max_line_mm))
     guess = ik_guess(sim, problem.q_start, start_mm, angle_deg, length_mm)
@@ -136,25 +158,20 @@ def acquire_line(
         crossover=SBX(prob=config.crossover_fraction, eta=15),
         mutation=PM(eta=20),
     )
-    algorithm.setup(problem, termination=("n_gen", config.max_generations), seed=seed, verbose=False)
-    converged = DefaultMultiObjectiveTermination(ftol=1e-4, n_max_gen=config.max_generations)
-    goal = np.array([config.goal_angle_deg / 180.0, config.goal_length_mm / 100.0])
+    algorithm.setup(problem, termination=termination(config), seed=seed, verbose=False)
     while algorithm.has_next():
         algorithm.next()
-        F = algorithm.opt.get("F")
-        if np.any(np.all(F <= goal, axis=1)) or converged.update(algorithm) >= 1.0:
-            break
     X, F = algorithm.opt.get("X"), algorithm.opt.get("F")
     order = np.argsort(F.sum(axis=1))[: max(1, int(round(config.pareto_fraction * config.pop_size)))]
     X, F = X[order], F[order]
-    best = pick_final(X, F)
+    best = pick_final(F)
     return Acquired(
         start_mm=(float(start_mm[0]), float(start_mm[1])),
         angle_deg=float(angle_deg),
         length_mm=float(length_mm),
         alpha_star=(float(X[best, 0]), float(X[best, 1])),
         pareto=np.column_stack([X, F]).tolist(),
-        evaluations=problem.evaluations,
+        evaluations=int(algorithm.evaluator.n_eval),
         generations=int(algorithm.n_gen),
         seconds=time.perf_counter() - t0,
     )

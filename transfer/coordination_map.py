@@ -2,30 +2,20 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 import assets
+from assets import load_format, write_json
+from assets.errors import CpgdrawError
 from transfer.idw import angle_idw, enclosing_triangle, idw
+from transfer.som import grid_neighbours
 
 FORMAT = "cpgdraw.coordination_map"
 VERSION = 1
 DEFAULT_MAP = "coordination_map.json"
-
-
-def grid_neighbours(shape: tuple[int, int], v: int) -> np.ndarray:
-    rows, cols = shape
-    r, c = divmod(v, cols)
-    out = [
-        rr * cols + cc
-        for rr in range(r - 1, r + 2)
-        for cc in range(c - 1, c + 2)
-        if (rr, cc) != (r, c) and 0 <= rr < rows and 0 <= cc < cols
-    ]
-    return np.array(out, dtype=int)
 
 
 @dataclass
@@ -52,11 +42,11 @@ class CoordinationMap:
         n = self.grid_shape[0] * self.grid_shape[1]
         expected = (n, len(self.lengths_mm), len(self.angles_deg), 2)
         if self.weights.shape != (n, 2) or self.alphas.shape != expected:
-            raise ValueError(
+            raise CpgdrawError(
                 f"map arrays have shapes {self.weights.shape}, {self.alphas.shape}; expected ({n}, 2), {expected}"
             )
         if not self.trained.any():
-            raise ValueError("the map has no trained neuron")
+            raise CpgdrawError("the map has no trained neuron")
 
     @property
     def trained(self) -> np.ndarray:
@@ -77,9 +67,9 @@ class CoordinationMap:
     def plan(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
         """Signed alphas (alpha*_SR, alpha*_ER) for a line of any angle and length from a start on the sheet."""
         if not np.isfinite(angle_deg):
-            raise ValueError(f"angle_deg must be finite, got {angle_deg}")
+            raise CpgdrawError(f"angle_deg must be finite, got {angle_deg}")
         if not (np.isfinite(length_mm) and length_mm > 0):
-            raise ValueError(f"length_mm must be > 0, got {length_mm}")
+            raise CpgdrawError(f"length_mm must be > 0, got {length_mm}")
         per_length, _ = self.estimate(start_mm)
         by_length = np.array([angle_idw(angle_deg, self.angles_deg, a) for a in per_length])  # eq 12 over directions
         return self._scale_length(by_length, float(length_mm)) * self._chord_lambda(float(angle_deg))
@@ -108,7 +98,7 @@ class CoordinationMap:
         p = np.asarray(start_mm, dtype=float).reshape(-1)
         w, h = self.sheet_mm
         if p.shape != (2,) or not np.all(np.isfinite(p)) or not (0 <= p[0] <= w and 0 <= p[1] <= h):
-            raise ValueError(f"start_mm {start_mm!r} is outside the sheet [0, {w:g}] x [0, {h:g}] mm")
+            raise CpgdrawError(f"start_mm {start_mm!r} is outside the sheet [0, {w:g}] x [0, {h:g}] mm")
         return p
 
     # -- files ----------------------------------------------------------------------------------------
@@ -127,16 +117,11 @@ class CoordinationMap:
         }
 
     def save(self, path: str | Path) -> None:
-        from scripts.io import write_json
-
         write_json(path, self.to_dict())
 
     @classmethod
     def from_dict(cls, d: dict) -> CoordinationMap:
-        if not isinstance(d, dict) or d.get("format") != FORMAT:
-            raise ValueError(f"not a cpgdraw coordination map (format field must be {FORMAT!r})")
-        if d.get("version") != VERSION:
-            raise ValueError(f"coordination map version {d.get('version')!r} is not supported (need {VERSION})")
+        """A map from its document (format and version already checked by `load`)."""
         try:
             alphas = np.array(
                 [[[[np.nan if x is None else x for x in pair] for pair in ang] for ang in ln] for ln in d["alphas"]],
@@ -153,18 +138,11 @@ class CoordinationMap:
                 meta=dict(d.get("meta", {})),
             )
         except (KeyError, TypeError, ValueError) as e:
-            raise ValueError(f"corrupt coordination map: {e}") from None
+            raise CpgdrawError(f"corrupt coordination map: {e}") from None
 
     @classmethod
     def load(cls, path: str | Path) -> CoordinationMap:
-        path = Path(path)
-        if not path.exists():
-            raise ValueError(f"map file {path} does not exist; `cpgdraw learn --out DIR` makes DIR/map.json")
-        try:
-            d = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:
-            raise ValueError(f"map file {path} is not valid JSON: {e}") from None
-        return cls.from_dict(d)
+        return cls.from_dict(load_format(path, FORMAT, (VERSION,), "cpgdraw learn --out DIR (DIR/map.json)"))
 
     @classmethod
     def load_default(cls) -> CoordinationMap:

@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from assets.errors import CpgdrawError
 from envs.measure import PAPER_ANGLES_DEG, wrap_deg
 from envs.scene import MARGIN_MM
 from envs.simulator import StrokeSimulator
@@ -31,9 +32,9 @@ class LearnConfig:
 
     def __post_init__(self):
         if self.method not in METHODS:
-            raise ValueError(f"unknown method {self.method!r}; valid: {', '.join(METHODS)}")
+            raise CpgdrawError(f"unknown method {self.method!r}; valid: {', '.join(METHODS)}")
         if self.max_trials < 1:
-            raise ValueError(f"max_trials must be >= 1, got {self.max_trials}")
+            raise CpgdrawError(f"max_trials must be >= 1, got {self.max_trials}")
 
 
 def sample_start(seed: int, index: int, sheet_mm: tuple[float, float]) -> np.ndarray:
@@ -186,7 +187,7 @@ class Learner:
     def restore(self, state: dict) -> None:
         mine = self.state()["config"]
         if state.get("config") != mine or state.get("seed") != self.seed:
-            raise ValueError(
+            raise CpgdrawError(
                 "the checkpoint was made with other settings (seed, method, lengths, SOM); "
                 "rerun without --resume or with the same settings"
             )

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assets.errors import CpgdrawError
+
 
 @dataclass(frozen=True)
 class SOMConfig:
@@ -36,7 +38,7 @@ class SOM:
 
     def __init__(self, region: tuple[float, float, float, float], config: SOMConfig = SOMConfig(), seed: int = 0):
         if config.rows < 2 or config.cols < 2:
-            raise ValueError(f"the SOM needs at least 2 x 2 neurons, got {config.rows} x {config.cols}")
+            raise CpgdrawError(f"the SOM needs at least 2 x 2 neurons, got {config.rows} x {config.cols}")
         self.config = config
         x0, y0, x1, y1 = region
         gx, gy = np.meshgrid(np.linspace(x0, x1, config.cols), np.linspace(y0, y1, config.rows))
@@ -102,7 +104,15 @@ class SOM:
         trained = ~np.isnan(out.reshape(self.n_neurons, -1)[:, 0])
         return out, trained
 
-    def grid_neighbours(self, v: int) -> np.ndarray:
-        """Neurons adjacent to v on the grid (8-neighbourhood)."""
-        d = np.abs(self.grid - self.grid[v]).max(axis=1)
-        return np.flatnonzero(d == 1)
+
+def grid_neighbours(shape: tuple[int, int], v: int) -> np.ndarray:
+    """Neurons adjacent to neuron v (row-major index) on a rows x cols grid (8-neighbourhood)."""
+    rows, cols = shape
+    r, c = divmod(v, cols)
+    out = [
+        rr * cols + cc
+        for rr in range(r - 1, r + 2)
+        for cc in range(c - 1, c + 2)
+        if (rr, cc) != (r, c) and 0 <= rr < rows and 0 <= cc < cols
+    ]
+    return np.array(out, dtype=int)

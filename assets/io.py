@@ -1,0 +1,95 @@
+"""Artifact files: atomic JSON writes, and reading a JSON file that must carry a known format."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from assets.errors import CpgdrawError
+
+
+def _default(o: Any):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def atomic_write(path: str | Path, write) -> None:
+    """Write a file atomically: `write(tmp_path)` fills a temporary file in the same folder, then
+    os.replace puts it in place, so a reader never sees half a file and an interruption leaves the old one."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix or ".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; an artifact is as readable as any other file
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: str | Path, obj: Any) -> None:
+    """Write JSON atomically (numpy arrays and scalars become lists and numbers)."""
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=_default)))
+
+
+def read_json(path: str | Path) -> Any:
+    """Parsed JSON; CpgdrawError when the file is missing or is not JSON."""
+    path = Path(path)
+    if not path.exists():
+        raise CpgdrawError(f"{path} does not exist")
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise CpgdrawError(f"{path} is not valid JSON ({e})") from None
+
+
+def load_format(path: str | Path, fmt: str, versions: tuple[int, ...], made_by: str) -> dict:
+    """A JSON object whose "format" is `fmt` and "version" one of `versions`.
+
+    made_by names the command that makes such a file, for the message when the file is missing.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise CpgdrawError(f"{path} does not exist; `{made_by}` makes one")
+    d = read_json(path)
+    if not isinstance(d, dict) or d.get("format") != fmt:
+        what = fmt.replace(".", " ").replace("_", " ")
+        raise CpgdrawError(f"{path} is not a {what} file (its format field must be {fmt!r})")
+    if d.get("version") not in versions:
+        raise CpgdrawError(
+            f"{path} has {fmt} version {d.get('version')!r}; this cpgdraw reads version "
+            + " or ".join(str(v) for v in versions)
+        )
+    return d
+
+
+def publish(out: str | Path, writers: dict) -> None:
+    """Write a set of files into folder `out` as one: each `writers[name](tmp_path)` writes into a hidden
+    staging folder beside `out`, in order; only when all are written are they moved in. An interrupted
+    run leaves `out` as it was, never a mix of new and old files."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging."))
+    try:
+        for name, write in writers.items():
+            write(staging / name)
+        out.mkdir(parents=True, exist_ok=True)
+        for name in writers:
+            os.replace(staging / name, out / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

@@ -1,0 +1,36 @@
+"""The robot that copies figures: the `Robot` protocol, the simulated NAO, and draw_figure.
+
+import drawing
+result = drawing.draw_figure(image, (60, 60))           # a SimRobot copies the figure in `image`
+result = drawing.draw_figure(photo, (60, 60), photo=True)  # a camera photo of a sheet with its 4 markers
+robot = drawing.SimRobot((60, 60)); robot.move_to(q); robot.pen_down(); robot.stroke(drawing.CPGAction(a))
+"""
+
+from drawing.calibrate import CalibrationRun, calibrate, calibration_accuracy
+from drawing.figure import DrawConfig, Drawing, draw_figure, order_strokes
+from drawing.film import Film, FilmConfig
+from drawing.ik_baseline import IKPlan, ik_line
+from drawing.robot import REST_RAD, CPGAction, JointTrajectory, MotorProgram, Robot, StrokeLog
+from drawing.sim_robot import SimRobot, camera_view
+
+__all__ = [
+    "REST_RAD",
+    "CPGAction",
+    "CalibrationRun",
+    "DrawConfig",
+    "Drawing",
+    "Film",
+    "FilmConfig",
+    "IKPlan",
+    "JointTrajectory",
+    "MotorProgram",
+    "Robot",
+    "SimRobot",
+    "StrokeLog",
+    "calibrate",
+    "camera_view",
+    "calibration_accuracy",
+    "draw_figure",
+    "ik_line",
+    "order_strokes",
+]

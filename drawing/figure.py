@@ -1,0 +1,273 @@
+"""draw_figure: show a robot a figure; it perceives the lines and draws each with one CPG stroke.
+
+image -> lines (perception) -> plan (CoordinationMap, Calibration) -> motor program -> robot -> ink ->
+measurement. Between lines the pen lifts and the arm moves to the next line's start, in a greedy tour.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from assets.errors import CpgdrawError
+from drawing.film import FilmConfig
+from drawing.ik_baseline import ik_line
+from drawing.robot import REST_RAD, CPGAction, Robot, look
+from drawing.sim_robot import SimRobot
+from envs.kinematics import HOME_ROLL_RAD
+from envs.measure import wrap_deg
+from envs.scene import DEFAULT_SHEET_MM, make_sheet
+from perception import Line, Perception, check_lines, perceive, perceive_pattern
+from perception.calibration import Calibration
+from perception.evaluate import drawing_metrics
+from transfer.coordination_map import CoordinationMap
+
+CONTROLLERS = ("cpg", "ik")
+
+
+@dataclass(frozen=True)
+class DrawConfig:
+    min_stroke_mm: float = 5.0  # shorter lines are skipped: the CPG stroke cannot draw them reliably
+
+
+@dataclass
+class Drawing:
+    """A finished drawing. strokes: one dict per drawn line (the keys of result.json's "strokes");
+    ink_mm: every inked point (N, 2) sheet mm, as the robot's pen laid it; frames: the film, if recorded."""
+
+    sheet_mm: tuple[float, float]
+    lines: list[Line]
+    strokes: list[dict]
+    ink_mm: np.ndarray
+    metrics: dict
+    warnings: list[str]
+    timing_s: dict
+    controller: str
+    method: str
+    camera: np.ndarray  # the image the lines were perceived from
+    perception: Perception
+    metrics_vs_figure: dict | None = None
+    frames: list[np.ndarray] | None = field(default=None, repr=False)
+    robot: object = field(default=None, repr=False)  # the robot that drew it (one made here is left open)
+
+    def to_dict(self) -> dict:
+        """The result.json document (DESIGN.md)."""
+        d = {
+            "sheet_mm": list(self.sheet_mm),
+            "lines_detected": [ln.to_dict() for ln in self.lines],
+            "strokes": self.strokes,
+            "metrics": self.metrics,
+            "timing_s": self.timing_s,
+            "controller": self.controller,
+            "method": self.method,
+            "warnings": self.warnings,
+        }
+        if self.metrics_vs_figure is not None:
+            d["metrics_vs_figure"] = self.metrics_vs_figure
+        return d
+
+
+def resolve_sheet(sheet_mm, fit: bool, learned_mm) -> tuple[tuple[float, float], str | None]:
+    """The sheet to draw on. It must be inside the sheet the map and calibration were learned on; with
+    fit, a larger one is scaled down (same aspect ratio) until it is. Returns (sheet, warning or None)."""
+    w, h = (float(v) for v in sheet_mm)
+    if not (np.isfinite(w) and np.isfinite(h) and w > 0 and h > 0):
+        raise CpgdrawError(f"sheet_mm must be two positive numbers, got {w:g} x {h:g}")
+    scale = min(1.0, learned_mm[0] / w, learned_mm[1] / h)
+    if scale == 1.0:
+        return (w, h), None
+    if not fit:
+        raise CpgdrawError(
+            f"the {w:g} x {h:g} mm figure is larger than the sheet the robot learned to reach "
+            f"({learned_mm[0]:g} x {learned_mm[1]:g} mm); pass --fit to scale it into that sheet"
+        )
+    fitted = (w * scale, h * scale)
+    return fitted, f"the {w:g} x {h:g} mm figure was scaled by {scale:.3f} to {fitted[0]:.1f} x {fitted[1]:.1f} mm"
+
+
+def to_frame(p_mm, from_sheet, to_sheet) -> np.ndarray:
+    """Sheets are centred on the same board point: shift a point between two sheets' frames."""
+    return np.asarray(p_mm, float) + (np.subtract(to_sheet, from_sheet) / 2.0)
+
+
+def order_strokes(lines: list[Line], start_mm) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """Greedy tour: the next line is the one with an end nearest the pen; it is drawn from that end.
+    Returns (line index, from, to) per line."""
+    todo = list(range(len(lines)))
+    pen, order = np.asarray(start_mm, float), []
+    while todo:
+        _, i, k = min(
+            (
+                (np.linalg.norm(np.subtract(end, pen)), i, k)
+                for i in todo
+                for k, end in enumerate((lines[i].start_mm, lines[i].end_mm))
+            ),
+            key=lambda t: t[0],
+        )
+        a, b = (lines[i].start_mm, lines[i].end_mm) if k == 0 else (lines[i].end_mm, lines[i].start_mm)
+        order.append((i, np.array(a), np.array(b)))
+        pen = np.array(b)
+        todo.remove(i)
+    return order
+
+
+def mean_squared_jerk(tip_mm, dt: float) -> float:
+    """Mean squared jerk of the pen tip, (m/s^3)^2: third differences of its positions at step dt."""
+    p = np.asarray(tip_mm, float) / 1000.0
+    if len(p) < 4:
+        return float("nan")
+    jerk = np.diff(p, n=3, axis=0) / dt**3
+    return float(np.mean(np.sum(jerk**2, axis=1)))
+
+
+def _see(robot: Robot, image, photo: bool, sheet_mm) -> tuple[np.ndarray, Perception]:
+    """What the robot sees of the figure and the perception of it."""
+    if photo:
+        if image is None:
+            raise CpgdrawError("photo=True needs the photo")
+        camera = np.asarray(image)
+        return camera, perceive(camera, sheet_mm)
+    if image is not None and not hasattr(robot, "place_figure"):
+        # a robot nobody can hand a picture: perceive the flat picture itself (a page with its markers)
+        p = perceive_pattern(np.asarray(image), sheet_mm)
+        return p.sheet_rgb, p
+    if image is not None:
+        robot.place_figure(np.asarray(image))
+    camera = look(robot)
+    return camera, perceive(camera, sheet_mm)
+
+
+def draw_figure(
+    image: np.ndarray | None,
+    sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM,
+    robot: Robot | None = None,
+    *,
+    cmap: CoordinationMap | None = None,
+    calibration: Calibration | None = None,
+    controller: str = "cpg",
+    record: bool | FilmConfig = False,
+    photo: bool = False,
+    fit: bool = False,
+    figure_lines: np.ndarray | None = None,
+    config: DrawConfig = DrawConfig(),
+) -> Drawing:
+    """Copy a figure made of straight lines, one CPG action per line (controller "ik": the IK baseline).
+
+    image: a picture (h, w, 3 uint8) that covers the sheet (a flat PNG), or with photo=True a camera photo
+    of a sheet with its 4 blue corner markers; None: the robot looks at what is on its sheet.
+    robot: a `Robot` (default: a new SimRobot, filmed when record is True or a FilmConfig).
+    cmap, calibration: default the shipped ones.
+    figure_lines (n, 2, 2) mm, when the true figure is known: metrics_vs_figure.
+    """
+    if controller not in CONTROLLERS:
+        raise CpgdrawError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
+    timing, warnings, t_all = {}, [], time.perf_counter()
+    cmap = cmap or CoordinationMap.load_default()
+    calibration = calibration or Calibration.load_default()
+    cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
+    given_mm = sheet_mm
+    sheet_mm, message = resolve_sheet(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet))
+    if message:
+        warnings.append(message)
+        if figure_lines is not None:  # the picture covers the sheet: its lines shrink with it
+            figure_lines = np.asarray(figure_lines, float) * (sheet_mm[0] / float(given_mm[0]))
+    own_robot = robot is None
+    robot = robot or SimRobot(sheet_mm, film=record or None)
+    if tuple(np.round(robot.sheet_mm, 6)) != tuple(np.round(sheet_mm, 6)):
+        raise CpgdrawError(f"the robot's sheet is {robot.sheet_mm} mm, the figure's {sheet_mm} mm")
+    try:
+        t0 = time.perf_counter()
+        camera, seen = _see(robot, image, photo, sheet_mm)
+        check_lines(seen, sheet_mm)
+        timing["perceive"] = time.perf_counter() - t0
+        nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's, and the tour's start
+        strokes, timing["plan"], timing["simulate"] = [], 0.0, 0.0
+        # the tour starts where the authors' home posture puts the pen (nominal kinematics: only an order)
+        for i, a, b in order_strokes(seen.lines, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
+            length = float(np.linalg.norm(b - a))
+            if length < config.min_stroke_mm:
+                warnings.append(
+                    f"line {i} ({length:.1f} mm) is shorter than the shortest drawable stroke "
+                    f"({config.min_stroke_mm:g} mm): skipped"
+                )
+                continue
+            stroke = _draw_line(robot, controller, cmap, calibration, nominal, sheet_mm, cal_sheet, a, b, timing)
+            strokes.append({"line": i, **stroke})
+        t0 = time.perf_counter()
+        robot.pen_up()
+        robot.move_to(REST_RAD)
+        timing["simulate"] += time.perf_counter() - t0
+    except BaseException:
+        if own_robot:
+            robot.close()
+        raise
+    ink = np.concatenate([np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]) if strokes else np.zeros((0, 2))
+    detected = np.array([[ln.start_mm, ln.end_mm] for ln in seen.lines])
+    film = getattr(robot, "film", None)
+    drawing = Drawing(
+        sheet_mm=sheet_mm,
+        lines=seen.lines,
+        strokes=strokes,
+        ink_mm=ink,
+        metrics=drawing_metrics(ink, detected),
+        warnings=warnings,
+        timing_s=timing,
+        controller=controller,
+        method=cmap.method,
+        camera=camera,
+        perception=seen,
+        metrics_vs_figure=None if figure_lines is None else drawing_metrics(ink, figure_lines),
+        frames=list(film.frames) if (record and film) else None,
+        robot=robot,
+    )
+    timing["total"] = time.perf_counter() - t_all
+    return drawing
+
+
+def _draw_line(robot, controller, cmap, cal, nominal, sheet_mm, cal_sheet, a, b, timing) -> dict:
+    """One line: start joints from the calibration, one CPG action (or IK waypoints), executed by the robot."""
+    t0 = time.perf_counter()
+    angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
+    length = float(np.linalg.norm(b - a))
+    q_start = cal.joints_for(to_frame(a, sheet_mm, cal_sheet))
+    if controller == "cpg":
+        alpha = cmap.plan(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length)
+        program = CPGAction(tuple(float(v) for v in alpha))
+    else:
+        alpha, program = None, ik_line(nominal, a, b).program
+    plan_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    robot.pen_up()
+    robot.move_to(q_start)
+    robot.pen_down()
+    log = robot.stroke(program)
+    timing["simulate"] += time.perf_counter() - t0
+    timing["plan"] += plan_s
+    seen = _stroke_ink(robot)
+    return {
+        "alpha_star": None if alpha is None else alpha.tolist(),
+        "start_joint_rad": q_start.tolist(),
+        "trace_mm": seen["trace_mm"].tolist(),
+        "angle_deg": seen["angle_deg"],
+        "length_mm": seen["length_mm"],
+        "target_start_mm": a.tolist(),
+        "target_end_mm": b.tolist(),
+        "angle_error_deg": float(wrap_deg(seen["angle_deg"] - angle)),
+        "length_error_mm": seen["length_mm"] - length,
+        "straightness_mm": seen["straightness_mm"],
+        "joint_limit_hit": seen["joint_limit_hit"],
+        "commands": log.commands,
+        "plan_s": plan_s,
+        "jerk_m2_s6": seen["jerk_m2_s6"],
+    }
+
+
+def _stroke_ink(robot) -> dict:
+    """The stroke's ink: the simulator's truth where the robot is simulated."""
+    truth = getattr(robot, "last_stroke", None)
+    if truth is None:
+        raise CpgdrawError(f"{type(robot).__name__} reports no ink for its strokes (last_stroke)")
+    dt = robot.sim.model.opt.timestep
+    return {**truth, "jerk_m2_s6": mean_squared_jerk(truth["trace_mm"], dt)}

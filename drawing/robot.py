@@ -1,0 +1,132 @@
+"""What a drawing robot can do and sense (the `Robot` protocol), and the motor programs it executes.
+
+A `Robot` is the NAO's left arm with a pen and its bottom camera, seen from the learner's side: it can move
+the lifted pen to joint angles, put the pen down and lift it, execute one stroke given as a motor program,
+read its roll joints' encoders and grab a camera image. Nothing in it returns simulator truth that a real
+robot would not have; a simulated robot offers that truth separately (`SimRobot.last_stroke`).
+
+Motor programs are robot-independent: each robot samples them at its own control rate
+(`targets(q_start, times)`), the simulator at its 2 ms physics step, NAOqi at 20 ms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+import cpg
+from assets.errors import CpgdrawError
+from envs.kinematics import ROLL_HIGH, ROLL_JOINTS, ROLL_LOW
+
+# LShoulderRoll, LElbowRoll: the arm swung out of the bottom camera's view of the sheet, for looking
+REST_RAD = (1.3, -0.05)
+# the NAO bottom camera's vertical field of view (datasheet), degrees; intrinsics follow from it
+NAO_CAMERA_FOVY_DEG = 43.7
+
+
+@dataclass(frozen=True)
+class CPGAction:
+    """One MLMP-CPG action (eq 8): the signed alphas (alpha*_SR, alpha*_ER) of one stroke. One command."""
+
+    alpha_star: tuple[float, float]
+    duration_s: float = 1.0
+    pattern: str = "plateau"
+    config: cpg.CPGConfig = field(default_factory=cpg.CPGConfig)
+
+    def __post_init__(self):
+        a = np.asarray(self.alpha_star, dtype=float)
+        if a.shape != (2,) or not np.all(np.isfinite(a)):
+            raise CpgdrawError(f"alpha_star must be 2 finite signed alphas, got {self.alpha_star!r}")
+        if not (np.isfinite(self.duration_s) and self.duration_s > 0):
+            raise CpgdrawError(f"duration_s must be > 0 seconds, got {self.duration_s}")
+
+    @property
+    def commands(self) -> int:
+        return 1
+
+    def targets(self, q_start: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Joint targets (len(times), 2) rad: q_start + g (MN_F - MN_E) (eq 8), times from the pulse onset."""
+        alpha = np.asarray(self.alpha_star, dtype=float)[None]
+        return cpg.joint_targets(alpha, np.asarray(q_start, float)[None], times, self.pattern, self.config)[0]
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """Joint targets (k, 2) rad commanded at `times_s` (k,) and each held until the next (zero-order hold):
+    e.g. the IK point-to-point baseline. `commands` counts the distinct commands sent."""
+
+    times_s: np.ndarray
+    targets_rad: np.ndarray
+    duration_s: float
+    commands: int
+
+    def __post_init__(self):
+        t, q = np.asarray(self.times_s, float), np.asarray(self.targets_rad, float)
+        if t.ndim != 1 or q.shape != (len(t), 2) or len(t) == 0:
+            raise CpgdrawError(f"a joint trajectory needs times (k,) and targets (k, 2), got {t.shape}, {q.shape}")
+        if not (np.all(np.isfinite(q)) and np.all(np.diff(t) > 0) and t[0] >= 0 and self.duration_s >= t[-1]):
+            raise CpgdrawError("joint trajectory times must rise from >= 0 to at most the duration, targets be finite")
+
+    def targets(self, q_start: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """The held target at each of `times` (before the first command: q_start)."""
+        k = np.searchsorted(np.asarray(self.times_s, float), times, side="right") - 1
+        held = np.asarray(self.targets_rad, float)[np.maximum(k, 0)]
+        return np.where((k >= 0)[:, None], held, np.asarray(q_start, float)[None])
+
+
+MotorProgram = CPGAction | JointTrajectory
+
+
+@dataclass(frozen=True)
+class StrokeLog:
+    """What the robot itself knows of a stroke it executed: commands sent and time taken."""
+
+    commands: int
+    duration_s: float
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """A drawing robot: the NAO left arm with a pen over a sheet, and its bottom camera.
+
+    Joint angles are (LShoulderRoll, LElbowRoll) in rad; images are RGB uint8 (h, w, 3).
+    """
+
+    sheet_mm: tuple[float, float]  # the sheet set up in front of the robot, (W, H) mm
+    camera_fovy_deg: float  # the bottom camera's vertical field of view
+
+    def move_to(self, q_roll) -> None:
+        """Move the lifted pen to joint angles (the pen must be up)."""
+
+    def pen_down(self) -> None:
+        """Lower the pen onto the board where it is (it marks the board where it lands)."""
+
+    def pen_up(self) -> None:
+        """Lift the pen off the board."""
+
+    def stroke(self, program: MotorProgram) -> StrokeLog:
+        """Execute one stroke from the current posture with the pen down; the pen stays down."""
+
+    def joint_angles(self) -> np.ndarray:
+        """The roll joints' encoder readings (2,) rad."""
+
+    def camera_image(self) -> np.ndarray:
+        """The bottom camera's current image."""
+
+
+def check_joint_angles(q_roll) -> np.ndarray:
+    """(LShoulderRoll, LElbowRoll) within the NAO limits, else CpgdrawError with the valid ranges."""
+    q = np.asarray(q_roll, dtype=float).reshape(-1)
+    if q.shape != (2,) or not np.all(np.isfinite(q)) or np.any(q < ROLL_LOW) or np.any(q > ROLL_HIGH):
+        ranges = ", ".join(f"{n} [{lo:g}, {hi:g}]" for n, lo, hi in zip(ROLL_JOINTS, ROLL_LOW, ROLL_HIGH))
+        raise CpgdrawError(f"joint angles must be finite and within {ranges} rad, got {q_roll!r}")
+    return q
+
+
+def look(robot: Robot) -> np.ndarray:
+    """The camera image with the pen up and the arm swung out of the camera's view of the sheet."""
+    robot.pen_up()
+    robot.move_to(REST_RAD)
+    return robot.camera_image()

@@ -1,0 +1,160 @@
+"""What the single and the vector NaoDrawLine env share: reset options, observations, info. One implementation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from assets.errors import CpgdrawError
+from envs.measure import PAPER_ANGLES_DEG, wrap_deg
+from envs.scene import MARGIN_MM, SheetFrame
+from envs.simulator import ALPHA_MAX, StrokeBatch, StrokeSimulator
+
+OPTION_KEYS = ("start_mm", "start_joint_rad", "target", "keep_ink")
+DEFAULT_LENGTHS_MM = (15.0, 25.0)
+
+
+@dataclass(frozen=True)
+class Episodes:
+    """The starts (n, 2) rad and targets (n, 2) = (angle_deg, length_mm) of n episodes about to begin."""
+
+    q_start: np.ndarray
+    targets: np.ndarray
+    keep_ink: bool
+
+
+def parse_options(
+    options: dict[str, Any] | None, n: int | None, sim: StrokeSimulator, rng: np.random.Generator, lengths_mm
+) -> Episodes:
+    """Validate reset options and draw what is missing at random.
+
+    n=None: one env, each option one row (2,); n: a vector env, each option (n, 2). A missing start is
+    uniform >= MARGIN_MM inside the sheet; a missing target one of the paper's 8 directions x lengths_mm.
+    """
+    options = dict(options or {})
+    unknown = set(options) - set(OPTION_KEYS)
+    if unknown:
+        raise CpgdrawError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(OPTION_KEYS)}")
+    if "start_mm" in options and "start_joint_rad" in options:
+        raise CpgdrawError("give start_mm or start_joint_rad, not both")
+    keep_ink = options.get("keep_ink", False)
+    if not isinstance(keep_ink, bool | np.bool_):
+        raise CpgdrawError(f"keep_ink must be True or False, got {keep_ink!r}")
+    rows = 1 if n is None else n
+
+    def table(key: str) -> np.ndarray:
+        value = np.asarray(options[key], dtype=float)
+        want = (2,) if n is None else (n, 2)
+        if value.shape != want:
+            raise CpgdrawError(f"{key} must have shape {want}, got {value.shape}")
+        return value.reshape(rows, 2)
+
+    if "start_joint_rad" in options:
+        q = np.array([validate_start_joints(r, sim) for r in table("start_joint_rad")])
+    else:
+        if "start_mm" in options:
+            starts = table("start_mm")
+        else:
+            sheet = sim.sheet
+            starts = rng.uniform(MARGIN_MM, np.array([sheet.width_mm, sheet.height_mm]) - MARGIN_MM, size=(rows, 2))
+        q = np.array([start_joints_for(r, sim.sheet) for r in starts])
+    if "target" in options:
+        targets = np.array([validate_target(r) for r in table("target")])
+    else:
+        angles = np.asarray(PAPER_ANGLES_DEG)[rng.integers(len(PAPER_ANGLES_DEG), size=rows)]
+        lengths = np.asarray(lengths_mm, dtype=float)[rng.integers(len(lengths_mm), size=rows)]
+        targets = np.stack([angles, lengths], axis=1)
+    return Episodes(q, targets, bool(keep_ink))
+
+
+def make_spaces() -> tuple[spaces.Box, spaces.Box]:
+    """(action_space, observation_space) of one stroke, as tabled in NaoDrawLineEnv's docstring."""
+    action = spaces.Box(-ALPHA_MAX, ALPHA_MAX, (2,), np.float64)
+    low = np.array([-1000.0, -1000.0, -1.0, -1.0, 0.0, -np.pi, -np.pi])
+    high = np.array([1000.0, 1000.0, 1.0, 1.0, 1000.0, np.pi, np.pi])
+    return action, spaces.Box(low, high, dtype=np.float64)
+
+
+def observation(tip_mm: np.ndarray, q_roll: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Observations (n, 7) from the pen-tip and joint sensors' readings and the targets (angle_deg, length_mm)."""
+    a = np.radians(target[:, 0])
+    return np.column_stack([tip_mm, np.cos(a), np.sin(a), target[:, 1], q_roll])
+
+
+def check_alphas(actions, shape: tuple[int, ...], space: spaces.Box) -> tuple[np.ndarray, np.ndarray]:
+    """Finite actions of the given shape, clipped into the Box; returns (clipped, clipped-or-not per row)."""
+    actions = np.asarray(actions, dtype=np.float64)
+    if actions.shape != shape or not np.all(np.isfinite(actions)):
+        raise CpgdrawError(f"actions must be finite signed alphas of shape {shape}, got {actions!r}")
+    alpha = np.clip(actions, space.low, space.high)
+    return alpha, np.any((alpha != actions).reshape(-1, 2), axis=1)
+
+
+def start_joints_for(start_mm, sheet: SheetFrame) -> np.ndarray:
+    start = np.asarray(start_mm, dtype=float).reshape(-1)
+    if start.shape != (2,) or not np.all(np.isfinite(start)):
+        raise CpgdrawError(f"start_mm must be two finite numbers (x, y) in mm, got {start_mm!r}")
+    if not sheet.contains(start):
+        raise CpgdrawError(
+            f"start_mm {start.tolist()} is outside {sheet.region()}; the pen can only start on the sheet"
+        )
+    q = sheet.joints_for(start)
+    if np.any(np.isnan(q)):
+        raise CpgdrawError(f"start_mm {start.tolist()} is out of the pen's reach; reachable: {sheet.region()}")
+    return q
+
+
+def validate_start_joints(q, sim: StrokeSimulator) -> np.ndarray:
+    q = np.asarray(q, dtype=float).reshape(-1)
+    low, high = sim.physics.ctrl_low, sim.physics.ctrl_high
+    if q.shape != (2,) or not np.all(np.isfinite(q)) or np.any(q < low) or np.any(q > high):
+        raise CpgdrawError(
+            f"start_joint_rad must be (LShoulderRoll, LElbowRoll) within [{low[0]}, {high[0]}] x "
+            f"[{low[1]}, {high[1]}] rad, got {q!r}"
+        )
+    tip = sim.sheet.pen_mm(q)
+    if not sim.sheet.contains(tip):
+        raise CpgdrawError(
+            f"start_joint_rad {q.tolist()} puts the pen at {tip.round(1).tolist()} mm, outside {sim.sheet.region()}"
+        )
+    return q
+
+
+def validate_target(target) -> np.ndarray:
+    t = np.asarray(target, dtype=float).reshape(-1)
+    if t.shape != (2,) or not np.all(np.isfinite(t)) or t[1] <= 0:
+        raise CpgdrawError(f"target must be (angle_deg, length_mm) with length_mm > 0, got {target!r}")
+    return np.array([float(wrap_deg(t[0])), t[1]])
+
+
+def batch_info(batch: StrokeBatch, targets: np.ndarray) -> dict[str, Any]:
+    """The documented info keys as arrays over the strokes of a batch (trace_mm an object array)."""
+    m = batch.measure
+    traces = np.empty(len(m.traces), dtype=object)
+    traces[:] = m.traces
+    return {
+        "angle_deg": m.angle_deg,
+        "length_mm": m.length_mm,
+        "start_mm": m.start_mm,
+        "end_mm": m.end_mm,
+        "trace_mm": traces,
+        "angle_error_deg": wrap_deg(m.angle_deg - targets[:, 0]),
+        "length_error_mm": m.length_mm - targets[:, 1],
+        "f1": batch.f1,
+        "f2": batch.f2,
+        "straightness_mm": m.straightness_mm,
+        "joint_limit_hit": batch.joint_limit_hit,
+        "sim_steps": np.full(len(targets), batch.sim_steps),
+    }
+
+
+def row_info(info: dict[str, Any], i: int) -> dict[str, Any]:
+    """Stroke i of a batch_info: numbers as Python floats, ints and bools, points as arrays."""
+    out = {}
+    for key, values in info.items():
+        v = values[i]
+        out[key] = v.copy() if isinstance(v, np.ndarray) else v.item() if isinstance(v, np.generic) else v
+    return out

@@ -1,0 +1,36 @@
+"""Reading a picture file into the RGB uint8 array the camera stage expects."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import imageio.v2 as imageio
+import numpy as np
+
+from assets.errors import CpgdrawError
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """An RGB uint8 image from a file. Transparency is laid over white paper (a PNG exported with a
+    transparent background is a figure on blank paper, not on black); CpgdrawError when it cannot be used."""
+    path = Path(path)
+    if not path.exists():
+        raise CpgdrawError(f"image {path} does not exist")
+    try:
+        img = np.asarray(imageio.imread(path))
+    except Exception as e:  # imageio raises several types for unreadable files
+        reason = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise CpgdrawError(f"cannot read image {path}: {reason}") from None
+    if img.size == 0 or img.ndim not in (2, 3):
+        raise CpgdrawError(f"image {path} is empty or not a picture (shape {img.shape})")
+    if img.ndim == 2:
+        img = img[..., None]
+    if img.dtype != np.uint8:  # 16-bit or float files: scale to 0..255
+        img = img.astype(float) * (255.0 / max(float(img.max()), 1.0))
+    img = img.astype(float)
+    if img.shape[2] in (2, 4):  # grey + alpha or RGBA: composite over white
+        alpha = img[..., -1:] / 255.0
+        img = img[..., :-1] * alpha + 255.0 * (1.0 - alpha)
+    if img.shape[2] == 1:
+        img = np.repeat(img, 3, axis=2)
+    return np.ascontiguousarray(np.clip(np.round(img[..., :3]), 0, 255).astype(np.uint8))

@@ -1,0 +1,17 @@
+"""Run folders (CleanRL style) and the command line a run records."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+
+def run_dir(command: str, seed: int) -> Path:
+    """runs/{command}__{seed}__{time}."""
+    return Path("runs") / f"{command}__{seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The command as typed, for the record inside each artifact."""
+    return "cpgdraw " + " ".join(getattr(args, "argv", []))
