@@ -95,9 +95,14 @@ def synthetic_photo(
     noise: float = 6.0,
     blur: float = 0.8,
     light: float = 0.35,
+    rotation_deg: float = 12.0,
+    far_edge: tuple[float, float] = (0.65, 0.95),
+    jpeg_quality: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A camera-like photo of the page: random perspective, uneven light, blur and noise.
 
+    rotation_deg: the largest in-plane rotation; far_edge: the range of the far edge's length over the near
+    edge's (perspective); jpeg_quality: compress and decode the photo as a JPEG of that quality.
     Returns the photo (H, W, 3 uint8) and the homography page pixel -> photo pixel.
     """
     page, corners = with_markers(pattern, sheet_mm)
@@ -106,9 +111,9 @@ def synthetic_photo(
     src = np.array([[0, 0], [pw, 0], [pw, ph], [0, ph]], dtype=np.float32)
     # a tilted view: the far edge shorter than the near one, random rotation, shift and skew
     scale = rng.uniform(0.55, 0.75) * min(W / pw, H / ph)
-    top = rng.uniform(0.65, 0.95)
+    top = rng.uniform(*far_edge)
     base = np.array([[-0.5 * top, -0.5], [0.5 * top, -0.5], [0.5, 0.5], [-0.5, 0.5]]) * [pw * scale, ph * scale * 0.8]
-    angle = np.radians(rng.uniform(-12, 12))
+    angle = np.radians(rng.uniform(-rotation_deg, rotation_deg))
     R = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
     dst = base @ R.T + [W / 2 + rng.uniform(-0.08, 0.08) * W, H / 2 + rng.uniform(-0.08, 0.08) * H]
     dst += rng.normal(scale=0.01 * W, size=dst.shape)
@@ -123,4 +128,27 @@ def synthetic_photo(
     if blur > 0:
         photo = cv2.GaussianBlur(photo, (0, 0), blur)
     photo += rng.normal(scale=noise, size=photo.shape)
-    return np.clip(photo, 0, 255).astype(np.uint8), M
+    photo = np.clip(photo, 0, 255).astype(np.uint8)
+    if jpeg_quality is not None:
+        ok, data = cv2.imencode(".jpg", photo[..., ::-1], [cv2.IMWRITE_JPEG_QUALITY, int(jpeg_quality)])
+        photo = np.ascontiguousarray(cv2.imdecode(data, cv2.IMREAD_COLOR)[..., ::-1])
+    return photo, M
+
+
+def hard_photo(pattern: np.ndarray, sheet_mm, rng: np.random.Generator, size=(640, 480)):
+    """A phone-photo-like view that is hard on marker finding: rotation up to 25 deg, strong perspective,
+    strongly uneven light, noise, JPEG quality 40 (at the NAO camera's 640 x 480 or 320 x 240).
+    Returns the photo and the homography page pixel -> photo pixel."""
+    scale = size[0] / 640
+    return synthetic_photo(
+        pattern,
+        sheet_mm,
+        rng,
+        size=size,
+        noise=8.0,
+        blur=0.8 * scale,
+        light=0.6,
+        rotation_deg=25.0,
+        far_edge=(0.45, 0.8),
+        jpeg_quality=40,
+    )

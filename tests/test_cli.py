@@ -220,3 +220,20 @@ def test_every_command_has_help():
     for command in ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo"):
         r = cpgdraw(command, "--help")
         assert r.returncode == 0 and "usage: cpgdraw " + command in r.stdout
+
+
+def test_draw_a_perspective_photo(tmp_path):
+    import imageio.v2 as imageio
+
+    from perception.patterns import figure_lines, hard_photo, render_pattern
+
+    photo, _ = hard_photo(render_pattern(figure_lines("X")), (60, 60), np.random.default_rng(5))
+    imageio.imwrite(tmp_path / "photo.jpg", photo, quality=60)
+    photo_path = str(tmp_path / "photo.jpg")
+    r = cpgdraw("draw", "--photo", photo_path, "--width", "96", "--height", "72", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "result.json").read_text())
+    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2
+    assert res["metrics"]["coverage"] > 0.95
+    r = cpgdraw("draw", "--photo", str(tmp_path / "photo.jpg"), "--figure", "X", "--out", str(tmp_path / "b"))
+    assert r.returncode == 2 and "one of" in r.stderr

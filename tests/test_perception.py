@@ -1,3 +1,4 @@
+import cv2
 import numpy as np
 import pytest
 
@@ -90,3 +91,19 @@ def test_rendered_camera_view_of_the_papers_letters(name):
     m = match_lines(true, extract_lines(image))
     assert m["missed"] == 0 and m["spurious"] == 0
     assert m["endpoint_mm"].max() < 1.0 and m["angle_deg"].max() < 1.0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_markers_hold_on_hard_photos(seed):
+    from perception.patterns import hard_photo
+
+    size = ((640, 480), (320, 240))[seed % 2]
+    true = figure_lines("A")
+    photo, M = hard_photo(render_pattern(true), (60, 60), np.random.default_rng(seed), size)
+    page, corners = with_markers(render_pattern(true), (60, 60))
+    expected = cv2.perspectiveTransform(corners[None].astype(np.float32), M)[0]
+    found = find_markers(photo)
+    # each marker centre within a pixel or two of the true sheet corner's image (the ordering too)
+    assert np.max(np.linalg.norm(found - expected, axis=1)) < 2.0
+    lines = extract_lines(photo)
+    assert len(lines) == 3

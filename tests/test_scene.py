@@ -99,3 +99,17 @@ def test_sheet_that_leaves_the_reachable_region_is_refused():
     m = load_model(small)
     d = _pose(m, {})
     np.testing.assert_allclose(small.to_sheet(d.geom("marker_tr").xpos[:2]), (40, 30), atol=1e-9)
+
+
+def test_the_robot_shell_is_visual_only():
+    import mujoco
+
+    from envs.scene import load_model
+
+    model = load_model()
+    for g in range(model.ngeom):
+        if model.geom_group[g] in (1, 2) and model.geom_bodyid[g] != 0:  # the NAO's shell and the pen's looks
+            assert model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0, mujoco.mj_id2name(model, 5, g)
+    masses = {model.body(b).name: model.body_mass[b] for b in range(model.nbody)}
+    for body, mass in (("LBicep", 0.158), ("LElbow", 0.065), ("LForeArm", 0.078), ("l_wrist", 0.185)):
+        assert masses[body] == pytest.approx(mass)  # the URDF masses: no geom adds any

@@ -1,0 +1,144 @@
+"""The drawing library: the Robot protocol, SimRobot, motor programs, draw_figure, the calibration procedure."""
+
+import ast
+import pathlib
+
+import numpy as np
+import pytest
+
+import drawing
+from assets.errors import CpgdrawError
+from drawing import CPGAction, FilmConfig, JointTrajectory, Robot, SimRobot, draw_figure, ik_line, order_strokes
+from drawing.calibrate import _new_dot
+from envs.simulator import StrokeSimulator
+from perception import make_line
+from perception.patterns import figure_lines, hard_photo, render_pattern
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_sim_robot_is_a_robot_and_its_stroke_is_the_env_stroke():
+    robot = SimRobot()
+    assert isinstance(robot, Robot)
+    sim = StrokeSimulator(nthread=1)
+    q = sim.sheet.joints_for(np.array([25.0, 30.0]))
+    alpha = np.array([-0.03, 0.035])
+    expected = sim.evaluate(q[None], alpha[None])
+    robot.move_to(q)
+    robot.pen_down()
+    log = robot.stroke(CPGAction(tuple(alpha)))
+    assert log.commands == 1 and log.duration_s == 1.0
+    np.testing.assert_array_equal(robot.last_stroke["trace_mm"], expected.measure.traces[0])
+    np.testing.assert_allclose(robot.joint_angles(), expected.final_qroll[0])
+    robot.close()
+
+
+def test_robot_refuses_what_a_nao_cannot_do():
+    robot = SimRobot()
+    with pytest.raises(CpgdrawError, match="LShoulderRoll \\[-0.3142, 1.3265\\]"):
+        robot.move_to((2.0, -0.5))
+    with pytest.raises(CpgdrawError, match="pen_down"):
+        robot.stroke(CPGAction((0.01, 0.01)))
+    robot.pen_down()
+    with pytest.raises(CpgdrawError, match="lift the pen"):
+        robot.move_to((0.3, -0.9))
+    with pytest.raises(CpgdrawError, match="finite"):
+        CPGAction((np.nan, 0.0))
+    robot.close()
+
+
+def test_joint_trajectory_holds_each_command_until_the_next():
+    program = JointTrajectory(np.array([0.0, 0.1]), np.array([[1.0, -1.0], [2.0, -2.0]]), 1.0, 2)
+    got = program.targets(np.zeros(2), np.array([0.0, 0.05, 0.1, 0.5]))
+    np.testing.assert_array_equal(got, [[1, -1], [1, -1], [2, -2], [2, -2]])
+    late = JointTrajectory(np.array([0.2]), np.array([[1.0, -1.0]]), 1.0, 1)
+    np.testing.assert_array_equal(late.targets(np.array([5.0, 6.0]), np.array([0.0, 0.3])), [[5, 6], [1, -1]])
+
+
+def test_ik_baseline_draws_a_straight_line_with_many_commands():
+    robot = SimRobot()
+    plan = ik_line(robot.sim.sheet, (20.0, 20.0), (40.0, 40.0))
+    assert plan.commands == 15
+    robot.move_to(robot.sim.sheet.joints_for(np.array([20.0, 20.0])))
+    robot.pen_down()
+    assert robot.stroke(plan.program).commands == 15
+    s = robot.last_stroke
+    assert abs(s["angle_deg"] - 45.0) < 0.5 and abs(s["length_mm"] - np.hypot(20, 20)) < 0.5
+    assert s["straightness_mm"] < 0.3
+    with pytest.raises(ValueError, match="reach"):
+        ik_line(robot.sim.sheet, (20.0, 20.0), (200.0, 40.0))
+    robot.close()
+
+
+def test_order_strokes_is_a_greedy_tour_from_the_pen():
+    lines = [make_line((0, 0), (10, 0)), make_line((50, 50), (40, 50)), make_line((12, 0), (30, 0))]
+    order = order_strokes(lines, (41, 51))
+    assert [i for i, _, _ in order] == [1, 2, 0]
+    np.testing.assert_array_equal(order[0][1], [40, 50])  # the nearer end first
+    np.testing.assert_array_equal(order[1][1], [30, 0])
+
+
+def test_draw_figure_from_python_without_the_cli():
+    true = figure_lines("T")
+    result = draw_figure(render_pattern(true), (60, 60), figure_lines=true, record=FilmConfig(96, 72))
+    assert len(result.lines) == 2 and len(result.strokes) == 2
+    assert result.ink_mm.shape[1] == 2 and len(result.ink_mm) > 200
+    assert result.metrics_vs_figure["coverage"] > 0.95 and result.metrics_vs_figure["chamfer_mm"] < 1.0
+    assert all(s["commands"] == 1 for s in result.strokes)
+    assert result.frames[0].shape == (72, 2 * 96 + 8, 3)  # the wide shot beside the close-up
+    assert set(result.to_dict()) >= {"sheet_mm", "lines_detected", "strokes", "metrics", "timing_s"}
+    result.robot.close()
+
+
+def test_draw_figure_copies_a_hard_perspective_photo():
+    true = figure_lines("Z")
+    photo, _ = hard_photo(render_pattern(true), (60, 60), np.random.default_rng(3), (320, 240))
+    result = draw_figure(photo, (60, 60), photo=True, figure_lines=true)
+    assert len(result.strokes) == 3
+    assert result.metrics_vs_figure["coverage"] > 0.95 and result.metrics_vs_figure["chamfer_mm"] < 1.2
+    result.robot.close()
+
+
+def test_draw_figure_bad_input():
+    with pytest.raises(CpgdrawError, match="controller"):
+        draw_figure(render_pattern(figure_lines("T")), controller="spline")
+    with pytest.raises(CpgdrawError, match="--fit"):
+        draw_figure(render_pattern(figure_lines("T")), (120, 120))
+
+
+def test_a_new_ink_dot_is_told_from_the_old_ones():
+    before = np.array([[10.0, 10.0], [30.0, 30.0]])
+    np.testing.assert_array_equal(_new_dot(before, np.vstack([before, [[20.0, 5.0]]])), [20.0, 5.0])
+    assert _new_dot(before, before) is None
+
+
+def test_calibration_procedure_runs_through_the_robot_interface():
+    robot = SimRobot()
+    run = drawing.calibrate(robot, samples=12, seed=2)
+    assert len(run.positions_mm) == 12 and 5.0 < run.marker_height_mm < 11.0
+    assert run.postures_tried >= 12
+    robot.close()
+
+
+def _imports(path: pathlib.Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+def test_the_library_never_imports_the_app_and_no_subcommand_imports_the_cli():
+    for package in ("cpg", "envs", "transfer", "perception", "drawing", "assets"):
+        for path in (ROOT / package).glob("*.py"):
+            bad = {m for m in _imports(path) if m == "scripts" or m.startswith("scripts.")}
+            assert not bad, f"{path.relative_to(ROOT)} imports {bad}"
+    for path in (ROOT / "scripts").glob("*.py"):
+        assert "scripts.cli" not in _imports(path), f"{path.name} imports scripts.cli"
+    for path in (ROOT / "cpg").glob("*.py"):
+        assert not {m for m in _imports(path) if m.split(".")[0] in ("mujoco", "envs")}, path
+    for path in (ROOT / "perception").glob("*.py"):
+        assert not {m for m in _imports(path) if m.split(".")[0] in ("cpg", "transfer", "drawing")}, path
