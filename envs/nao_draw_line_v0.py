@@ -169,7 +169,7 @@ class NaoDrawLineEnv(gym.Env):
 
     def stroke_targets(self, joint_targets: np.ndarray):
         """Like `step`, but the stroke follows given joint targets (n_steps, 2) rad instead of the CPG's:
-        for baseline controllers (e.g. envs.ik_baseline), measured and rendered the same way."""
+        for baseline controllers (e.g. drawing.ik_baseline), measured and rendered the same way."""
         batch = self.sim.run_targets(
             self._state[None],
             np.asarray(joint_targets, float)[None],
