@@ -10,6 +10,7 @@ from drawing.film import Film, FilmConfig
 from drawing.robot import MotorProgram, StrokeLog, check_joint_angles
 from envs.episode import batch_info, row_info
 from envs.render import SceneRenderer
+from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import FULL, StrokeConfig, StrokeSimulator
 
@@ -27,6 +28,7 @@ class SimRobot:
     info of NaoDrawLine-v0 for the last stroke: trace_mm is the ink the pen tip laid), `pen_tip_mm()`,
     `sheet_scan()`. `place_figure(picture)` puts a figure on the sheet, as a person would.
 
+    robot: an `envs.RobotSpec` (None: the nominal NAO); only the simulator sees it.
     film: a FilmConfig (or True for the default) records a video in `film.frames`.
     """
 
@@ -34,10 +36,13 @@ class SimRobot:
         self,
         sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM,
         *,
+        robot: RobotSpec | None = None,
         film: FilmConfig | bool | None = None,
         config: StrokeConfig = StrokeConfig(),
     ):
-        self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread=1)
+        self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread=1, robot=robot)
+        spec = self.sim.robot
+        self._noise = np.random.default_rng([7, spec.seed or 0]) if spec.image_noise > 0 else None
         self.sheet_mm = (self.sim.sheet.width_mm, self.sim.sheet.height_mm)
         model = self.sim.model
         self.camera_fovy_deg = float(model.cam_fovy[model.camera("nao_bottom").id])
@@ -112,8 +117,13 @@ class SimRobot:
     def camera_image(self) -> np.ndarray:
         camera = self._camera_renderer()
         if self.pen_is_down:
-            return camera.render_state(self._state, "nao_bottom")
-        return camera.render_pose(self._q, "nao_bottom", PEN_LIFT_MM)
+            image = camera.render_state(self._state, "nao_bottom")
+        else:
+            image = camera.render_pose(self._q, "nao_bottom", PEN_LIFT_MM)
+        if self._noise is None:
+            return image
+        noise = self._noise.normal(0.0, self.sim.robot.image_noise, image.shape)
+        return np.clip(image + noise, 0, 255).astype(np.uint8)
 
     # -- the world around the robot (what a person does) ----------------------------------------------
     def place_figure(self, picture: np.ndarray | None) -> None:

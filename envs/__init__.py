@@ -8,6 +8,7 @@ venv = gym.make_vec("NaoDrawLine-v0", num_envs=64, vectorization_mode="vector_en
 import gymnasium as gym
 
 from envs.measure import PAPER_ANGLES_DEG, PENALTY, LineMeasure, measure_lines, objectives, wrap_deg
+from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, SheetFrame, load_model, make_sheet
 from envs.simulator import ALPHA_MAX, StrokeBatch, StrokeConfig, StrokeSimulator
 
@@ -27,6 +28,7 @@ __all__ = [
     "MARGIN_MM",
     "PAPER_ANGLES_DEG",
     "PENALTY",
+    "RobotSpec",
     "LineMeasure",
     "SheetFrame",
     "StrokeBatch",

@@ -10,6 +10,7 @@ import numpy as np
 
 from assets.errors import CpgdrawError
 from envs.episode import DEFAULT_LENGTHS_MM, batch_info, check_alphas, make_spaces, observation, parse_options, row_info
+from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import FULL, StrokeBatch, StrokeConfig, StrokeSimulator
 
@@ -92,9 +93,13 @@ class NaoDrawLineEnv(gym.Env):
     | `camera`      | "overview"     | "overview", "nao_bottom" or "top"                    |
     | `width`       | 480            | render width in pixels                               |
     | `height`      | 360            | render height in pixels                              |
+    | `robot`       | None           | an `envs.RobotSpec` variant (None: the nominal NAO) |
+
+    With a variant `robot`, `start_mm` is placed by the nominal model's inverse kinematics (the pen lands near
+    it); the model-free pipeline places starts with `start_joint_rad` from its own calibration.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version (the `robot` argument, a RobotSpec variant, added without changing nominal results).
     """
 
     metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
@@ -110,6 +115,7 @@ class NaoDrawLineEnv(gym.Env):
         camera: str = "overview",
         width: int = 480,
         height: int = 360,
+        robot: RobotSpec | None = None,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise CpgdrawError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
@@ -117,7 +123,8 @@ class NaoDrawLineEnv(gym.Env):
             raise CpgdrawError("duration_s and settle_s must be > 0 seconds")
         self.render_mode, self.camera = render_mode, camera
         self.lengths_mm = tuple(float(v) for v in lengths_mm)
-        self.sim = StrokeSimulator(make_sheet(sheet_mm), StrokeConfig(duration_s, settle_s, pattern), nthread=1)
+        config = StrokeConfig(duration_s, settle_s, pattern)
+        self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread=1, robot=robot)
         self.sheet = self.sim.sheet
         if camera not in CAMERAS:
             raise CpgdrawError(f"camera {camera!r} not in {CAMERAS}")

@@ -85,10 +85,18 @@ def make_sheet(sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM) -> SheetFrame:
     return sheet
 
 
-def load_model(sheet: SheetFrame | None = None) -> mujoco.MjModel:
-    """The scene model with `sheet_origin` and the corner markers placed for `sheet`."""
+def load_model(sheet: SheetFrame | None = None, robot=None) -> mujoco.MjModel:
+    """The scene model with `sheet_origin` and the corner markers placed for `sheet`; with a `RobotSpec`
+    (envs.robot_spec) that is not nominal, the variant's model built with mujoco.MjSpec."""
     sheet = sheet or make_sheet()
-    model = mujoco.MjModel.from_xml_path(str(assets.path(SCENE_XML)))
+    if robot is None or robot.is_nominal:
+        model = mujoco.MjModel.from_xml_path(str(assets.path(SCENE_XML)))
+    else:
+        from envs.robot_spec import apply
+
+        spec = mujoco.MjSpec.from_file(str(assets.path(SCENE_XML)))
+        apply(spec, robot)
+        model = spec.compile()
     board = model.body("board").id
     board_pos = model.body_pos[board]
     corners_mm = np.array([[0, 0], [sheet.width_mm, 0], [sheet.width_mm, sheet.height_mm], [0, sheet.height_mm]])

@@ -16,6 +16,7 @@ from mujoco import rollout
 import cpg
 from assets.errors import CpgdrawError
 from envs.measure import PENALTY, LineMeasure, measure_lines, objectives
+from envs.robot_spec import RobotSpec
 from envs.scene import Physics, SheetFrame, load_model, make_sheet
 
 ALPHA_MAX = 0.4  # |alpha*| bound of the action space: g (MN_F - MN_E) then spans ~1.6 rad, a roll joint's range
@@ -60,17 +61,23 @@ class StrokeSimulator:
     """Batched stroke evaluation on one scene; one MjData per thread (`nthread` defaults to the cores)."""
 
     def __init__(
-        self, sheet: SheetFrame | None = None, config: StrokeConfig = StrokeConfig(), nthread: int | None = None
+        self,
+        sheet: SheetFrame | None = None,
+        config: StrokeConfig = StrokeConfig(),
+        nthread: int | None = None,
+        robot: RobotSpec | None = None,
     ):
         self.sheet = sheet or make_sheet()
         self.config = config
-        self.model = load_model(self.sheet)
+        self.robot = robot or RobotSpec.nominal()  # the simulator's secret: never handed to a learner
+        self.model = load_model(self.sheet, self.robot)
         self.physics = Physics(self.model)
         self.nthread = max(1, nthread or os.cpu_count() or 1)
         self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         dt = self.model.opt.timestep
         self.n_steps = int(round(config.duration_s / dt))
+        self.latency_steps = int(round(self.robot.latency_s / dt))
         self.settle_steps = max(1, int(round(config.settle_s / dt)))
         self.times = np.arange(self.n_steps) * dt  # ctrl of step k acts from t_k = k dt (t = 0: pulse onset)
         self.nstate = mujoco.mj_stateSize(self.model, FULL)
@@ -169,7 +176,11 @@ class StrokeSimulator:
             raise CpgdrawError(f"targets must have shape ({len(states)}, {self.n_steps}, 2), got {targets.shape}")
         low, high = self.physics.ctrl_low, self.physics.ctrl_high
         commanded_past_limit = np.any((targets < low) | (targets > high), axis=(1, 2))
-        state, sensordata = self._rollout(states, np.clip(targets, low, high))
+        ctrl = np.clip(targets, low, high)
+        if self.latency_steps:  # a command reaches the servo latency_steps later; until then the start holds
+            k = min(self.latency_steps, self.n_steps)
+            ctrl = np.concatenate([np.repeat(ctrl[:, :1], k, axis=1), ctrl[:, : self.n_steps - k]], axis=1)
+        state, sensordata = self._rollout(states, ctrl)
         tip_mm, q_roll = self.readout(sensordata)
         inked = self.inked(sensordata)
         margin = self.config.limit_margin_rad

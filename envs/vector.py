@@ -10,6 +10,7 @@ from gymnasium.vector.utils import batch_space
 
 from assets.errors import CpgdrawError
 from envs.episode import DEFAULT_LENGTHS_MM, batch_info, check_alphas, make_spaces, observation, parse_options
+from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
 
@@ -36,13 +37,15 @@ class NaoDrawLineVectorEnv(VectorEnv):
         lengths_mm: tuple[float, ...] = DEFAULT_LENGTHS_MM,
         nthread: int | None = None,
         render_mode: str | None = None,
+        robot: RobotSpec | None = None,
     ):
         if render_mode is not None:
             raise CpgdrawError("the vector env does not render; render single NaoDrawLine-v0 envs")
         if int(num_envs) < 1:
             raise CpgdrawError(f"num_envs must be >= 1, got {num_envs}")
         self.num_envs = int(num_envs)
-        self.sim = StrokeSimulator(make_sheet(sheet_mm), StrokeConfig(duration_s, settle_s, pattern), nthread)
+        config = StrokeConfig(duration_s, settle_s, pattern)
+        self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread, robot=robot)
         self.sheet = self.sim.sheet
         self.lengths_mm = tuple(float(v) for v in lengths_mm)
         self.single_action_space, self.single_observation_space = make_spaces()
