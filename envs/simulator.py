@@ -208,9 +208,11 @@ class StrokeSimulator:
             tip_mm=tip_mm if record else None,
         )
 
-    def evaluate(self, q_start: np.ndarray, alpha_star: np.ndarray, target: np.ndarray | None = None) -> StrokeBatch:
+    def evaluate(
+        self, q_start: np.ndarray, alpha_star: np.ndarray, target: np.ndarray | None = None, record: bool = False
+    ) -> StrokeBatch:
         """Settle and stroke in one call; starts that repeat are settled once (a GA population)."""
         q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
         unique, inverse = np.unique(q_start, axis=0, return_inverse=True)
         states = self.settle(unique)[inverse.reshape(-1)]
-        return self.run(states, q_start, alpha_star, target)
+        return self.run(states, q_start, alpha_star, target, record)

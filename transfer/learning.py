@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -43,12 +44,56 @@ def sample_start(seed: int, index: int, sheet_mm: tuple[float, float]) -> np.nda
     return rng.uniform(MARGIN_MM, np.array(sheet_mm) - MARGIN_MM)
 
 
-class Learner:
-    """Holds the SOM, the samples (start, alphas (L, 8, 2)) and the per-sample log."""
+class StrokeExecutor(Protocol):
+    """How the learner draws lines and sees them: a batch of strokes from one start -> drawn angles and lengths."""
 
-    def __init__(self, sim: StrokeSimulator, config: LearnConfig = LearnConfig(), seed: int = 0):
-        self.sim, self.config, self.seed = sim, config, seed
-        w, h = sim.sheet.width_mm, sim.sheet.height_mm
+    sheet_mm: tuple[float, float]
+    strokes: int  # every stroke executed so far: the learning's cost on a real robot
+
+    def execute(self, start_mm: np.ndarray, alphas: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def reachable(self, start_mm: np.ndarray, ends_mm: np.ndarray) -> np.ndarray: ...
+
+
+class SimulatorExecutor:
+    """The simulator with its model known (the paper's set-up): starts by the nominal inverse kinematics,
+    lines measured from the pen tip's trace in physics."""
+
+    def __init__(self, sim: StrokeSimulator):
+        self.sim = sim
+        self.sheet_mm = (sim.sheet.width_mm, sim.sheet.height_mm)
+        self.strokes = 0
+
+    def execute(self, start_mm: np.ndarray, alphas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = np.repeat(self.sim.sheet.joints_for(start_mm)[None], len(alphas), 0)
+        batch = self.sim.evaluate(q, alphas)
+        self.strokes += len(alphas)
+        return batch.measure.angle_deg, batch.measure.length_mm
+
+    def reachable(self, start_mm: np.ndarray, ends_mm: np.ndarray, margin_rad: float = 0.05) -> np.ndarray:
+        """Whether each end is within the arm's reach with `margin_rad` to the joint limits (25 mm lines from
+        starts near the near or far edge are not: the elbow folds or straightens fully)."""
+        q = self.sim.sheet.joints_for(ends_mm)
+        low, high = self.sim.physics.ctrl_low + margin_rad, self.sim.physics.ctrl_high - margin_rad
+        return np.all((q >= low) & (q <= high), axis=1)  # NaN (out of reach) compares False
+
+
+class Learner:
+    """Holds the SOM, the samples (start, alphas (L, 8, 2)) and the per-sample log.
+
+    executor: how strokes are drawn and measured (default: `SimulatorExecutor(sim)`, the known model).
+    """
+
+    def __init__(
+        self,
+        sim: StrokeSimulator | None,
+        config: LearnConfig = LearnConfig(),
+        seed: int = 0,
+        executor: StrokeExecutor | None = None,
+    ):
+        self.executor = executor or SimulatorExecutor(sim)
+        self.config, self.seed = config, seed
+        w, h = self.executor.sheet_mm
         self.som = SOM((MARGIN_MM, MARGIN_MM, w - MARGIN_MM, h - MARGIN_MM), config.som, seed)
         self.starts: list[np.ndarray] = []
         self.alphas: list[np.ndarray] = []
@@ -66,7 +111,7 @@ class Learner:
             alphas=neuron_alphas,
             angles_deg=np.array(self.config.angles_deg),
             lengths_mm=np.array(self.config.lengths_mm),
-            sheet_mm=(self.sim.sheet.width_mm, self.sim.sheet.height_mm),
+            sheet_mm=tuple(self.executor.sheet_mm),
             method=self.config.method,
             meta=meta or {},
         )
@@ -79,13 +124,11 @@ class Learner:
     # -- one sample -----------------------------------------------------------------------------------
     def execute(self, start: np.ndarray, alphas: np.ndarray):
         """Draw the given lines (n, 2 alphas) from start in one batch; returns (angle, length) drawn."""
-        q = np.repeat(self.sim.sheet.joints_for(start)[None], len(alphas), 0)
-        batch = self.sim.evaluate(q, alphas)
-        return batch.measure.angle_deg, batch.measure.length_mm
+        return self.executor.execute(np.asarray(start, dtype=float), np.asarray(alphas, dtype=float))
 
     def learn_sample(self, index: int) -> dict:
         """Estimate at a new random start, refine every line, add it to the SOM; returns the log record."""
-        start = sample_start(self.seed, index, (self.sim.sheet.width_mm, self.sim.sheet.height_mm))
+        start = sample_start(self.seed, index, self.executor.sheet_mm)
         estimate, how = self.coordination_map().estimate(start)
         record = self.refine(start, estimate.reshape(-1, 2), how)
         self.records.append(record)
@@ -128,14 +171,11 @@ class Learner:
             "final_length_error_mm": (length - targets[:, 1]).tolist(),
         }
 
-    def reachable(self, start: np.ndarray, margin_rad: float = 0.05) -> np.ndarray:
-        """Whether each desired line's end is within the arm's reach with `margin_rad` to the joint limits
-        (25 mm lines from starts near the near or far edge are not: the elbow folds or straightens fully)."""
+    def reachable(self, start: np.ndarray) -> np.ndarray:
+        """Whether each desired line can be drawn from start (the executor decides: the arm's reach)."""
         a = np.radians(self.targets[:, 0])
         ends = start + self.targets[:, 1:2] * np.stack([np.cos(a), np.sin(a)], axis=1)
-        q = self.sim.sheet.joints_for(ends)
-        low, high = self.sim.physics.ctrl_low + margin_rad, self.sim.physics.ctrl_high - margin_rad
-        return np.all((q >= low) & (q <= high), axis=1)  # NaN (out of reach) compares False
+        return self.executor.reachable(start, ends)
 
     def _score(self, angle, length, idx=slice(None)) -> np.ndarray:
         """Error in units of the tolerance: <= 1 is done. "paper" scores the angle only."""
