@@ -55,14 +55,15 @@ def _new_dot(before: np.ndarray, after: np.ndarray, min_mm: float = 1.0) -> np.n
     return new[0] if len(new) == 1 else None
 
 
-def marker_height(robot: Robot, pose: CameraPose, rng: np.random.Generator, n_dots: int = 5) -> float:
-    """Effective height (mm) of the band's image centroid above the board, from ink dots."""
+def marker_height(robot: Robot, pose: CameraPose, rng: np.random.Generator, n_dots: int = 5) -> tuple[float, int]:
+    """Effective height (mm) of the band's image centroid above the board, from ink dots; and the postures
+    visited to find them."""
     sheet = np.array(robot.sheet_mm)
     rows_a, rows_b = [], []
     dots = ink_dots_mm(look(robot), robot.sheet_mm)
-    for _ in range(40 * n_dots):
-        if len(rows_a) == n_dots:
-            break
+    tries = 0
+    while len(rows_a) < n_dots and tries < 40 * n_dots:
+        tries += 1
         q = rng.uniform(ROLL_LOW, ROLL_HIGH)
         robot.move_to(q)
         seen = find_red_blob(robot.camera_image())  # pen up: is this posture over the sheet's inner part?
@@ -81,14 +82,31 @@ def marker_height(robot: Robot, pose: CameraPose, rng: np.random.Generator, n_do
     if len(rows_a) < 2:
         raise CpgdrawError("could not see the pen's ink dots and marker together; check the camera view")
     a, b = np.concatenate(rows_a), np.concatenate(rows_b)
-    return float(a @ b / (a @ a))
+    return float(a @ b / (a @ a)), tries
 
 
 def _inside(p: np.ndarray, sheet: np.ndarray, margin_mm: float) -> bool:
     return bool(np.all(p >= margin_mm) and np.all(p <= sheet - margin_mm))
 
 
-def collect(robot: Robot, pose: CameraPose, height_mm: float, n: int, rng: np.random.Generator, quiet: bool = True):
+def _draw_posture(rng: np.random.Generator, joints: list, focus: bool) -> np.ndarray:
+    """Uniform over the joint limits; with focus, once 10 postures were seen over the sheet, 4 in 5 draws are
+    one of them moved by N(0, 0.08 rad) per joint (fewer wasted postures: each costs seconds on a NAO)."""
+    if focus and len(joints) >= 10 and rng.uniform() < 0.8:
+        near = joints[int(rng.integers(len(joints)))]
+        return np.clip(near + rng.normal(0.0, 0.08, 2), ROLL_LOW, ROLL_HIGH)
+    return rng.uniform(ROLL_LOW, ROLL_HIGH)
+
+
+def collect(
+    robot: Robot,
+    pose: CameraPose,
+    height_mm: float,
+    n: int,
+    rng: np.random.Generator,
+    quiet: bool = True,
+    focus: bool = False,
+):
     """(pen position mm seen by the camera, encoder angles rad) for random postures seen over the sheet."""
     sheet = np.array(robot.sheet_mm)
     positions, joints, tries = [], [], 0
@@ -96,7 +114,7 @@ def collect(robot: Robot, pose: CameraPose, height_mm: float, n: int, rng: np.ra
         while len(positions) < n and tries < 50 * n:
             tries += 1
             robot.pen_up()
-            robot.move_to(rng.uniform(ROLL_LOW, ROLL_HIGH))
+            robot.move_to(_draw_posture(rng, joints, focus))
             robot.pen_down()
             centroid = find_red_blob(robot.camera_image())
             if centroid is None:
@@ -114,17 +132,25 @@ def collect(robot: Robot, pose: CameraPose, height_mm: float, n: int, rng: np.ra
 
 
 def calibrate(
-    robot: Robot, samples: int = 200, seed: int = 0, *, quiet: bool = True, meta: dict | None = None
+    robot: Robot,
+    samples: int = 200,
+    seed: int = 0,
+    *,
+    quiet: bool = True,
+    meta: dict | None = None,
+    focus: bool = False,
 ) -> CalibrationRun:
-    """The whole procedure on `robot`; same seed, same result."""
+    """The whole procedure on `robot`; same seed, same result. focus: draw later postures near those seen
+    over the sheet (see `_draw_posture`); `postures_tried` counts every posture visited."""
     if samples < 10:
         raise CpgdrawError(f"samples must be >= 10, got {samples}")
     rng = np.random.default_rng(seed)
     image = look(robot)
     size = (image.shape[1], image.shape[0])
     pose = camera_pose(find_markers(image), robot.sheet_mm, size, robot.camera_fovy_deg)
-    height = marker_height(robot, pose, rng)
-    positions, joints, tries = collect(robot, pose, height, samples, rng, quiet)
+    height, dot_tries = marker_height(robot, pose, rng)
+    positions, joints, tries = collect(robot, pose, height, samples, rng, quiet, focus)
+    tries += dot_tries
     info = {
         **(meta or {}),
         "seed": seed,

@@ -16,7 +16,7 @@ from drawing.film import FilmConfig
 from drawing.ik_baseline import ik_line
 from drawing.robot import REST_RAD, CPGAction, Robot, look
 from drawing.sim_robot import SimRobot
-from envs.kinematics import HOME_ROLL_RAD
+from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
 from envs.measure import wrap_deg
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from perception import Line, Perception, check_lines, perceive, perceive_pattern
@@ -151,6 +151,7 @@ def draw_figure(
     photo: bool = False,
     fit: bool = False,
     figure_lines: np.ndarray | None = None,
+    ik_model=None,
     config: DrawConfig = DrawConfig(),
 ) -> Drawing:
     """Copy a figure made of straight lines, one CPG action per line (controller "ik": the IK baseline).
@@ -160,6 +161,8 @@ def draw_figure(
     robot: a `Robot` (default: a new SimRobot, filmed when record is True or a FilmConfig).
     cmap, calibration: default the shipped ones.
     figure_lines (n, 2, 2) mm, when the true figure is known: metrics_vs_figure.
+    ik_model: the IK drawer's kinematic model (anything with `joints_for(p_mm)`, e.g. drawing.identify's
+    ArmModel); it then places the starts too. Default: the nominal model, starts from the calibration.
     """
     if controller not in CONTROLLERS:
         raise CpgdrawError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
@@ -183,6 +186,7 @@ def draw_figure(
         check_lines(seen, sheet_mm)
         timing["perceive"] = time.perf_counter() - t0
         nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's, and the tour's start
+        model = ik_model or nominal
         strokes, timing["plan"], timing["simulate"] = [], 0.0, 0.0
         # the tour starts where the authors' home posture puts the pen (nominal kinematics: only an order)
         for i, a, b in order_strokes(seen.lines, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
@@ -193,7 +197,8 @@ def draw_figure(
                     f"({config.min_stroke_mm:g} mm): skipped"
                 )
                 continue
-            stroke = _draw_line(robot, controller, cmap, calibration, nominal, sheet_mm, cal_sheet, a, b, timing)
+            plan = (controller, cmap, calibration, model, ik_model, sheet_mm, cal_sheet)
+            stroke = _draw_line(robot, *plan, a, b, timing)
             strokes.append({"line": i, **stroke})
         t0 = time.perf_counter()
         robot.pen_up()
@@ -226,17 +231,20 @@ def draw_figure(
     return drawing
 
 
-def _draw_line(robot, controller, cmap, cal, nominal, sheet_mm, cal_sheet, a, b, timing) -> dict:
+def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_sheet, a, b, timing) -> dict:
     """One line: start joints from the calibration, one CPG action (or IK waypoints), executed by the robot."""
     t0 = time.perf_counter()
     angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
     length = float(np.linalg.norm(b - a))
-    q_start = cal.joints_for(to_frame(a, sheet_mm, cal_sheet))
+    if controller == "ik" and ik_model is not None:
+        q_start = np.clip(ik_model.joints_for(np.asarray(a, float)), ROLL_LOW, ROLL_HIGH)
+    else:
+        q_start = cal.joints_for(to_frame(a, sheet_mm, cal_sheet))
     if controller == "cpg":
         alpha = cmap.plan(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length)
         program = CPGAction(tuple(float(v) for v in alpha))
     else:
-        alpha, program = None, ik_line(nominal, a, b).program
+        alpha, program = None, ik_line(model, a, b).program
     plan_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     robot.pen_up()

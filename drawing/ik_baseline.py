@@ -28,7 +28,7 @@ class IKPlan:
 
 
 def ik_line(
-    sheet: SheetFrame,
+    sheet: SheetFrame,  # or any kinematic model with joints_for(p_mm), e.g. drawing.identify.ArmModel
     start_mm,
     end_mm,
     duration_s: float = 1.0,

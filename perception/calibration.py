@@ -166,13 +166,15 @@ class Calibration:
         }
         return cls(result.weights, config.hidden, xr, yr, {**(meta or {}), **info}), result
 
-    def joints_for(self, start_mm) -> np.ndarray:
-        """(q_sr, q_er) in rad for a sheet point (2,) or points (n, 2) in mm."""
+    def joints_for(self, start_mm, extrapolate: bool = False) -> np.ndarray:
+        """(q_sr, q_er) in rad for a sheet point (2,) or points (n, 2) in mm. Outside the calibrated region
+        (+5%) only with extrapolate=True (a rough guess, e.g. to tell whether a point is in reach)."""
         p = np.asarray(start_mm, dtype=float)
         if p.shape[-1] != 2 or not np.all(np.isfinite(p)):
             raise CpgdrawError(f"start_mm must be finite (x, y) in mm, got {start_mm!r}")
         lo, span = self.x_range
-        if np.any(p < lo - 0.05 * span) or np.any(p > lo + 1.05 * span):
+        outside = np.any(p < lo - 0.05 * span) or np.any(p > lo + 1.05 * span)
+        if outside and not extrapolate:
             raise CpgdrawError(
                 f"start_mm {np.round(p, 1).tolist()} is outside the calibrated region "
                 f"[{lo[0]:.0f}, {lo[0] + span[0]:.0f}] x [{lo[1]:.0f}, {lo[1] + span[1]:.0f}] mm"

@@ -155,10 +155,26 @@ def _others(sub) -> None:
     p.set_defaults(func=command("scripts.demo", "run_demo"))
 
 
+def _mismatch(sub) -> None:
+    from drawing.mismatch import MismatchConfig
+
+    cfg = MismatchConfig()
+    p = sub.add_parser(
+        "mismatch", help="IK and CPG drawers on NAO variants nobody has a model of; the CPG learned model-free"
+    )
+    p.add_argument("--robots", type=positive_int, default=5, help="sampled variants (RobotSpec.sample)")
+    p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
+    p.add_argument("--samples", type=positive_int, default=cfg.samples, help="transfer samples per robot")
+    p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
+    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _others):
+    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _mismatch, _others):
         add(sub)
     return parser
 

@@ -37,7 +37,8 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
             raise CpgdrawError(f"{acquisition} lacks lines from {FIRST_START}; run `cpgdraw acquire`")
     missing = [t for t in targets if t not in by_target]
     for i, (a, length) in enumerate(tqdm(missing, desc="GA for sample 1", unit="line", disable=not missing)):
-        by_target[(a, length)] = acquire_line(learner.executor.sim, FIRST_START, a, length, GAConfig(), seed=seed + i).alpha_star
+        line = acquire_line(learner.executor.sim, FIRST_START, a, length, GAConfig(), seed=seed + i)
+        by_target[(a, length)] = line.alpha_star
     return np.array(FIRST_START), np.array([by_target[t] for t in targets]), "ga"
 
 
