@@ -33,6 +33,12 @@ def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
 
 
 def run_acquire(args: argparse.Namespace) -> int:
+    if args.model_free:
+        from scripts.model_free import run_acquire_model_free
+
+        return run_acquire_model_free(args)
+    if args.robot_seed is not None:
+        raise CpgdrawError("--robot-seed needs --model-free: the GA's IK seeding and bounds use the nominal model")
     starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS_MM)]
     config = dataclasses.replace(GAConfig(), max_generations=args.max_generations, pop_size=args.pop_size)
     for length in args.lengths:

@@ -11,14 +11,16 @@ from pathlib import Path
 
 import assets
 from drawing import SimRobot, calibrate, calibration_accuracy
-from scripts.runs import command_line, run_dir
+from scripts.runs import command_line, robot_spec, run_dir
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
     out: Path = args.out or run_dir("calibrate", args.seed)
-    robot = SimRobot()
+    spec = robot_spec(args)
+    robot = SimRobot(robot=spec)
+    meta = {"command": command_line(args), "robot_seed": args.robot_seed}
     try:
-        run = calibrate(robot, args.samples, args.seed, quiet=args.quiet, meta={"command": command_line(args)})
+        run = calibrate(robot, args.samples, args.seed, quiet=args.quiet, meta=meta, focus=args.focus)
         robot.place_figure(None)  # a fresh sheet: the check's dots are not the calibration's
         acc = calibration_accuracy(robot, run.calibration, 100, seed=args.seed + 1)
     finally:
@@ -28,9 +30,9 @@ def run_calibrate(args: argparse.Namespace) -> int:
     cal.save(out / "calibration.json")
     assets.write_json(out / "calibration_data.json", {"positions_mm": run.positions_mm, "joints_rad": run.joints_rad})
     print(
-        f"marker height {run.marker_height_mm:.2f} mm; {len(run.positions_mm)} postures of {run.postures_tried} "
-        f"tried; trainbr: {run.train.epochs} epochs, effective parameters {run.train.gamma:.1f} of "
-        f"{cal.meta['n_params']}"
+        f"marker height {run.marker_height_mm:.2f} mm; {len(run.positions_mm)} postures seen over the sheet, "
+        f"{run.postures_tried} visited; trainbr: {run.train.epochs} epochs, effective parameters "
+        f"{run.train.gamma:.1f} of {cal.meta['n_params']}"
     )
     print(
         f"pen tip vs requested point over {acc['points']} random points (simulator): RMS {acc['rms_mm']:.3f} mm, "

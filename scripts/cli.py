@@ -32,6 +32,21 @@ def positive_int(text: str) -> int:
     return value
 
 
+def _variant(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--robot-seed", type=int, default=None, help="run on the NAO variant RobotSpec.sample(S) (default: nominal)"
+    )
+
+
+def _model_free(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument(
+        "--model-free",
+        action="store_true",
+        help=f"{what} from encoders and camera only: starts by --calibration, lines seen by the camera",
+    )
+    p.add_argument("--calibration", type=Path, default=None, help="calibration.json of this robot (default: shipped)")
+
+
 def _acquire(sub) -> None:
     ga = GAConfig()
     p = sub.add_parser("acquire", help="learn signed alphas for lines from start points with NSGA-II (paper sec. 3)")
@@ -52,6 +67,8 @@ def _acquire(sub) -> None:
     p.add_argument("--pop-size", type=positive_int, default=ga.pop_size, help="GA population (gamultiobj's 50)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/acquire__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _variant(p)
+    _model_free(p, "the secant method instead of the GA,")
     p.set_defaults(func=command("scripts.acquire", "run_acquire"))
 
 
@@ -71,6 +88,8 @@ def _learn(sub) -> None:
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/learn__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _variant(p)
+    _model_free(p, "learn")
     p.set_defaults(func=command("scripts.learn", "run_learn"))
 
 
@@ -80,6 +99,8 @@ def _calibrate(sub) -> None:
     p.add_argument("--seed", type=int, default=TrainConfig().seed)
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/calibrate__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--focus", action="store_true", help="draw later postures near those seen over the sheet")
+    _variant(p)
     p.set_defaults(func=command("scripts.calibrate", "run_calibrate"))
 
 
@@ -116,6 +137,7 @@ def _draw(sub) -> None:
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
     p.add_argument("--height", type=positive_int, default=360, help="video panel height")
     p.add_argument("--out", type=Path, default=Path("runs/draw"))
+    _variant(p)
     p.set_defaults(func=command("scripts.draw", "run_draw"))
 
 

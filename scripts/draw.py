@@ -17,10 +17,11 @@ import numpy as np
 
 import assets
 from assets.errors import CpgdrawError
-from drawing import Drawing, FilmConfig, draw_figure
+from drawing import Drawing, FilmConfig, SimRobot, draw_figure
 from perception.calibration import Calibration
 from perception.images import read_image
 from perception.patterns import figure_lines, render_pattern
+from scripts.runs import robot_spec
 from transfer.coordination_map import CoordinationMap
 
 MAPS = {"angle+length": "coordination_map.json", "paper": "coordination_map_paper.json"}
@@ -48,6 +49,11 @@ def run_draw(args: argparse.Namespace) -> int:
     calibration = Calibration.load(args.calibration) if args.calibration else Calibration.load_default()
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     options = dict(cmap=cmap, calibration=calibration, controller=args.controller, fit=args.fit)
+    spec = robot_spec(args)
+    if spec is not None:  # a variant: the robot is made here, with the film
+        if args.fit:
+            raise CpgdrawError("--fit is for the nominal robot; a variant draws on its 60 x 60 mm sheet")
+        options["robot"] = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
     sheet_mm = tuple(args.sheet_mm)
     if args.figure is not None:
         figure_lines(args.figure)  # an unknown name fails before any work

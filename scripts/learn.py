@@ -43,6 +43,12 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
 
 
 def run_learn(args: argparse.Namespace) -> int:
+    if args.model_free:
+        from scripts.model_free import run_learn_model_free
+
+        return run_learn_model_free(args)
+    if args.robot_seed is not None:
+        raise CpgdrawError("--robot-seed needs --model-free: the transfer places starts by the nominal model's IK")
     if args.samples < 1:
         raise CpgdrawError(f"--samples must be >= 1, got {args.samples}")
     config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))

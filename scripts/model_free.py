@@ -1,0 +1,114 @@
+"""The model-free variants of `cpgdraw acquire` and `cpgdraw learn` (--model-free): encoders and camera only."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import assets
+from assets.errors import CpgdrawError
+from drawing.model_free import CameraExecutor
+from envs.simulator import StrokeSimulator
+from perception.calibration import Calibration
+from scripts.runs import command_line, robot_spec, run_dir
+from transfer.acquisition import DEFAULT_STARTS_MM
+from transfer.learning import LearnConfig, Learner
+from transfer.secant import acquire_secant
+
+
+def executor_for(args: argparse.Namespace) -> CameraExecutor:
+    calibration = Calibration.load(args.calibration) if args.calibration else Calibration.load_default()
+    return CameraExecutor(StrokeSimulator(robot=robot_spec(args)), calibration)
+
+
+def run_acquire_model_free(args: argparse.Namespace) -> int:
+    """Secant acquisition per start, every line measured by the camera; acquisition.json with strokes."""
+    out: Path = args.out or run_dir("acquire", args.seed)
+    executor = executor_for(args)
+    starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS_MM)]
+    targets = np.array([(a, length) for length in args.lengths for a in args.angles])
+    entries, meta = [], {"command": command_line(args), "model_free": True, "robot_seed": args.robot_seed}
+    meta["sheet_mm"] = list(executor.sheet_mm)
+    t0 = time.perf_counter()
+    for start in tqdm(starts, desc="acquire (secant)", unit="start", disable=args.quiet):
+        executor.calibration.joints_for(np.array(start))  # a start off the calibrated sheet fails here
+        r = acquire_secant(executor, np.array(start), targets)
+        for k, (angle, length) in enumerate(targets):
+            entries.append(
+                {
+                    "start_mm": list(start),
+                    "angle_deg": float(angle),
+                    "length_mm": float(length),
+                    "alpha_star": r.alpha_star[k].tolist(),
+                    "evaluations": float(r.strokes_per_line[k]),
+                    "converged": bool(r.converged[k]),
+                    "seen": {
+                        "angle_error_deg": float(r.angle_error_deg[k]),
+                        "length_error_mm": float(r.length_error_mm[k]),
+                    },
+                }
+            )
+        assets.write_json(out / "acquisition.json", {**meta, "strokes": executor.strokes, "entries": entries})
+    executor.close()
+    ok = sum(e["converged"] for e in entries)
+    print(
+        f"{ok}/{len(entries)} lines within 1 deg and 0.5 mm as the camera saw them; {executor.strokes} strokes in all "
+        f"(median {np.median([e['evaluations'] for e in entries]):.1f} per line); {time.perf_counter() - t0:.1f} s"
+    )
+    print(f"wrote {out / 'acquisition.json'}")
+    return 0
+
+
+def first_lines(learner: Learner, acquisition: Path | None, first) -> np.ndarray:
+    """Sample 1's alphas: from a model-free acquisition file, else by the secant method now."""
+    if acquisition is not None:
+        data = assets.read_json(acquisition)
+        by = (
+            {
+                (e["angle_deg"], e["length_mm"]): e["alpha_star"]
+                for e in data.get("entries", [])
+                if e.get("start_mm") == list(first)
+            }
+            if isinstance(data, dict)
+            else {}
+        )
+        missing = [t for t in map(tuple, learner.targets.tolist()) if t not in by]
+        if missing:
+            raise CpgdrawError(f"{acquisition} lacks lines {missing[:3]} ... from {list(first)}")
+        return np.array([by[t] for t in map(tuple, learner.targets.tolist())])
+    return acquire_secant(learner.executor, np.array(first), learner.targets).alpha_star
+
+
+def run_learn_model_free(args: argparse.Namespace) -> int:
+    out: Path = args.out or run_dir("learn", args.seed)
+    config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))
+    learner = Learner(None, config, seed=args.seed, executor=executor_for(args))
+    first = DEFAULT_STARTS_MM[0]
+    t0 = time.perf_counter()
+    acquisition = None if args.acquisition in (None, "none") else Path(args.acquisition)
+    learner.records.append(learner.refine(np.array(first), first_lines(learner, acquisition, first), "secant"))
+    for index in tqdm(range(1, args.samples), desc="learn (model-free)", unit="sample", disable=args.quiet):
+        learner.learn_sample(index)
+    strokes = learner.executor.strokes
+    meta = {
+        "command": command_line(args),
+        "seed": args.seed,
+        "method": args.method,
+        "model_free": True,
+        "robot_seed": args.robot_seed,
+        "samples": len(learner.records),
+        "strokes": strokes,
+    }
+    learner.coordination_map(meta).save(out / "map.json")
+    assets.write_json(out / "learning.json", {**meta, "seconds": time.perf_counter() - t0, "records": learner.records})
+    learner.executor.close()
+    print(
+        f"{len(learner.records)} samples, {strokes} strokes "
+        f"(camera {1000 * learner.executor.camera_s / max(strokes, 1):.1f} ms per stroke); "
+        f"wrote {out / 'map.json'} and {out / 'learning.json'}"
+    )
+    return 0
