@@ -217,7 +217,7 @@ def test_figures_from_shipped_data(tmp_path):
 
 
 def test_every_command_has_help():
-    for command in ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo"):
+    for command in ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo", "mismatch"):
         r = cpgdraw(command, "--help")
         assert r.returncode == 0 and "usage: cpgdraw " + command in r.stdout
 
@@ -237,3 +237,34 @@ def test_draw_a_perspective_photo(tmp_path):
     assert res["metrics"]["coverage"] > 0.95
     r = cpgdraw("draw", "--photo", str(tmp_path / "photo.jpg"), "--figure", "X", "--out", str(tmp_path / "b"))
     assert r.returncode == 2 and "one of" in r.stderr
+
+
+def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
+    r = cpgdraw(
+        "acquire", "--model-free", "--robot-seed", "2", "--angles", "0", "90", "--lengths", "15",
+        "--start-mm", "30", "30", "--quiet", "--out", str(tmp_path / "a"),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    acq = json.loads((tmp_path / "a" / "acquisition.json").read_text())
+    assert acq["model_free"] and acq["strokes"] < 20 and all(e["converged"] for e in acq["entries"])
+    r = cpgdraw("learn", "--model-free", "--robot-seed", "2", "--samples", "2", "--quiet", "--out", str(tmp_path / "l"))
+    assert r.returncode == 0, r.stderr
+    learning = json.loads((tmp_path / "l" / "learning.json").read_text())
+    assert learning["strokes"] > 16 and len(learning["records"]) == 2 and "ms per stroke" in r.stdout
+    r = cpgdraw("learn", "--robot-seed", "2", "--samples", "2", "--out", str(tmp_path / "x"))
+    assert r.returncode == 2 and "--model-free" in r.stderr
+
+
+def test_mismatch_tiny_run_and_resume(tmp_path):
+    args = ("mismatch", "--robots", "1", "--samples", "2", "--postures", "20", "--quiet", "--out", str(tmp_path))
+    r = cpgdraw(*args)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "mismatch.json").read_text())
+    (robot,) = doc["robots"]
+    assert set(robot["results"]) == {"ik_nominal", "cpg_nominal", "cpg_learned", "ik_identified"}
+    for result in robot["results"].values():
+        assert set(result) >= {"coverage", "precision", "chamfer_mm", "jerk_m2_s6"}
+    assert robot["learning_strokes"]["total"] > 20 and robot["fk_shift_mm"] > 0.5
+    assert (tmp_path / "mismatch_drawings.png").exists() and "cpg_learned" in r.stdout
+    r = cpgdraw(*args)  # resumed: nothing left to do
+    assert r.returncode == 0 and json.loads((tmp_path / "mismatch.json").read_text()) == doc
