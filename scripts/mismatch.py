@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 from pathlib import Path
 
 import matplotlib
@@ -29,7 +30,8 @@ def run_mismatch(args: argparse.Namespace) -> int:
     out: Path = args.out or run_dir("mismatch", args.seed)
     config = MismatchConfig(samples=args.samples, calibration_postures=args.postures)
     path = out / "mismatch.json"
-    doc = {"format": FORMAT, "version": 1, "command": command_line(args), "config": dataclasses.asdict(config)}
+    settings = json.loads(json.dumps(dataclasses.asdict(config)))  # as it reads back from the file
+    doc = {"format": FORMAT, "version": 1, "command": command_line(args), "config": settings}
     if path.exists():
         old = assets.load_format(path, FORMAT, (1,), "cpgdraw mismatch")
         if old.get("config") != doc["config"]:
