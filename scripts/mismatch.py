@@ -28,7 +28,9 @@ FORMAT = "cpgdraw.mismatch"
 
 def run_mismatch(args: argparse.Namespace) -> int:
     out: Path = args.out or run_dir("mismatch", args.seed)
-    config = MismatchConfig(samples=args.samples, calibration_postures=args.postures)
+    for letter in args.letters:
+        figure_lines(letter)  # an unknown figure fails before any work
+    config = MismatchConfig(samples=args.samples, calibration_postures=args.postures, letters=args.letters)
     path = out / "mismatch.json"
     settings = json.loads(json.dumps(dataclasses.asdict(config)))  # as it reads back from the file
     doc = {"format": FORMAT, "version": 1, "command": command_line(args), "config": settings}

@@ -256,7 +256,8 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
 
 
 def test_mismatch_tiny_run_and_resume(tmp_path):
-    args = ("mismatch", "--robots", "1", "--samples", "2", "--postures", "20", "--quiet", "--out", str(tmp_path))
+    args = ("mismatch", "--robots", "1", "--samples", "2", "--postures", "20", "--letters", "T", "--quiet")
+    args += ("--out", str(tmp_path))
     r = cpgdraw(*args)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "mismatch.json").read_text())
