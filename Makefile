@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 		echo "warning: could not install Mesa EGL; rendering will fail"; fi
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e ".[dev]"
+	$(BIN)/pip install -q -e ".[dev,nao]"
 	@touch $(STAMP)
 
 demo: setup

@@ -22,6 +22,7 @@ from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from perception import Line, Perception, check_lines, perceive, perceive_pattern
 from perception.calibration import Calibration
 from perception.evaluate import drawing_metrics
+from perception.stroke_meter import StrokeMeter
 from transfer.coordination_map import CoordinationMap
 
 CONTROLLERS = ("cpg", "ik")
@@ -184,6 +185,7 @@ def draw_figure(
         t0 = time.perf_counter()
         camera, seen = _see(robot, image, photo, sheet_mm)
         check_lines(seen, sheet_mm)
+        meter = _camera_meter(robot, camera, image is None and not photo)
         timing["perceive"] = time.perf_counter() - t0
         nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's, and the tour's start
         model = ik_model or nominal
@@ -197,7 +199,7 @@ def draw_figure(
                     f"({config.min_stroke_mm:g} mm): skipped"
                 )
                 continue
-            plan = (controller, cmap, calibration, model, ik_model, sheet_mm, cal_sheet)
+            plan = (controller, cmap, calibration, model, ik_model, sheet_mm, cal_sheet, meter)
             stroke = _draw_line(robot, *plan, a, b, timing)
             strokes.append({"line": i, **stroke})
         t0 = time.perf_counter()
@@ -231,7 +233,7 @@ def draw_figure(
     return drawing
 
 
-def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_sheet, a, b, timing) -> dict:
+def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_sheet, meter, a, b, timing) -> dict:
     """One line: start joints from the calibration, one CPG action (or IK waypoints), executed by the robot."""
     t0 = time.perf_counter()
     angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
@@ -253,7 +255,7 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
     log = robot.stroke(program)
     timing["simulate"] += time.perf_counter() - t0
     timing["plan"] += plan_s
-    seen = _stroke_ink(robot)
+    seen = _stroke_ink(robot, meter, a)
     return {
         "alpha_star": None if alpha is None else alpha.tolist(),
         "start_joint_rad": q_start.tolist(),
@@ -272,10 +274,33 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
     }
 
 
-def _stroke_ink(robot) -> dict:
-    """The stroke's ink: the simulator's truth where the robot is simulated."""
+def _camera_meter(robot, camera: np.ndarray, camera_is_the_sheet: bool) -> StrokeMeter | None:
+    """For a robot that reports no ink (a real one): a meter of strokes seen by its camera; None in a dry run."""
+    if hasattr(robot, "last_stroke") or getattr(robot, "dry_run", False):
+        return None
+    return StrokeMeter(camera if camera_is_the_sheet else look(robot), robot.sheet_mm, px_per_mm=8.0)
+
+
+def _stroke_ink(robot, meter: StrokeMeter | None, aimed_start) -> dict:
+    """The stroke's ink: the simulator's truth where the robot is simulated, else what its camera sees
+    after the stroke (arm out of view; trace_mm = the new ink's pixels), else (a dry run) nothing."""
     truth = getattr(robot, "last_stroke", None)
-    if truth is None:
-        raise CpgdrawError(f"{type(robot).__name__} reports no ink for its strokes (last_stroke)")
-    dt = robot.sim.model.opt.timestep
-    return {**truth, "jerk_m2_s6": mean_squared_jerk(truth["trace_mm"], dt)}
+    if truth is not None:
+        dt = robot.sim.model.opt.timestep
+        return {**truth, "jerk_m2_s6": mean_squared_jerk(truth["trace_mm"], dt)}
+    nan = float("nan")
+    if meter is None:
+        return {"trace_mm": np.zeros((0, 2)), "angle_deg": nan, "length_mm": nan, "straightness_mm": nan,
+                "joint_limit_hit": False, "jerk_m2_s6": nan}  # fmt: skip
+    seen = meter.measure(look(robot), aimed_start)
+    d = seen.end_mm - seen.start_mm
+    rel = seen.points_mm - seen.start_mm
+    off = np.abs(d[0] * rel[:, 1] - d[1] * rel[:, 0]) / max(seen.length_mm, 1e-9)
+    return {
+        "trace_mm": seen.points_mm,
+        "angle_deg": seen.angle_deg,
+        "length_mm": seen.length_mm,
+        "straightness_mm": float(off.max()) if len(off) else nan,  # includes half the ink's width
+        "joint_limit_hit": False,
+        "jerk_m2_s6": nan,  # a camera sees no motion
+    }

@@ -54,13 +54,15 @@ class CPGAction:
 
 @dataclass(frozen=True)
 class JointTrajectory:
-    """Joint targets (k, 2) rad commanded at `times_s` (k,) and each held until the next (zero-order hold):
-    e.g. the IK point-to-point baseline. `commands` counts the distinct commands sent."""
+    """Joint targets (k, 2) rad at `times_s` (k,): each held until the next (hold=True, zero-order: the IK
+    point-to-point baseline), or reached linearly from the previous one, starting from the posture at t = 0
+    (hold=False: NAOqi's angleInterpolation keyframes). `commands` counts the commands sent."""
 
     times_s: np.ndarray
     targets_rad: np.ndarray
     duration_s: float
     commands: int
+    hold: bool = True
 
     def __post_init__(self):
         t, q = np.asarray(self.times_s, float), np.asarray(self.targets_rad, float)
@@ -70,7 +72,11 @@ class JointTrajectory:
             raise CpgdrawError("joint trajectory times must rise from >= 0 to at most the duration, targets be finite")
 
     def targets(self, q_start: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """The held target at each of `times` (before the first command: q_start)."""
+        """The target at each of `times` (before the first command: q_start, or on the way to it)."""
+        if not self.hold:
+            t = np.concatenate([[0.0], np.asarray(self.times_s, float)])
+            q = np.vstack([np.asarray(q_start, float)[None], np.asarray(self.targets_rad, float)])
+            return np.column_stack([np.interp(times, t, q[:, j]) for j in range(2)])
         k = np.searchsorted(np.asarray(self.times_s, float), times, side="right") - 1
         held = np.asarray(self.targets_rad, float)[np.maximum(k, 0)]
         return np.where((k >= 0)[:, None], held, np.asarray(q_start, float)[None])

@@ -17,16 +17,24 @@ from scripts.runs import command_line, robot_spec, run_dir
 def run_calibrate(args: argparse.Namespace) -> int:
     out: Path = args.out or run_dir("calibrate", args.seed)
     spec = robot_spec(args)
-    robot = SimRobot(robot=spec)
+    if args.robot is not None:
+        from drawing.naoqi_robot import NaoqiRobot
+
+        robot = NaoqiRobot(args.robot)
+    else:
+        robot = SimRobot(robot=spec)
     meta = {"command": command_line(args), "robot_seed": args.robot_seed}
     try:
         run = calibrate(robot, args.samples, args.seed, quiet=args.quiet, meta=meta, focus=args.focus)
-        robot.place_figure(None)  # a fresh sheet: the check's dots are not the calibration's
-        acc = calibration_accuracy(robot, run.calibration, 100, seed=args.seed + 1)
+        acc = None
+        if isinstance(robot, SimRobot):  # the check needs the simulator's truth
+            robot.place_figure(None)  # a fresh sheet: the check's dots are not the calibration's
+            acc = calibration_accuracy(robot, run.calibration, 100, seed=args.seed + 1)
     finally:
         robot.close()
     cal = run.calibration
-    cal.meta["accuracy"] = acc
+    if acc is not None:
+        cal.meta["accuracy"] = acc
     cal.save(out / "calibration.json")
     assets.write_json(out / "calibration_data.json", {"positions_mm": run.positions_mm, "joints_rad": run.joints_rad})
     print(
@@ -34,9 +42,10 @@ def run_calibrate(args: argparse.Namespace) -> int:
         f"{run.postures_tried} visited; trainbr: {run.train.epochs} epochs, effective parameters "
         f"{run.train.gamma:.1f} of {cal.meta['n_params']}"
     )
-    print(
-        f"pen tip vs requested point over {acc['points']} random points (simulator): RMS {acc['rms_mm']:.3f} mm, "
-        f"max {acc['max_mm']:.3f} mm"
-    )
+    if acc is not None:
+        print(
+            f"pen tip vs requested point over {acc['points']} random points (simulator): RMS {acc['rms_mm']:.3f} mm, "
+            f"max {acc['max_mm']:.3f} mm"
+        )
     print(f"wrote {out / 'calibration.json'}")
     return 0

@@ -100,6 +100,7 @@ def _calibrate(sub) -> None:
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/calibrate__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--focus", action="store_true", help="draw later postures near those seen over the sheet")
+    p.add_argument("--robot", default=None, metavar="URL", help="calibrate a NAO over NAOqi (tcp://HOST:PORT)")
     _variant(p)
     p.set_defaults(func=command("scripts.calibrate", "run_calibrate"))
 
@@ -137,6 +138,8 @@ def _draw(sub) -> None:
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
     p.add_argument("--height", type=positive_int, default=360, help="video panel height")
     p.add_argument("--out", type=Path, default=Path("runs/draw"))
+    p.add_argument("--robot", default=None, metavar="URL", help="draw on a NAO over NAOqi (tcp://HOST:PORT)")
+    p.add_argument("--dry-run", action="store_true", help="with --robot: print the NAOqi calls, send none")
     _variant(p)
     p.set_defaults(func=command("scripts.draw", "run_draw"))
 
@@ -194,10 +197,21 @@ def _mismatch(sub) -> None:
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
 
 
+def _naoqi(sub) -> None:
+    p = sub.add_parser("serve-naoqi", help="serve the simulated NAO as NAOqi services (ALMotion, ALVideoDevice)")
+    p.add_argument("--port", type=int, default=9559, help="TCP port (0: a free one, printed)")
+    p.add_argument("--host", default="127.0.0.1", help="listen address (default loopback: NAOqi has no auth)")
+    p.add_argument("--url-file", type=Path, default=None, help="write tcp://HOST:PORT here once serving")
+    p.add_argument("--realtime", action="store_true", help="motions take their wall-clock time")
+    p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
+    _variant(p)
+    p.set_defaults(func=command("scripts.serve_naoqi", "run_serve_naoqi"))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _mismatch, _others):
+    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _mismatch, _naoqi, _others):
         add(sub)
     return parser
 

@@ -50,7 +50,15 @@ def run_draw(args: argparse.Namespace) -> int:
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     options = dict(cmap=cmap, calibration=calibration, controller=args.controller, fit=args.fit)
     spec = robot_spec(args)
-    if spec is not None:  # a variant: the robot is made here, with the film
+    if args.robot is not None:  # a NAO over NAOqi: no film (nobody films a real robot from inside), camera ink
+        from drawing.naoqi_robot import NaoqiRobot
+
+        if spec is not None or args.fit:
+            raise CpgdrawError("--robot URL takes neither --robot-seed nor --fit")
+        options["robot"] = NaoqiRobot(args.robot, tuple(args.sheet_mm), dry_run=args.dry_run)
+    elif args.dry_run:
+        raise CpgdrawError("--dry-run needs --robot URL")
+    elif spec is not None:  # a variant: the robot is made here, with the film
         if args.fit:
             raise CpgdrawError("--fit is for the nominal robot; a variant draws on its 60 x 60 mm sheet")
         options["robot"] = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
@@ -74,7 +82,8 @@ def run_draw(args: argparse.Namespace) -> int:
         f"{100 * m['precision']:.1f}% (within 2 mm), chamfer {m['chamfer_mm']:.2f} mm; "
         f"{drawing.timing_s['total']:.1f} s"
     )
-    print(f"wrote {args.out}/result.json, drawing.mp4, drawing.gif, final.png, camera.png, compare.png")
+    written = sorted(p.name for p in args.out.iterdir() if p.is_file())
+    print(f"wrote {', '.join(written)} in {args.out}")
     return 0
 
 

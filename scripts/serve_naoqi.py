@@ -1,0 +1,32 @@
+"""`cpgdraw serve-naoqi`: the simulated NAO arm as NAOqi services (ALMotion, ALVideoDevice) over LibQi."""
+
+from __future__ import annotations
+
+import argparse
+import threading
+
+import assets
+from drawing.sim_robot import SimRobot
+from perception.images import read_image
+from scripts.runs import robot_spec
+
+
+def run_serve_naoqi(args: argparse.Namespace) -> int:
+    from drawing.naoqi_server import serve
+
+    spec = robot_spec(args)
+    pattern = read_image(args.pattern) if args.pattern else None
+    session, url, robot = serve(lambda: SimRobot(robot=spec), args.host, args.port, args.realtime)
+    if pattern is not None:
+        robot.place_figure(pattern)
+    if args.host not in ("127.0.0.1", "localhost"):
+        print(f"warning: listening on {args.host}: NAOqi has no authentication, anyone who can reach it drives the arm")
+    which = f"variant {args.robot_seed}" if spec else "nominal"
+    print(f"serving the simulated NAO ({which}) at {url}", flush=True)
+    if args.url_file:
+        assets.atomic_write(args.url_file, lambda p: p.write_text(url + "\n"))
+    try:
+        threading.Event().wait()  # until Ctrl-C or a signal
+    finally:
+        session.close()
+    return 0

@@ -1,0 +1,135 @@
+"""The NAOqi path over a real LibQi session on loopback: `serve-naoqi`'s services and `NaoqiRobot`."""
+
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+qi = pytest.importorskip("qi")
+
+from assets.errors import CpgdrawError  # noqa: E402
+from drawing import SimRobot, draw_figure  # noqa: E402
+from drawing.naoqi_robot import NaoqiRobot  # noqa: E402
+from drawing.naoqi_server import serve  # noqa: E402
+from perception.patterns import figure_lines, render_pattern  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def served():
+    session, url, robot = serve(SimRobot)
+    client = qi.Session()
+    client.connect(url)
+    yield url, client, robot, session
+    client.close()
+    session.close()
+
+
+def test_almotion_answers_as_naoqi_documents(served):
+    url, client, _, _ = served
+    motion = client.service("ALMotion")
+    motion.setStiffnesses("LArm", 0.0)
+    assert motion.getStiffnesses("LArm") == [0.0] * 6
+    with pytest.raises(RuntimeError, match="stiffness"):
+        motion.angleInterpolation("LShoulderRoll", 0.5, 1.0, True)
+    motion.wakeUp()
+    motion.angleInterpolation("LShoulderPitch", -0.12, 0.5, True)  # pen up
+    motion.angleInterpolation(["LShoulderRoll", "LElbowRoll"], [0.5, -1.0], [1.0, 1.0], True)
+    np.testing.assert_allclose(motion.getAngles(["LShoulderRoll", "LElbowRoll"], True), [0.5, -1.0], atol=1e-3)
+    motion.angleInterpolation("LShoulderRoll", -0.1, 0.5, False)  # relative
+    assert abs(motion.getAngles("LShoulderRoll", True)[0] - 0.4) < 1e-3
+    motion.setAngles("LElbowRoll", -0.9, 0.2)
+    assert abs(motion.getAngles("LElbowRoll", False)[0] + 0.9) < 1e-3
+    for call, match in (
+        (lambda: motion.getAngles(["RHipPitch"], True), "not simulated"),
+        (lambda: motion.angleInterpolation("LShoulderRoll", 3.0, 1.0, True), "within"),
+        (lambda: motion.openHand("RHand"), "not simulated"),
+    ):
+        with pytest.raises(RuntimeError, match=match):
+            call()
+    motion.openHand("LHand")
+    with pytest.raises(RuntimeError, match="hand is open"):
+        motion.angleInterpolation("LShoulderPitch", 0.0, 0.5, True)
+    motion.closeHand("LHand")
+
+
+def test_alvideodevice_gives_alimages_of_the_asked_size_and_colour_space(served):
+    _, client, _, _ = served
+    video = client.service("ALVideoDevice")
+    rgb = video.subscribeCamera("t", 1, 1, 11, 5)
+    bgr = video.subscribeCamera("t", 1, 1, 13, 5)
+    a, b = video.getImageRemote(rgb), video.getImageRemote(bgr)
+    assert list(a[:4]) == [320, 240, 3, 11] and list(b[:4]) == [320, 240, 3, 13] and a[7] == 1
+    img_a = np.frombuffer(bytes(a[6]), np.uint8).reshape(240, 320, 3)
+    img_b = np.frombuffer(bytes(b[6]), np.uint8).reshape(240, 320, 3)
+    np.testing.assert_array_equal(img_a, img_b[..., ::-1])
+    assert img_a[..., 2].mean() > 40  # a real picture (the board, the markers)
+    with pytest.raises(RuntimeError, match="camera 0"):
+        video.subscribeCamera("t", 0, 2, 11, 5)
+    assert video.unsubscribe(rgb) and not video.unsubscribe(rgb)
+
+
+def test_a_figure_drawn_over_naoqi_matches_the_direct_simulation(served):
+    url, client, robot, _ = served
+    robot.place_figure(None)
+    true = figure_lines("T")
+    nao = NaoqiRobot(url)
+    over_naoqi = draw_figure(render_pattern(true), (60, 60), nao, figure_lines=true)
+    ink = np.array(client.service("CpgdrawSimulator").ink())
+    direct = draw_figure(render_pattern(true), (60, 60), figure_lines=true)
+    direct.robot.close()
+    from scipy.spatial import cKDTree
+
+    chamfer = 0.5 * (cKDTree(direct.ink_mm).query(ink)[0].mean() + cKDTree(ink).query(direct.ink_mm)[0].mean())
+    assert chamfer < 0.5
+    assert all(s["commands"] == 1 for s in over_naoqi.strokes)  # one angleInterpolation per line
+    seen = over_naoqi.metrics_vs_figure  # from the camera's view of the ink
+    assert seen["coverage"] > 0.95 and seen["chamfer_mm"] < 0.6
+    with pytest.raises(CpgdrawError, match="within"):
+        nao.pen_up()
+        nao.move_to((2.0, -0.5))
+    nao.close()
+
+
+def test_dry_run_prints_the_calls_and_sends_none():
+    lines = []
+    nao = NaoqiRobot("tcp://127.0.0.1:1", dry_run=True, log=lines.append)
+    true = figure_lines("T")
+    result = draw_figure(render_pattern(true), (60, 60), nao)
+    assert len(result.strokes) == 2
+    assert sum("angleInterpolation(['LShoulderRoll', 'LElbowRoll'], [[50 values]" in x for x in lines) == 2
+    assert all(x.startswith("AL") for x in lines)
+
+
+def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    url_file = tmp_path / "url"
+    server = subprocess.Popen(
+        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file)],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        for _ in range(300):
+            if url_file.exists() or server.poll() is not None:
+                break
+            time.sleep(0.1)
+        url = url_file.read_text().strip()
+        assert url.startswith("tcp://127.0.0.1:")
+        r = subprocess.run(
+            [sys.executable, "-m", "scripts.cli", "draw", "--robot", url, "--figure", "T",
+             "--out", str(tmp_path / "o")],
+            env=env, capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        assert (tmp_path / "o" / "result.json").exists() and (tmp_path / "o" / "camera.png").exists()
+        r = subprocess.run(
+            [sys.executable, "-m", "scripts.cli", "draw", "--robot", "tcp://127.0.0.1:1", "--figure", "T",
+             "--out", str(tmp_path / "x")],
+            env=env, capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        assert r.returncode == 2 and "cannot connect" in r.stderr
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
