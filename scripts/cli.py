@@ -197,6 +197,21 @@ def _mismatch(sub) -> None:
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
 
 
+def _study(sub) -> None:
+    p = sub.add_parser("study", help="seeds x methods x robots of learning runs as Dask tasks (local or a cluster)")
+    p.add_argument("--seeds", type=positive_int, default=20, help="learning seeds per method and robot")
+    p.add_argument("--samples", type=positive_int, default=100, help="samples per learning run")
+    p.add_argument("--methods", nargs="+", default=list(METHODS), help="transfer methods")
+    p.add_argument("--robots", type=int, default=0, help="NAO variants (seeds 0..M-1) beside the nominal robot")
+    p.add_argument("--lengths", type=float, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
+    p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
+    p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
+    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/study__0__TIME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=command("scripts.study", "run_study_command"))
+
+
 def _naoqi(sub) -> None:
     p = sub.add_parser("serve-naoqi", help="serve the simulated NAO as NAOqi services (ALMotion, ALVideoDevice)")
     p.add_argument("--port", type=int, default=9559, help="TCP port (0: a free one, printed)")
@@ -211,7 +226,7 @@ def _naoqi(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _mismatch, _naoqi, _others):
+    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _mismatch, _study, _naoqi, _others):
         add(sub)
     return parser
 
