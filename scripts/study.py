@@ -101,16 +101,18 @@ def print_summary(summary: dict, wall: float, workers: int, failed: int) -> None
 
 
 def plot_figure6(runs: list[dict], path: Path) -> None:
-    """Figure 6 with spread: mean |initial angle error| per sample, mean and std across seeds, per method."""
+    """Figure 6 with spread: mean |initial angle error| per sample, the mean across seeds and the band of
+    their 10th-90th percentiles (a +-std band is meaningless on the log scale the errors need), per method."""
     fig, ax = plt.subplots(figsize=(7.5, 3.8))
     for k, method in enumerate(sorted({r["method"] for r in runs})):
         curves = np.array([r["initial_error_deg"] for r in runs if r["method"] == method and r["robot"] is None])
         if curves.size == 0:
             continue
         x = np.arange(1, curves.shape[1] + 1)
-        mean, std = np.nanmean(curves, axis=0), np.nanstd(curves, axis=0)
-        ax.plot(x, mean, color=f"C{k}", label=f"{method} (mean of {len(curves)} seeds)")
-        ax.fill_between(x, np.maximum(mean - std, 1e-3), mean + std, color=f"C{k}", alpha=0.25, lw=0)
+        mean = np.nanmean(curves, axis=0)
+        lo, hi = np.nanpercentile(curves, [10, 90], axis=0)
+        ax.plot(x, mean, color=f"C{k}", label=f"{method}: mean of {len(curves)} seeds, 10-90% band")
+        ax.fill_between(x, lo, hi, color=f"C{k}", alpha=0.2, lw=0)
     ax.set(xlabel="sample", ylabel="mean |initial angle error| (deg)", yscale="log", title="Figure 6 across seeds")
     ax.legend()
     fig.tight_layout()
