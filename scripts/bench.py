@@ -89,7 +89,7 @@ def run_bench(args: argparse.Namespace) -> int:
     quick = args.quick
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    letters = ["A", "X"] if quick else ["A", "X", "Y", "Z"]
+    letters = ["A"] if quick else ["A", "X", "Y", "Z"]
     print("benchmarking the env ...", flush=True)
     result = {"quick": quick, "python": platform.python_version()}
     result["env"] = env_speed(64, 3 if quick else 9)
