@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from assets.errors import CpgdrawError
-from envs.measure import PAPER_ANGLES_DEG, wrap_deg
+from envs.measure import PAPER_ANGLES_DEG, InkTrace, wrap_deg
 from envs.scene import MARGIN_MM, SheetFrame
 from envs.simulator import ALPHA_MAX, StrokeBatch, StrokeSimulator
 
@@ -40,7 +40,7 @@ def parse_options(
         raise CpgdrawError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(OPTION_KEYS)}")
     if "start_mm" in options and "start_joint_rad" in options:
         raise CpgdrawError("give start_mm or start_joint_rad, not both")
-    keep_ink = options.get("keep_ink", False)
+    keep_ink = options.get("keep_ink", False)  # a truthy string such as "no" is refused, not taken as True
     if not isinstance(keep_ink, bool | np.bool_):
         raise CpgdrawError(f"keep_ink must be True or False, got {keep_ink!r}")
     rows = 1 if n is None else n
@@ -68,6 +68,27 @@ def parse_options(
         lengths = np.asarray(lengths_mm, dtype=float)[rng.integers(len(lengths_mm), size=rows)]
         targets = np.stack([angles, lengths], axis=1)
     return Episodes(q, targets, bool(keep_ink))
+
+
+MAX_LENGTH_MM = 80.0  # no line on the reachable sheet is longer
+MAX_DURATION_S = 5.0  # a stroke is one CPG action of about a second; longer ones only cost time
+
+
+def check_lengths(lengths_mm) -> tuple[float, ...]:
+    """Target lengths of random episodes: one or more numbers in (0, MAX_LENGTH_MM] mm."""
+    try:
+        lengths = tuple(float(v) for v in lengths_mm)
+    except (TypeError, ValueError):
+        raise CpgdrawError(f"lengths_mm must be numbers in (0, {MAX_LENGTH_MM:g}] mm, got {lengths_mm!r}") from None
+    if not lengths or not all(np.isfinite(v) and 0 < v <= MAX_LENGTH_MM for v in lengths):
+        raise CpgdrawError(f"lengths_mm must be one or more numbers in (0, {MAX_LENGTH_MM:g}] mm, got {lengths_mm!r}")
+    return lengths
+
+
+def check_durations(duration_s, settle_s) -> None:
+    for name, v, hi in (("duration_s", duration_s, MAX_DURATION_S), ("settle_s", settle_s, 1.0)):
+        if not (isinstance(v, int | float) and np.isfinite(v) and 0 < v <= hi):
+            raise CpgdrawError(f"{name} must be in (0, {hi:g}] s, got {v!r}")
 
 
 def make_spaces() -> tuple[spaces.Box, spaces.Box]:
@@ -152,9 +173,11 @@ def batch_info(batch: StrokeBatch, targets: np.ndarray) -> dict[str, Any]:
 
 
 def row_info(info: dict[str, Any], i: int) -> dict[str, Any]:
-    """Stroke i of a batch_info: numbers as Python floats, ints and bools, points as arrays."""
+    """Stroke i of a batch_info: numbers as Python floats, ints and bools, points as arrays, the trace as an
+    InkTrace (so that Gymnasium's own vector envs can batch traces of different lengths)."""
     out = {}
     for key, values in info.items():
         v = values[i]
         out[key] = v.copy() if isinstance(v, np.ndarray) else v.item() if isinstance(v, np.generic) else v
+    out["trace_mm"] = InkTrace(out["trace_mm"])
     return out

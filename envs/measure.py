@@ -60,3 +60,45 @@ def measure_lines(tip_mm: np.ndarray, inked: np.ndarray) -> LineMeasure:
     straightness = np.where(length > 0, dist.max(axis=1), 0.0)
     traces = [tip_mm[i, inked[i]] for i in range(n)]
     return LineMeasure(start, end, angle, length, straightness, inked.sum(axis=1), traces)
+
+
+class InkTrace:
+    """The inked points of one stroke, (N, 2) sheet mm. It behaves as that array (np.asarray, indexing,
+    slicing, shape, len, tolist) but is not an ndarray subclass, so Gymnasium's sync and async vector envs can
+    batch the infos of strokes of different lengths: they stack ndarrays of one shape, and keep other objects
+    as they are (the native vector env gives an object array of arrays)."""
+
+    __slots__ = ("points",)
+
+    def __init__(self, points):
+        self.points = np.asarray(points, dtype=float).reshape(-1, 2)
+
+    def __array__(self, dtype=None, copy=None):
+        return self.points if dtype is None else self.points.astype(dtype)
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def __getitem__(self, key):
+        return self.points[key]
+
+    def __iter__(self):
+        return iter(self.points)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self.points.shape
+
+    def tolist(self) -> list:
+        return self.points.tolist()
+
+    def __eq__(self, other) -> bool:  # equal points, equal traces (Gymnasium's determinism checks compare infos)
+        return isinstance(other, InkTrace) and np.array_equal(self.points, other.points)
+
+    __hash__ = None
+
+    def copy(self) -> InkTrace:
+        return InkTrace(self.points.copy())
+
+    def __repr__(self) -> str:
+        return f"InkTrace({len(self.points)} points)"

@@ -9,7 +9,17 @@ import mujoco
 import numpy as np
 
 from assets.errors import CpgdrawError
-from envs.episode import DEFAULT_LENGTHS_MM, batch_info, check_alphas, make_spaces, observation, parse_options, row_info
+from envs.episode import (
+    DEFAULT_LENGTHS_MM,
+    batch_info,
+    check_alphas,
+    check_durations,
+    check_lengths,
+    make_spaces,
+    observation,
+    parse_options,
+    row_info,
+)
 from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import FULL, StrokeBatch, StrokeConfig, StrokeSimulator
@@ -117,12 +127,15 @@ class NaoDrawLineEnv(gym.Env):
         height: int = 360,
         robot: RobotSpec | None = None,
     ):
+        self._init_kwargs = dict(
+            render_mode=render_mode, sheet_mm=sheet_mm, duration_s=duration_s, settle_s=settle_s, pattern=pattern,
+            lengths_mm=lengths_mm, camera=camera, width=width, height=height, robot=robot,
+        )  # fmt: skip
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise CpgdrawError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
-        if duration_s <= 0 or settle_s <= 0:
-            raise CpgdrawError("duration_s and settle_s must be > 0 seconds")
+        check_durations(duration_s, settle_s)
         self.render_mode, self.camera = render_mode, camera
-        self.lengths_mm = tuple(float(v) for v in lengths_mm)
+        self.lengths_mm = check_lengths(lengths_mm)
         config = StrokeConfig(duration_s, settle_s, pattern)
         self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread=1, robot=robot)
         self.sheet = self.sim.sheet
@@ -138,6 +151,13 @@ class NaoDrawLineEnv(gym.Env):
         self._tip, self._qroll = centre, self.sheet.joints_for(centre)
         self._q_start = np.zeros(2)
         self._target = np.array([0.0, self.lengths_mm[0]])
+        self._awaiting_step = False  # True between reset and the episode's one step
+
+    def __getstate__(self):  # the simulator's thread pool and GL context cannot be pickled: rebuild them
+        return {"init_kwargs": self._init_kwargs}
+
+    def __setstate__(self, state):
+        self.__init__(**state["init_kwargs"])
 
     # -- MujocoEnv-like access ----------------------------------------------------------------------
     @property
@@ -162,9 +182,16 @@ class NaoDrawLineEnv(gym.Env):
             self._renderer.clear_ink()
         if self.render_mode == "rgb_array_list":
             self._frames.append(self._render_state(self._state))
+        self._awaiting_step = True
         return self._obs(), {"start_joint_rad": self._q_start.copy(), "target": self._target.copy()}
 
+    def _begin_step(self) -> None:
+        if not self._awaiting_step:
+            raise CpgdrawError("call reset() first: every episode is one stroke, and this one has ended or not begun")
+        self._awaiting_step = False
+
     def step(self, action):
+        self._begin_step()
         alpha, clipped = check_alphas(np.asarray(action, dtype=np.float64).reshape(-1), (2,), self.action_space)
         record = self.render_mode is not None
         batch = self.sim.run(self._state[None], self._q_start[None], alpha[None], self._target[None], record=record)
@@ -177,6 +204,7 @@ class NaoDrawLineEnv(gym.Env):
     def stroke_targets(self, joint_targets: np.ndarray):
         """Like `step`, but the stroke follows given joint targets (n_steps, 2) rad instead of the CPG's:
         for baseline controllers (e.g. drawing.ik_baseline), measured and rendered the same way."""
+        self._begin_step()
         batch = self.sim.run_targets(
             self._state[None],
             np.asarray(joint_targets, float)[None],
@@ -191,7 +219,7 @@ class NaoDrawLineEnv(gym.Env):
         if self.render_mode is not None:
             self._paint_stroke(batch)
         self._state = batch.final_state[0].copy()
-        self._q_start = batch.final_qroll[0].copy()  # a further step strokes on from where the pen stopped
+        self._q_start = batch.final_qroll[0].copy()
         self._tip, self._qroll = batch.final_tip_mm[0].copy(), batch.final_qroll[0].copy()
         self._state[0] = 0.0
         return info

@@ -9,7 +9,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from assets.errors import CpgdrawError
-from envs.episode import DEFAULT_LENGTHS_MM, batch_info, check_alphas, make_spaces, observation, parse_options
+from envs.episode import (
+    DEFAULT_LENGTHS_MM,
+    batch_info,
+    check_alphas,
+    check_durations,
+    check_lengths,
+    make_spaces,
+    observation,
+    parse_options,
+)
 from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
@@ -41,23 +50,26 @@ class NaoDrawLineVectorEnv(VectorEnv):
     ):
         if render_mode is not None:
             raise CpgdrawError("the vector env does not render; render single NaoDrawLine-v0 envs")
+        check_durations(duration_s, settle_s)
         if int(num_envs) < 1:
             raise CpgdrawError(f"num_envs must be >= 1, got {num_envs}")
         self.num_envs = int(num_envs)
         config = StrokeConfig(duration_s, settle_s, pattern)
         self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread, robot=robot)
         self.sheet = self.sim.sheet
-        self.lengths_mm = tuple(float(v) for v in lengths_mm)
+        self.lengths_mm = check_lengths(lengths_mm)
         self.single_action_space, self.single_observation_space = make_spaces()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._states = np.zeros((self.num_envs, self.sim.nstate))
         self._q_start = np.zeros((self.num_envs, 2))
         self._targets = np.zeros((self.num_envs, 2))
+        self._started = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._begin_episodes(options)
+        self._started = True
         return self._obs(), {"start_joint_rad": self._q_start.copy(), "target": self._targets.copy()}
 
     def _begin_episodes(self, options: dict[str, Any] | None) -> None:
@@ -66,6 +78,8 @@ class NaoDrawLineVectorEnv(VectorEnv):
         self._states, self._tip, self._qroll = self.sim.settle(self._q_start, readout=True)
 
     def step(self, actions):
+        if not self._started:
+            raise CpgdrawError("call reset() first")
         alpha, clipped = check_alphas(actions, (self.num_envs, 2), self.single_action_space)
         batch = self.sim.run(self._states, self._q_start, alpha, self._targets)
         rewards = -(batch.f1 + batch.f2)
