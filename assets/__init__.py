@@ -8,7 +8,15 @@ for bad input.
 from pathlib import Path
 
 from assets.errors import CpgdrawError
-from assets.io import atomic_write, load_format, publish, read_json, write_json
+from assets.io import (
+    atomic_write,
+    load_format,
+    partial_folder,
+    publish,
+    read_json,
+    staged_output,
+    write_json,
+)
 
 ASSETS_DIR = Path(__file__).resolve().parent
 
@@ -21,4 +29,15 @@ def path(name: str) -> Path:
     return p
 
 
-__all__ = ["ASSETS_DIR", "CpgdrawError", "atomic_write", "load_format", "path", "publish", "read_json", "write_json"]
+__all__ = [
+    "ASSETS_DIR",
+    "CpgdrawError",
+    "atomic_write",
+    "load_format",
+    "partial_folder",
+    "path",
+    "publish",
+    "read_json",
+    "staged_output",
+    "write_json",
+]

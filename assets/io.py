@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -42,9 +43,23 @@ def atomic_write(path: str | Path, write) -> None:
         raise
 
 
+def _finite(obj: Any) -> Any:
+    """NaN and infinities become null: they are not JSON, and a reader in another language fails on them."""
+    if isinstance(obj, float | np.floating):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _finite(obj.tolist())
+    return obj
+
+
 def write_json(path: str | Path, obj: Any) -> None:
-    """Write JSON atomically (numpy arrays and scalars become lists and numbers)."""
-    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(obj, indent=1, default=_default)))
+    """Write JSON atomically (numpy arrays and scalars become lists and numbers, NaN and inf null)."""
+    text = json.dumps(_finite(obj), indent=1, default=_default, allow_nan=False)
+    atomic_write(path, lambda tmp: tmp.write_text(text))
 
 
 def read_json(path: str | Path) -> Any:
@@ -76,6 +91,37 @@ def load_format(path: str | Path, fmt: str, versions: tuple[int, ...], made_by: 
             + " or ".join(str(v) for v in versions)
         )
     return d
+
+
+def partial_folder(out: str | Path) -> Path:
+    """Where a command's output grows until it is complete: a hidden folder beside `out`."""
+    out = Path(out)
+    return out.parent / f".{out.name}.partial"
+
+
+@contextmanager
+def staged_output(out: str | Path, keep_partial: bool = False):
+    """Write a command's outputs into `partial_folder(out)` and move them into `out` only when the command
+    finishes: an interrupted or failed run leaves `out` as it was (the previous complete output, or none).
+    keep_partial: on failure keep the partial folder (a checkpoint to resume from), else remove it."""
+    out = Path(out)
+    if str(out) in ("", "."):
+        raise CpgdrawError("--out must name a folder, not the current one")
+    partial = partial_folder(out)
+    partial.mkdir(parents=True, exist_ok=True)
+    try:
+        yield partial
+    except BaseException:
+        if not keep_partial:
+            shutil.rmtree(partial, ignore_errors=True)
+        raise
+    out.mkdir(parents=True, exist_ok=True)
+    for item in sorted(partial.iterdir()):
+        target = out / item.name
+        if target.is_dir() and item.is_dir():
+            shutil.rmtree(target)
+        os.replace(item, target)
+    shutil.rmtree(partial, ignore_errors=True)
 
 
 def publish(out: str | Path, writers: dict) -> None:

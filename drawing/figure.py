@@ -22,6 +22,7 @@ from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from perception import Line, Perception, check_lines, perceive, perceive_pattern
 from perception.calibration import Calibration
 from perception.evaluate import drawing_metrics
+from perception.images import check_aspect
 from perception.stroke_meter import StrokeMeter
 from transfer.coordination_map import CoordinationMap
 
@@ -31,6 +32,8 @@ CONTROLLERS = ("cpg", "ik")
 @dataclass(frozen=True)
 class DrawConfig:
     min_stroke_mm: float = 5.0  # shorter lines are skipped: the CPG stroke cannot draw them reliably
+    max_stroke_mm: float = 45.0  # longer lines are drawn with a warning: one stroke bows by millimetres
+    max_end_error_mm: float = 2.0  # a stroke whose end lands farther from the line's end is reported
 
 
 @dataclass
@@ -130,6 +133,8 @@ def _see(robot: Robot, image, photo: bool, sheet_mm) -> tuple[np.ndarray, Percep
             raise CpgdrawError("photo=True needs the photo")
         camera = np.asarray(image)
         return camera, perceive(camera, sheet_mm)
+    if image is not None:
+        check_aspect(image, sheet_mm)  # a picture covers the sheet: it is never stretched onto it
     if image is not None and not hasattr(robot, "place_figure"):
         # a robot nobody can hand a picture: perceive the flat picture itself (a page with its markers)
         p = perceive_pattern(np.asarray(image), sheet_mm)
@@ -199,9 +204,17 @@ def draw_figure(
                     f"({config.min_stroke_mm:g} mm): skipped"
                 )
                 continue
+            if length > config.max_stroke_mm:
+                warnings.append(
+                    f"line {i} ({length:.1f} mm) is longer than the longest stroke drawn well "
+                    f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end"
+                )
             plan = (controller, cmap, calibration, model, ik_model, sheet_mm, cal_sheet, meter)
             stroke = _draw_line(robot, *plan, a, b, timing)
             strokes.append({"line": i, **stroke})
+            off = _end_error_mm(stroke)
+            if off > config.max_end_error_mm:
+                warnings.append(f"line {i} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
         t0 = time.perf_counter()
         robot.pen_up()
         robot.move_to(REST_RAD)
@@ -272,6 +285,16 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
         "plan_s": plan_s,
         "jerk_m2_s6": seen["jerk_m2_s6"],
     }
+
+
+def _end_error_mm(stroke: dict) -> float:
+    """How far the drawn line's end is from the line's end (the drawn line from the target start, at the
+    measured angle and length)."""
+    if not np.isfinite(stroke["angle_deg"]):
+        return 0.0
+    a = np.radians(stroke["angle_deg"])
+    end = np.asarray(stroke["target_start_mm"]) + stroke["length_mm"] * np.array([np.cos(a), np.sin(a)])
+    return float(np.linalg.norm(end - np.asarray(stroke["target_end_mm"])))
 
 
 def _camera_meter(robot, camera: np.ndarray, camera_is_the_sheet: bool) -> StrokeMeter | None:

@@ -16,11 +16,14 @@ def read_image(path: str | Path) -> np.ndarray:
     path = Path(path)
     if not path.exists():
         raise CpgdrawError(f"image {path} does not exist")
+    if path.is_dir():
+        raise CpgdrawError(f"{path} is a folder, not an image")
+    if path.stat().st_size == 0:
+        raise CpgdrawError(f"image {path} is an empty file (0 bytes)")
     try:
         img = np.asarray(imageio.imread(path))
-    except Exception as e:  # imageio raises several types for unreadable files
-        reason = str(e).splitlines()[0] if str(e) else type(e).__name__
-        raise CpgdrawError(f"cannot read image {path}: {reason}") from None
+    except Exception:  # imageio raises several types (and suggests plugins) for files that are no picture
+        raise CpgdrawError(f"cannot read image {path}: not a picture file (PNG, JPEG, BMP, TIFF ...)") from None
     if img.size == 0 or img.ndim not in (2, 3):
         raise CpgdrawError(f"image {path} is empty or not a picture (shape {img.shape})")
     if img.ndim == 2:
@@ -34,3 +37,14 @@ def read_image(path: str | Path) -> np.ndarray:
     if img.shape[2] == 1:
         img = np.repeat(img, 3, axis=2)
     return np.ascontiguousarray(np.clip(np.round(img[..., :3]), 0, 255).astype(np.uint8))
+
+
+def check_aspect(picture: np.ndarray, sheet_mm, tolerance: float = 0.02) -> None:
+    """A picture that covers the sheet must have the sheet's aspect ratio: it is never stretched silently."""
+    h, w = np.asarray(picture).shape[:2]
+    pic, sheet = w / h, float(sheet_mm[0]) / float(sheet_mm[1])
+    if abs(pic / sheet - 1.0) > tolerance:
+        raise CpgdrawError(
+            f"the picture is {w} x {h} px (aspect {pic:.3f}) but the sheet is {sheet_mm[0]:g} x {sheet_mm[1]:g} mm "
+            f"(aspect {sheet:.3f}); give --sheet-mm in the picture's aspect, or crop the picture"
+        )

@@ -26,10 +26,16 @@ class Perception:
     lines: list[Line] = field(default_factory=list)
 
 
+MAX_SHEET_MM = 400.0  # at 8 px/mm a 3200 px rectified sheet; larger ones cost minutes and gigabytes
+MAX_IMAGE_PX = 8192  # the longest image side perceived
+
+
 def check_image(image_rgb) -> np.ndarray:
     image = np.asarray(image_rgb)
     if image.ndim != 3 or image.shape[2] not in (3, 4) or image.shape[0] < 16 or image.shape[1] < 16:
         raise CpgdrawError(f"expected an RGB image of at least 16 x 16 pixels, got shape {image.shape}")
+    if max(image.shape[:2]) > MAX_IMAGE_PX:
+        raise CpgdrawError(f"the image is {image.shape[1]} x {image.shape[0]} px; at most {MAX_IMAGE_PX} px a side")
     if image.dtype != np.uint8:
         raise CpgdrawError(f"expected an 8-bit RGB image, got dtype {image.dtype}")
     return np.ascontiguousarray(image[..., :3])
@@ -39,8 +45,8 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
     """Markers -> homography (eq 13) -> rectified sheet -> ink -> thinning -> segments -> lines (eq 14)."""
     image = check_image(image_rgb)
     w, h = (float(v) for v in sheet_mm)
-    if not (w > 0 and h > 0):
-        raise CpgdrawError(f"sheet_mm must be positive, got {sheet_mm}")
+    if not (0 < w <= MAX_SHEET_MM and 0 < h <= MAX_SHEET_MM):  # also refuses nan and inf
+        raise CpgdrawError(f"sheet_mm must be two sizes in (0, {MAX_SHEET_MM:g}] mm, got {sheet_mm}")
     markers = find_markers(image)
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)

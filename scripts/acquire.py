@@ -15,8 +15,8 @@ from assets.errors import CpgdrawError
 from assets.io import write_json
 from envs.simulator import StrokeSimulator
 from scripts.plots import plot_acquisition
-from scripts.runs import command_line, run_dir
-from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig, acquire_line
+from scripts.runs import command_line, output_folder, refuse_overwrite
+from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, GAConfig, acquire_line, load_acquisition
 
 
 def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
@@ -44,29 +44,48 @@ def run_acquire(args: argparse.Namespace) -> int:
     for length in args.lengths:
         if not 0 < length <= config.max_line_mm:
             raise CpgdrawError(f"--lengths must be in (0, {config.max_line_mm:g}] mm, got {length:g}")
-    out: Path = args.out or run_dir("acquire", args.seed)
+    if args.out is not None:
+        refuse_overwrite(args.out, "acquisition.json", args)
     sim = StrokeSimulator()
     env = gym.make(envs.ENV_ID).unwrapped
     for s in starts:  # fail before any work on a bad start
         env.reset(options={"start_mm": s})
     targets = [(s, a, length) for s in starts for length in args.lengths for a in args.angles]
-    entries: list[dict] = []
     meta = {
+        "format": ACQUISITION_FORMAT,
+        "version": 1,
         "command": command_line(args),
         "seed": args.seed,
         "ga": dataclasses.asdict(config),
         "sheet_mm": [sim.sheet.width_mm, sim.sheet.height_mm],
     }
-    for i, (start, angle, length) in enumerate(tqdm(targets, desc="acquire", unit="line", disable=args.quiet)):
-        result = acquire_line(sim, start, angle, length, config, seed=args.seed + i)
-        entry = dataclasses.asdict(result)
-        entry["drawn"] = redraw(env, start, angle, length, result.alpha_star)
-        entries.append(entry)
-        write_json(out / "acquisition.json", {**meta, "entries": entries})  # Ctrl-C keeps every finished line
-    plot_acquisition(entries, front_traces(sim, entries), meta["sheet_mm"], out / "acquisition.png")
-    summarise(entries)
-    print(f"wrote {out / 'acquisition.json'} and {out / 'acquisition.png'}")
+    with output_folder(args, "acquire", args.seed, resumable=True, fresh=not args.resume) as (out, work):
+        entries = resumed_entries(work / "acquisition.json", meta) if args.resume else []
+        done = {(tuple(e["start_mm"]), e["angle_deg"], e["length_mm"]) for e in entries}
+        for i, (start, angle, length) in enumerate(tqdm(targets, desc="acquire", unit="line", disable=args.quiet)):
+            if (tuple(float(v) for v in start), float(angle), float(length)) in done:
+                continue
+            result = acquire_line(sim, start, angle, length, config, seed=args.seed + i)
+            entry = dataclasses.asdict(result)
+            entry["drawn"] = redraw(env, start, angle, length, result.alpha_star)
+            entries.append(entry)
+            # every finished line is kept (an interrupted run resumes with --resume), marked incomplete
+            write_json(work / "acquisition.json", {**meta, "complete": False, "entries": entries})
+        write_json(work / "acquisition.json", {**meta, "complete": True, "entries": entries})
+        plot_acquisition(entries, front_traces(sim, entries), meta["sheet_mm"], work / "acquisition.png")
+        summarise(entries)
+        print(f"wrote {out / 'acquisition.json'} and {out / 'acquisition.png'}")
     return 0
+
+
+def resumed_entries(path: Path, meta: dict) -> list[dict]:
+    """The finished lines of an earlier run with the same settings (CpgdrawError if the settings differ)."""
+    if not path.exists():
+        raise CpgdrawError(f"--resume: no earlier acquisition in {path.parent}")
+    old = load_acquisition(path)
+    if old.get("ga") != meta["ga"] or old.get("seed") != meta["seed"]:
+        raise CpgdrawError("--resume: the earlier acquisition used another seed or GA settings")
+    return list(old["entries"])
 
 
 def front_traces(sim: StrokeSimulator, entries: list[dict]) -> dict:

@@ -10,11 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from assets import read_json, write_json
+from assets import write_json
 from envs.measure import PAPER_ANGLES_DEG
 from envs.simulator import StrokeSimulator
 from scripts.bench_env import env_speed
-from transfer.acquisition import DEFAULT_STARTS_MM
+from scripts.runs import output_folder
+from transfer.acquisition import DEFAULT_STARTS_MM, load_acquisition
 
 
 def ga_speed(n_targets: int) -> dict:
@@ -36,7 +37,7 @@ def learning_speed(samples: int) -> dict:
 
     sim = StrokeSimulator()
     learner = Learner(sim, LearnConfig(method="angle+length"), seed=0)
-    entries = read_json(assets.path("acquisition.json"))["entries"]
+    entries = load_acquisition(assets.path("acquisition.json"))["entries"]
     first = list(DEFAULT_STARTS_MM[0])
     by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == first}
     learner.refine(np.array(first), np.array([by[tuple(t)] for t in learner.targets.tolist()]), "ga")
@@ -86,9 +87,12 @@ def draw_comparison(letters, out: Path) -> dict:
 
 def run_bench(args: argparse.Namespace) -> int:
     t_start = time.perf_counter()
+    with output_folder(args, "bench") as (out, work):
+        return bench_into(args, out, work, t_start)
+
+
+def bench_into(args: argparse.Namespace, out: Path, work: Path, t_start: float) -> int:
     quick = args.quick
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     letters = ["A"] if quick else ["A", "X", "Y", "Z"]
     print("benchmarking the env ...", flush=True)
     result = {"quick": quick, "python": platform.python_version()}
@@ -100,10 +104,10 @@ def run_bench(args: argparse.Namespace) -> int:
     print("perception ...", flush=True)
     result["perception"] = perception_speed()
     print("drawing (CPG and IK) ...", flush=True)
-    result["drawing"] = draw_comparison(letters, out / "draw")
+    result["drawing"] = draw_comparison(letters, work / "draw")
     result["peak_memory_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     result["duration_s"] = time.perf_counter() - t_start
-    write_json(out / "bench.json", result)
+    write_json(work / "bench.json", result)
     print_table(result, letters)
     print(f"wrote {out / 'bench.json'}")
     return 0

@@ -7,15 +7,13 @@ the accuracy check executes the calibration's joints in the simulator and measur
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import assets
 from drawing import SimRobot, calibrate, calibration_accuracy
-from scripts.runs import command_line, robot_spec, run_dir
+from scripts.runs import command_line, output_folder, robot_spec
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
-    out: Path = args.out or run_dir("calibrate", args.seed)
     spec = robot_spec(args)
     if args.robot is not None:
         from drawing.naoqi_robot import NaoqiRobot
@@ -35,8 +33,10 @@ def run_calibrate(args: argparse.Namespace) -> int:
     cal = run.calibration
     if acc is not None:
         cal.meta["accuracy"] = acc
-    cal.save(out / "calibration.json")
-    assets.write_json(out / "calibration_data.json", {"positions_mm": run.positions_mm, "joints_rad": run.joints_rad})
+    with output_folder(args, "calibrate", args.seed) as (out, work):
+        cal.save(work / "calibration.json")
+        data = {"positions_mm": run.positions_mm, "joints_rad": run.joints_rad}
+        assets.write_json(work / "calibration_data.json", data)
     print(
         f"marker height {run.marker_height_mm:.2f} mm; {len(run.positions_mm)} postures seen over the sheet, "
         f"{run.postures_tried} visited; trainbr: {run.train.epochs} epochs, effective parameters "

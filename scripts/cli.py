@@ -32,6 +32,22 @@ def positive_int(text: str) -> int:
     return value
 
 
+def out_path(text: str) -> Path:
+    if not text.strip() or text.strip() == ".":
+        raise argparse.ArgumentTypeError("must name a folder (not empty, not the current folder)")
+    return Path(text)
+
+
+def sheet_size(text: str) -> float:
+    """One side of a sheet in mm: finite, positive, at most MAX_SHEET_MM (perception's image limit)."""
+    from perception.pipeline import MAX_SHEET_MM
+
+    value = float(text)
+    if not (value > 0 and value <= MAX_SHEET_MM):  # also refuses nan and inf
+        raise argparse.ArgumentTypeError(f"must be in (0, {MAX_SHEET_MM:g}] mm, got {text}")
+    return value
+
+
 def _variant(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--robot-seed", type=int, default=None, help="run on the NAO variant RobotSpec.sample(S) (default: nominal)"
@@ -65,7 +81,9 @@ def _acquire(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="GA seed (same seed, same result)")
     p.add_argument("--max-generations", type=positive_int, default=ga.max_generations, help="GA generations per line")
     p.add_argument("--pop-size", type=positive_int, default=ga.pop_size, help="GA population (gamultiobj's 50)")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/acquire__SEED__TIME)")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out (same settings)")
+    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/acquire__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     _variant(p)
     _model_free(p, "the secant method instead of the GA,")
@@ -85,8 +103,9 @@ def _learn(sub) -> None:
         "--acquisition", default=None, help="acquisition.json for sample 1 (default: the shipped one; 'none': the GA)"
     )
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/learn__SEED__TIME)")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted (or finished) run in --out")
+    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/learn__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     _variant(p)
     _model_free(p, "learn")
@@ -97,7 +116,7 @@ def _calibrate(sub) -> None:
     p = sub.add_parser("calibrate", help="image -> joint calibration: 2-6-2 MLP with trainbr (paper 5.3)")
     p.add_argument("--samples", type=int, default=200, help="postures seen over the sheet (>= 10)")
     p.add_argument("--seed", type=int, default=TrainConfig().seed)
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/calibrate__SEED__TIME)")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/calibrate__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--focus", action="store_true", help="draw later postures near those seen over the sheet")
     p.add_argument("--robot", default=None, metavar="URL", help="calibrate a NAO over NAOqi (tcp://HOST:PORT)")
@@ -109,8 +128,8 @@ def _perceive(sub) -> None:
     p = sub.add_parser("perceive", help="straight lines from a camera image of the sheet (paper 5.1-5.2)")
     p.add_argument("image", nargs="?", type=Path, default=None, help="camera image of the sheet with 4 blue markers")
     p.add_argument("--pattern", type=Path, default=None, help="put this PNG on the sheet and render the camera")
-    p.add_argument("--sheet-mm", type=float, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/perceive__0__TIME)")
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/perceive__0__TIME)")
     p.set_defaults(func=command("scripts.perceive", "run_perceive"))
 
 
@@ -119,7 +138,7 @@ def _draw(sub) -> None:
     p.add_argument("pattern", nargs="?", type=Path, default=None, help="PNG covering the sheet (the figure)")
     p.add_argument("--figure", default=None, help="a built-in figure instead of a PNG (A, X, Y, Z, ...)")
     p.add_argument("--photo", type=Path, default=None, help="a camera photo of a sheet with its 4 blue markers")
-    p.add_argument("--sheet-mm", type=float, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument("--fit", action="store_true", help="scale a sheet too large for the arm into its reach")
     p.add_argument("--map", type=Path, default=None, help="map.json (default: the shipped map of --method)")
     p.add_argument(
@@ -137,7 +156,7 @@ def _draw(sub) -> None:
     )
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
     p.add_argument("--height", type=positive_int, default=360, help="video panel height")
-    p.add_argument("--out", type=Path, default=Path("runs/draw"))
+    p.add_argument("--out", type=out_path, default=Path("runs/draw"))
     p.add_argument("--robot", default=None, metavar="URL", help="draw on a NAO over NAOqi (tcp://HOST:PORT)")
     p.add_argument("--dry-run", action="store_true", help="with --robot: print the NAOqi calls, send none")
     _variant(p)
@@ -147,14 +166,14 @@ def _draw(sub) -> None:
 def _others(sub) -> None:
     p = sub.add_parser("bench", help="speed and accuracy figures in one run; CPG vs IK drawing")
     p.add_argument("--quick", action="store_true", help="a CI-sized run (under a minute)")
-    p.add_argument("--out", type=Path, default=Path("runs/bench"))
+    p.add_argument("--out", type=out_path, default=Path("runs/bench"))
     p.set_defaults(func=command("scripts.bench", "run_bench"))
 
     p = sub.add_parser("figures", help="the paper's Figures 2, 4, 5, 6 and 8 from our data")
     p.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: shipped)")
     p.add_argument("--learning", type=Path, default=None, help="learning.json (default: the shipped map's)")
     p.add_argument("--no-drawing", action="store_true", help="skip Figure 8 (it draws A, X, Y, Z)")
-    p.add_argument("--out", type=Path, default=Path("runs/figures"))
+    p.add_argument("--out", type=out_path, default=Path("runs/figures"))
     p.set_defaults(func=command("scripts.figures", "run_figures"))
 
     p = sub.add_parser("demo", help="the main job: draw the paper's letters A, X, Y, Z with the shipped map")
@@ -176,7 +195,7 @@ def _others(sub) -> None:
     )
     p.add_argument("--width", type=positive_int, default=480)
     p.add_argument("--height", type=positive_int, default=360)
-    p.add_argument("--out", type=Path, default=Path("runs/demo"))
+    p.add_argument("--out", type=out_path, default=Path("runs/demo"))
     p.set_defaults(func=command("scripts.demo", "run_demo"))
 
 
@@ -192,7 +211,7 @@ def _mismatch(sub) -> None:
     p.add_argument("--samples", type=positive_int, default=cfg.samples, help="transfer samples per robot")
     p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
     p.add_argument("--letters", default=cfg.letters, help="built-in figures to draw, one character each")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
 
@@ -207,7 +226,7 @@ def _study(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
     p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
     p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/study__0__TIME)")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/study__0__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.study", "run_study_command"))
 
@@ -241,7 +260,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"cpgdraw {args.command}: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"cpgdraw {args.command}: interrupted; finished work is saved", file=sys.stderr)
+        print(
+            f"cpgdraw {args.command}: interrupted; the output folder is as it was "
+            "(acquire, learn, mismatch and study keep their progress beside it: rerun with --resume or the same --out)",
+            file=sys.stderr,
+        )
         return 130
 
 

@@ -20,6 +20,8 @@ from drawing import FilmConfig
 from drawing.robot import REST_RAD
 from perception.patterns import figure_lines, render_pattern
 from scripts.draw import VIDEO_FPS, figure_drawing, save_drawing
+from scripts.runs import output_folder
+from transfer.acquisition import load_acquisition
 
 
 def run_demo(args: argparse.Namespace) -> int:
@@ -28,10 +30,13 @@ def run_demo(args: argparse.Namespace) -> int:
     t0, rows = time.perf_counter(), []
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     for letter in args.letters:
-        drawing = figure_drawing(letter, film=film)
-        save_drawing(args.out / letter, drawing, render_pattern(figure_lines(letter)), letter)
-        rows.append((letter, drawing.metrics_vs_figure))
-        print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {args.out / letter}")
+        figure_lines(letter)  # an unknown figure fails before any work
+    with output_folder(args, "demo") as (out, work):
+        for letter in args.letters:
+            drawing = figure_drawing(letter, film=film)
+            save_drawing(work / letter, drawing, render_pattern(figure_lines(letter)), letter)
+            rows.append((letter, drawing.metrics_vs_figure))
+            print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {out / letter}")
     print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}")
     for letter, m in rows:
         print(f"{letter:8}{100 * m['coverage']:9.1f}%{100 * m['precision']:10.1f}%{m['chamfer_mm']:8.2f} mm")
@@ -44,7 +49,7 @@ def run_demo(args: argparse.Namespace) -> int:
 
 def run_directions(args: argparse.Namespace) -> int:
     path = args.acquisition or assets.path("acquisition.json")
-    data = assets.read_json(path)
+    data = load_acquisition(path)
     entries = data.get("entries", []) if isinstance(data, dict) else []
     start = list(args.start_mm) if args.start_mm else (entries[0]["start_mm"] if entries else None)
     entries = [e for e in entries if e["length_mm"] == args.length and e["start_mm"] == start]
@@ -60,10 +65,10 @@ def run_directions(args: argparse.Namespace) -> int:
         strokes.append({**{k: info[k] for k in keys}, "alpha_star": info["alpha_star"]})
     at_rest = env.renderer.render_pose(REST_RAD, "top")  # the ink laid, the arm moved aside
     env.close()
-    args.out.mkdir(parents=True, exist_ok=True)
-    imageio.mimsave(args.out / "strokes.gif", frames[::2], duration=1000 * 2 / env.metadata["render_fps"], loop=0)
-    imageio.imwrite(args.out / "strokes.png", at_rest)
-    assets.write_json(args.out / "strokes.json", {"source": str(path), "strokes": strokes})
+    with output_folder(args, "demo") as (_, work):
+        imageio.mimsave(work / "strokes.gif", frames[::2], duration=1000 * 2 / env.metadata["render_fps"], loop=0)
+        imageio.imwrite(work / "strokes.png", at_rest)
+        assets.write_json(work / "strokes.json", {"source": str(path), "strokes": strokes})
     worst = max(abs(s["angle_error_deg"]) for s in strokes)
     print(
         f"drew {len(strokes)} lines (worst |angle error| {worst:.2f} deg): "

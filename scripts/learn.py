@@ -14,8 +14,8 @@ from assets import read_json, write_json
 from assets.errors import CpgdrawError
 from envs.simulator import StrokeSimulator
 from scripts.plots import plot_learning
-from scripts.runs import command_line, run_dir
-from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig, acquire_line
+from scripts.runs import command_line, output_folder, refuse_overwrite
+from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig, acquire_line, load_acquisition
 from transfer.learning import LearnConfig, Learner
 
 FIRST_START = DEFAULT_STARTS_MM[0]  # sample 1: the GA's lines from the acquisition's first start
@@ -26,7 +26,7 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
     targets = [(float(a), float(length)) for a, length in learner.targets]
     by_target: dict = {}
     if acquisition is not None:
-        data = read_json(acquisition)
+        data = load_acquisition(acquisition)
         entries = data.get("entries", []) if isinstance(data, dict) else []
         by_target = {
             (e["angle_deg"], e["length_mm"]): e["alpha_star"]
@@ -49,17 +49,22 @@ def run_learn(args: argparse.Namespace) -> int:
         return run_learn_model_free(args)
     if args.robot_seed is not None:
         raise CpgdrawError("--robot-seed needs --model-free: the transfer places starts by the nominal model's IK")
-    if args.samples < 1:
-        raise CpgdrawError(f"--samples must be >= 1, got {args.samples}")
     config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))
-    out: Path = args.out or run_dir("learn", args.seed)
-    checkpoint = out / "checkpoint.json"
+    if args.out is not None:
+        refuse_overwrite(args.out, "map.json", args)
+    with output_folder(args, "learn", args.seed, resumable=True, fresh=not args.resume) as (out, work):
+        learn_into(args, config, out, work)
+    return 0
+
+
+def learn_into(args: argparse.Namespace, config: LearnConfig, out: Path, work: Path) -> None:
+    checkpoint = work / "checkpoint.json"
     sim = StrokeSimulator()
     learner = Learner(sim, config, seed=args.seed)
     t0 = time.perf_counter()
     if args.resume:
         if not checkpoint.exists():
-            raise CpgdrawError(f"--resume: no checkpoint in {out}")
+            raise CpgdrawError(f"--resume: no checkpoint of an earlier run in {out}")
         learner.restore(read_json(checkpoint))
         print(f"resumed at sample {len(learner.records) + 1}")
     if not learner.records:
@@ -79,13 +84,13 @@ def run_learn(args: argparse.Namespace) -> int:
         write_json(checkpoint, learner.state())  # an interrupted run resumes here and loses no sample
     seconds = time.perf_counter() - t0
     meta["samples"] = len(learner.records)
-    learner.coordination_map(meta).save(out / "map.json")
-    write_json(out / "learning.json", {**meta, "seconds": seconds, "records": learner.records})
+    meta["strokes"] = learner.executor.strokes
+    learner.coordination_map(meta).save(work / "map.json")
+    write_json(work / "learning.json", {**meta, "seconds": seconds, "records": learner.records})
     write_json(checkpoint, learner.state())
-    plot_learning(learner.records, out)
+    plot_learning(learner.records, work)
     summarise(learner.records, seconds)
     print(f"wrote {out / 'map.json'}, {out / 'learning.json'} and fig4/5/6 PNGs in {out}")
-    return 0
 
 
 def summarise(records: list[dict], seconds: float) -> None:

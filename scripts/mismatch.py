@@ -21,17 +21,21 @@ import assets
 from assets.errors import CpgdrawError
 from drawing.mismatch import CONTROLLERS, MismatchConfig, mismatch_robot
 from perception.patterns import figure_lines
-from scripts.runs import command_line, run_dir
+from scripts.runs import command_line, output_folder
 
 FORMAT = "cpgdraw.mismatch"
 
 
 def run_mismatch(args: argparse.Namespace) -> int:
-    out: Path = args.out or run_dir("mismatch", args.seed)
+    with output_folder(args, "mismatch", args.seed, resumable=True, fresh=False) as (out, work):
+        return mismatch_into(args, out, work)
+
+
+def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     for letter in args.letters:
         figure_lines(letter)  # an unknown figure fails before any work
     config = MismatchConfig(samples=args.samples, calibration_postures=args.postures, letters=args.letters)
-    path = out / "mismatch.json"
+    path = work / "mismatch.json"
     settings = json.loads(json.dumps(dataclasses.asdict(config)))  # as it reads back from the file
     doc = {"format": FORMAT, "version": 1, "command": command_line(args), "config": settings}
     if path.exists():
@@ -50,9 +54,9 @@ def run_mismatch(args: argparse.Namespace) -> int:
     robots = [r for r in doc["robots"] if r["seed"] in seeds]
     assets.write_json(path, doc)
     print_table(robots)
-    plot_drawings(robots, out / "mismatch_drawings.png")
-    plot_summary(robots, out / "mismatch_chamfer.png")
-    print(f"wrote {path}, {out / 'mismatch_drawings.png'} and {out / 'mismatch_chamfer.png'}")
+    plot_drawings(robots, work / "mismatch_drawings.png")
+    plot_summary(robots, work / "mismatch_chamfer.png")
+    print(f"wrote {out / 'mismatch.json'}, {out / 'mismatch_drawings.png'} and {out / 'mismatch_chamfer.png'}")
     return 0
 
 

@@ -14,8 +14,8 @@ from assets.errors import CpgdrawError
 from drawing.model_free import CameraExecutor
 from envs.simulator import StrokeSimulator
 from perception.calibration import Calibration
-from scripts.runs import command_line, robot_spec, run_dir
-from transfer.acquisition import DEFAULT_STARTS_MM
+from scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec
+from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, load_acquisition
 from transfer.learning import LearnConfig, Learner
 from transfer.secant import acquire_secant
 
@@ -27,11 +27,20 @@ def executor_for(args: argparse.Namespace) -> CameraExecutor:
 
 def run_acquire_model_free(args: argparse.Namespace) -> int:
     """Secant acquisition per start, every line measured by the camera; acquisition.json with strokes."""
-    out: Path = args.out or run_dir("acquire", args.seed)
+    if args.out is not None:
+        refuse_overwrite(args.out, "acquisition.json", args)
+    with output_folder(args, "acquire", args.seed) as (out, work):
+        acquire_into(args, out, work)
+    return 0
+
+
+def acquire_into(args: argparse.Namespace, out: Path, work: Path) -> None:
     executor = executor_for(args)
     starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS_MM)]
     targets = np.array([(a, length) for length in args.lengths for a in args.angles])
-    entries, meta = [], {"command": command_line(args), "model_free": True, "robot_seed": args.robot_seed}
+    entries = []
+    meta = {"format": ACQUISITION_FORMAT, "version": 1, "command": command_line(args), "model_free": True}
+    meta["robot_seed"] = args.robot_seed
     meta["sheet_mm"] = list(executor.sheet_mm)
     t0 = time.perf_counter()
     for start in tqdm(starts, desc="acquire (secant)", unit="start", disable=args.quiet):
@@ -52,7 +61,9 @@ def run_acquire_model_free(args: argparse.Namespace) -> int:
                     },
                 }
             )
-        assets.write_json(out / "acquisition.json", {**meta, "strokes": executor.strokes, "entries": entries})
+        doc = {**meta, "complete": False, "strokes": executor.strokes, "entries": entries}
+        assets.write_json(work / "acquisition.json", doc)
+    assets.write_json(work / "acquisition.json", {**doc, "complete": True})
     executor.close()
     ok = sum(e["converged"] for e in entries)
     print(
@@ -60,13 +71,12 @@ def run_acquire_model_free(args: argparse.Namespace) -> int:
         f"(median {np.median([e['evaluations'] for e in entries]):.1f} per line); {time.perf_counter() - t0:.1f} s"
     )
     print(f"wrote {out / 'acquisition.json'}")
-    return 0
 
 
 def first_lines(learner: Learner, acquisition: Path | None, first) -> np.ndarray:
     """Sample 1's alphas: from a model-free acquisition file, else by the secant method now."""
     if acquisition is not None:
-        data = assets.read_json(acquisition)
+        data = load_acquisition(acquisition)
         by = (
             {
                 (e["angle_deg"], e["length_mm"]): e["alpha_star"]
@@ -84,7 +94,14 @@ def first_lines(learner: Learner, acquisition: Path | None, first) -> np.ndarray
 
 
 def run_learn_model_free(args: argparse.Namespace) -> int:
-    out: Path = args.out or run_dir("learn", args.seed)
+    if args.out is not None:
+        refuse_overwrite(args.out, "map.json", args)
+    with output_folder(args, "learn", args.seed) as (out, work):
+        learn_model_free_into(args, out, work)
+    return 0
+
+
+def learn_model_free_into(args: argparse.Namespace, out: Path, work: Path) -> None:
     config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))
     learner = Learner(None, config, seed=args.seed, executor=executor_for(args))
     first = DEFAULT_STARTS_MM[0]
@@ -103,12 +120,11 @@ def run_learn_model_free(args: argparse.Namespace) -> int:
         "samples": len(learner.records),
         "strokes": strokes,
     }
-    learner.coordination_map(meta).save(out / "map.json")
-    assets.write_json(out / "learning.json", {**meta, "seconds": time.perf_counter() - t0, "records": learner.records})
+    learner.coordination_map(meta).save(work / "map.json")
+    assets.write_json(work / "learning.json", {**meta, "seconds": time.perf_counter() - t0, "records": learner.records})
     learner.executor.close()
     print(
         f"{len(learner.records)} samples, {strokes} strokes "
         f"(camera {1000 * learner.executor.camera_s / max(strokes, 1):.1f} ms per stroke); "
         f"wrote {out / 'map.json'} and {out / 'learning.json'}"
     )
-    return 0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
@@ -12,26 +11,28 @@ import assets
 from assets.errors import CpgdrawError
 from drawing import camera_view
 from perception import check_lines, perceive
-from perception.images import read_image
+from perception.images import check_aspect, read_image
 from scripts.plots import plot_perception
-from scripts.runs import run_dir
+from scripts.runs import output_folder
 
 
 def run_perceive(args: argparse.Namespace) -> int:
     sheet_mm = tuple(float(v) for v in args.sheet_mm)
-    out: Path = args.out or run_dir("perceive", 0)
     if (args.image is None) == (args.pattern is None):
         raise CpgdrawError("give a camera IMAGE or --pattern P.png (rendered on the sheet), not both or neither")
     if args.pattern is not None:
-        image = camera_view(read_image(args.pattern), sheet_mm)
-        out.mkdir(parents=True, exist_ok=True)
-        imageio.imwrite(out / "camera.png", image)
+        pattern = read_image(args.pattern)
+        check_aspect(pattern, sheet_mm)
+        image = camera_view(pattern, sheet_mm)
     else:
         image = read_image(args.image)
     p = perceive(image, sheet_mm)
     check_lines(p, sheet_mm)
-    assets.write_json(out / "lines.json", {"sheet_mm": list(sheet_mm), "lines": [ln.to_dict() for ln in p.lines]})
-    plot_perception(image, p, out / "perception.png")
+    with output_folder(args, "perceive") as (out, work):
+        if args.pattern is not None:
+            imageio.imwrite(work / "camera.png", image)
+        assets.write_json(work / "lines.json", {"sheet_mm": list(sheet_mm), "lines": [ln.to_dict() for ln in p.lines]})
+        plot_perception(image, p, work / "perception.png")
     for i, ln in enumerate(p.lines):
         print(
             f"line {i}: {np.round(ln.start_mm, 2).tolist()} -> {np.round(ln.end_mm, 2).tolist()} mm, "

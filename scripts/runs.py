@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
+from contextlib import contextmanager
 from pathlib import Path
+
+from assets import CpgdrawError, partial_folder, staged_output
 
 
 def run_dir(command: str, seed: int) -> Path:
@@ -23,3 +27,27 @@ def robot_spec(args: argparse.Namespace):
 
     seed = getattr(args, "robot_seed", None)
     return None if seed is None else RobotSpec.sample(seed)
+
+
+@contextmanager
+def output_folder(args: argparse.Namespace, command: str, seed: int = 0, resumable: bool = False, fresh: bool = True):
+    """(out, work): the command writes into `work`, a partial folder beside `out` (--out, or a new run
+    folder), which becomes `out` when the command finishes; an interrupted or failed run leaves `out` as it
+    was. resumable: an interrupted run keeps its partial folder, and the next one continues from it; with
+    fresh=False a finished run's files seed it (to continue a complete run)."""
+    out = args.out if args.out is not None else run_dir(command, seed)
+    if str(out).strip() in ("", "."):
+        raise CpgdrawError("--out must name a folder, not the current one")
+    partial = partial_folder(out)
+    if resumable and not fresh and not partial.exists() and out.is_dir():
+        shutil.copytree(out, partial)
+    if resumable and fresh and partial.exists():
+        shutil.rmtree(partial)
+    with staged_output(out, keep_partial=resumable) as work:
+        yield Path(out), work
+
+
+def refuse_overwrite(out: Path, marker: str, args: argparse.Namespace) -> None:
+    """A finished run in `out` is not replaced silently: --resume continues it, --force replaces it."""
+    if (out / marker).exists() and not getattr(args, "resume", False) and not getattr(args, "force", False):
+        raise CpgdrawError(f"{out} already holds a finished run ({marker}); --resume continues it, --force replaces it")

@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 import assets
 from assets.errors import CpgdrawError
-from scripts.runs import command_line, run_dir
+from scripts.runs import command_line, output_folder
 from transfer.learning import METHODS
 from transfer.study import RunSpec, run_study, summarise
 
@@ -48,9 +48,13 @@ def open_client(args: argparse.Namespace):
 
 
 def run_study_command(args: argparse.Namespace) -> int:
-    out: Path = args.out or run_dir("study", 0)
     specs = grid(args)
-    path = out / "study.json"
+    with output_folder(args, "study", resumable=True, fresh=False) as (out, work):
+        return study_into(args, specs, out, work)
+
+
+def study_into(args: argparse.Namespace, specs: list[RunSpec], out: Path, work: Path) -> int:
+    path = work / "study.json"
     settings = {"samples": args.samples, "lengths_mm": sorted(args.lengths)}
     done, failures_before = [], []
     if path.exists():
@@ -72,7 +76,7 @@ def run_study_command(args: argparse.Namespace) -> int:
         with tqdm(total=todo, desc=f"study ({workers} workers)", unit="run", disable=args.quiet) as bar:
             runs, failures = run_study(client, specs, done, on_result=save, progress=bar.update, retries=args.retries)
     except KeyboardInterrupt:
-        print("cpgdraw study: cancelled; finished runs are kept in", path)
+        print(f"cpgdraw study: cancelled; finished runs are kept (rerun with --out {out} to continue)")
         raise
     finally:
         client.close()
@@ -83,9 +87,9 @@ def run_study_command(args: argparse.Namespace) -> int:
     save(runs, failures + failures_before)
     mine = [r for r in runs if r["key"] in keys]
     print_summary(summarise(mine), wall, workers, len(failures))
-    plot_figure6(mine, out / "fig6_spread.png")
-    plot_strokes(mine, out / "strokes.png")
-    print(f"wrote {path}, {out / 'fig6_spread.png'}, {out / 'strokes.png'}")
+    plot_figure6(mine, work / "fig6_spread.png")
+    plot_strokes(mine, work / "strokes.png")
+    print(f"wrote {out / 'study.json'}, {out / 'fig6_spread.png'}, {out / 'strokes.png'}")
     return 1 if failures else 0
 
 

@@ -96,6 +96,9 @@ def test_learn_bad_acquisition_file(tmp_path):
     bad = tmp_path / "a.json"
     bad.write_text("[]")
     r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "not a cpgdraw acquisition" in r.stderr, r.stderr
+    bad.write_text(json.dumps({"format": "cpgdraw.acquisition", "version": 1, "entries": []}))
+    r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "lacks lines" in r.stderr, r.stderr
 
 

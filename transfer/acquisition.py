@@ -22,6 +22,20 @@ from assets.errors import CpgdrawError
 from envs.kinematics import planar_ik
 from envs.simulator import StrokeSimulator
 
+ACQUISITION_FORMAT = "cpgdraw.acquisition"
+
+
+def load_acquisition(path) -> dict:
+    """An acquisition file (`cpgdraw acquire`): format and version checked; "complete" is False for a run
+    that was interrupted (its finished lines are all there)."""
+    from assets import load_format
+
+    d = load_format(path, ACQUISITION_FORMAT, (1,), "cpgdraw acquire --out DIR")
+    if not isinstance(d.get("entries"), list):
+        raise CpgdrawError(f"{path} has no entries list")
+    return d
+
+
 # the sheet centre and one near a corner (every 25 mm line from it stays in reach); the first is sample 1
 DEFAULT_STARTS_MM = ((30.0, 30.0), (15.0, 45.0))
 

@@ -47,6 +47,10 @@ class CoordinationMap:
             )
         if not self.trained.any():
             raise CpgdrawError("the map has no trained neuron")
+        if len(np.unique(self.lengths_mm)) != len(self.lengths_mm) or not np.all(self.lengths_mm > 0):
+            raise CpgdrawError(f"the map's lengths must be positive and differ, got {self.lengths_mm.tolist()}")
+        if not np.all(np.isfinite(self.alphas[self.trained])) or not np.all(np.isfinite(self.weights)):
+            raise CpgdrawError("the map holds non-finite alphas or neuron weights")
 
     @property
     def trained(self) -> np.ndarray:

@@ -36,6 +36,11 @@ class LearnConfig:
             raise CpgdrawError(f"unknown method {self.method!r}; valid: {', '.join(METHODS)}")
         if self.max_trials < 1:
             raise CpgdrawError(f"max_trials must be >= 1, got {self.max_trials}")
+        lengths = np.asarray(self.lengths_mm, dtype=float)
+        if lengths.size == 0 or not np.all(np.isfinite(lengths) & (lengths > 0) & (lengths <= 45.0)):
+            raise CpgdrawError(f"lengths_mm must be in (0, 45] mm, got {list(self.lengths_mm)}")
+        if len(np.unique(lengths)) != len(lengths):
+            raise CpgdrawError(f"lengths_mm must differ from each other, got {list(self.lengths_mm)}")
 
 
 def sample_start(seed: int, index: int, sheet_mm: tuple[float, float]) -> np.ndarray:

@@ -16,7 +16,7 @@ import assets
 from assets.errors import CpgdrawError
 from envs.robot_spec import RobotSpec
 from envs.simulator import StrokeSimulator
-from transfer.acquisition import DEFAULT_STARTS_MM
+from transfer.acquisition import DEFAULT_STARTS_MM, load_acquisition
 from transfer.learning import METHODS, LearnConfig, Learner, SimulatorExecutor
 from transfer.secant import acquire_secant
 
@@ -38,7 +38,7 @@ class RunSpec:
 
 def shipped_first_alphas(targets: np.ndarray) -> np.ndarray | None:
     """Sample 1's alphas from the shipped GA acquisition at the first start, or None if it lacks a line."""
-    entries = assets.read_json(assets.path("acquisition.json"))["entries"]
+    entries = load_acquisition(assets.path("acquisition.json"))["entries"]
     first = list(DEFAULT_STARTS_MM[0])
     by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == first}
     rows = [by.get((float(a), float(length))) for a, length in targets]
