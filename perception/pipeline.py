@@ -28,6 +28,8 @@ class Perception:
 
 MAX_SHEET_MM = 400.0  # at 8 px/mm a 3200 px rectified sheet; larger ones cost minutes and gigabytes
 MAX_IMAGE_PX = 8192  # the longest image side perceived
+MAX_RECTIFIED_PX = 1600  # the rectified sheet's longest side: 8 px/mm up to 200 mm sheets, coarser beyond
+MAX_INK_SHARE = 0.3  # a line drawing covers a small part of its sheet; more is noise or a dark picture
 
 
 def check_image(image_rgb) -> np.ndarray:
@@ -47,10 +49,15 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
     w, h = (float(v) for v in sheet_mm)
     if not (0 < w <= MAX_SHEET_MM and 0 < h <= MAX_SHEET_MM):  # also refuses nan and inf
         raise CpgdrawError(f"sheet_mm must be two sizes in (0, {MAX_SHEET_MM:g}] mm, got {sheet_mm}")
+    px_per_mm = min(px_per_mm, MAX_RECTIFIED_PX / max(w, h))  # a large sheet is rectified more coarsely
     markers = find_markers(image)
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
     ink = ink_mask(sheet, px_per_mm)
+    if ink.mean() > MAX_INK_SHARE:
+        raise CpgdrawError(
+            f"{100 * ink.mean():.0f}% of the sheet reads as ink: not a line drawing (dark paper, or no sheet in view?)"
+        )
     skel = skeletonize(ink)
     segs, junctions_rc = segments(skel)
     junctions_xy = junctions_rc[:, ::-1] if len(junctions_rc) else np.zeros((0, 2))

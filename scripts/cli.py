@@ -125,7 +125,11 @@ def _calibrate(sub) -> None:
 
 
 def _perceive(sub) -> None:
-    p = sub.add_parser("perceive", help="straight lines from a camera image of the sheet (paper 5.1-5.2)")
+    p = sub.add_parser(
+        "perceive",
+        help="straight lines from a camera image of the sheet (paper 5.1-5.2)",
+        epilog="Limits: images of 16 to 8192 px a side; sheets up to 400 x 400 mm.",
+    )
     p.add_argument("image", nargs="?", type=Path, default=None, help="camera image of the sheet with 4 blue markers")
     p.add_argument("--pattern", type=Path, default=None, help="put this PNG on the sheet and render the camera")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
@@ -134,7 +138,13 @@ def _perceive(sub) -> None:
 
 
 def _draw(sub) -> None:
-    p = sub.add_parser("draw", help="copy a figure: perceive its lines and draw each with one CPG stroke")
+    p = sub.add_parser(
+        "draw",
+        help="copy a figure: perceive its lines and draw each with one CPG stroke",
+        epilog="Limits: the sheet the map and calibration learned (60 x 60 mm shipped; --fit scales a larger "
+        "figure into it); a picture must have the sheet's aspect ratio; lines under 5 mm are skipped and lines over "
+        "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off.",
+    )
     p.add_argument("pattern", nargs="?", type=Path, default=None, help="PNG covering the sheet (the figure)")
     p.add_argument("--figure", default=None, help="a built-in figure instead of a PNG (A, X, Y, Z, ...)")
     p.add_argument("--photo", type=Path, default=None, help="a camera photo of a sheet with its 4 blue markers")
