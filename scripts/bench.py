@@ -47,12 +47,12 @@ def learning_speed(samples: int) -> dict:
     return {"samples": samples - 1, "seconds_per_sample": (time.perf_counter() - t0) / max(1, samples - 1)}
 
 
-def perception_speed() -> dict:
+def perception_speed(letters: str = "AXYZ") -> dict:
     from drawing import camera_view
     from perception import extract_lines
     from perception.patterns import figure_lines, render_pattern
 
-    images = [camera_view(render_pattern(figure_lines(n))) for n in "AXYZ"]
+    images = [camera_view(render_pattern(figure_lines(n))) for n in letters]
     times = []
     for image in images * 3:
         t0 = time.perf_counter()
@@ -96,13 +96,13 @@ def bench_into(args: argparse.Namespace, out: Path, work: Path, t_start: float) 
     letters = ["A"] if quick else ["A", "X", "Y", "Z"]
     print("benchmarking the env ...", flush=True)
     result = {"quick": quick, "python": platform.python_version()}
-    result["env"] = env_speed(64, 3 if quick else 9)
+    result["env"] = env_speed(64, 2 if quick else 9)
     print("GA ...", flush=True)
-    result["ga"] = ga_speed(2 if quick else 8)
+    result["ga"] = ga_speed(1 if quick else 8)
     print("learning ...", flush=True)
     result["learning"] = learning_speed(10 if quick else 50)
     print("perception ...", flush=True)
-    result["perception"] = perception_speed()
+    result["perception"] = perception_speed("A" if quick else "AXYZ")
     print("drawing (CPG and IK) ...", flush=True)
     result["drawing"] = draw_comparison(letters, work / "draw")
     result["peak_memory_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

@@ -221,6 +221,7 @@ def _mismatch(sub) -> None:
     p.add_argument("--samples", type=positive_int, default=cfg.samples, help="transfer samples per robot")
     p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
     p.add_argument("--letters", default=cfg.letters, help="built-in figures to draw, one character each")
+    p.add_argument("--lengths", type=float, nargs="+", default=list(cfg.lengths_mm), help="line lengths learned, mm")
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))

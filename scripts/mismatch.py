@@ -34,7 +34,10 @@ def run_mismatch(args: argparse.Namespace) -> int:
 def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     for letter in args.letters:
         figure_lines(letter)  # an unknown figure fails before any work
-    config = MismatchConfig(samples=args.samples, calibration_postures=args.postures, letters=args.letters)
+    config = MismatchConfig(
+        samples=args.samples, calibration_postures=args.postures, lengths_mm=tuple(sorted(args.lengths)),
+        letters=args.letters,
+    )  # fmt: skip
     path = work / "mismatch.json"
     settings = json.loads(json.dumps(dataclasses.asdict(config)))  # as it reads back from the file
     doc = {"format": FORMAT, "version": 1, "command": command_line(args), "config": settings}

@@ -219,10 +219,19 @@ def test_figures_from_shipped_data(tmp_path):
     assert r.returncode == 2 and "does not exist" in r.stderr
 
 
-def test_every_command_has_help():
-    for command in ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo", "mismatch"):
-        r = cpgdraw(command, "--help")
-        assert r.returncode == 0 and "usage: cpgdraw " + command in r.stdout
+def test_every_command_has_help(capsys):
+    import pytest
+
+    from scripts.cli import build_parser
+
+    commands = ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo", "mismatch", "study",
+                "serve-naoqi")  # fmt: skip
+    for command in commands:
+        with pytest.raises(SystemExit) as done:
+            build_parser().parse_args([command, "--help"])
+        assert done.value.code == 0 and "usage: cpgdraw " + command in capsys.readouterr().out
+    r = cpgdraw("draw", "--help")  # and once as the console command
+    assert r.returncode == 0 and "Limits:" in r.stdout
 
 
 def test_draw_a_perspective_photo(tmp_path):
@@ -259,7 +268,8 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
 
 
 def test_mismatch_tiny_run_and_resume(tmp_path):
-    args = ("mismatch", "--robots", "1", "--samples", "2", "--postures", "20", "--letters", "T", "--quiet")
+    args = ("mismatch", "--robots", "1", "--samples", "1", "--postures", "12", "--letters", "T", "--lengths", "15")
+    args += ("--quiet",)
     args += ("--out", str(tmp_path))
     r = cpgdraw(*args)
     assert r.returncode == 0, r.stderr
