@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import imageio.v2 as imageio
@@ -21,7 +22,9 @@ def read_image(path: str | Path) -> np.ndarray:
     if path.stat().st_size == 0:
         raise CpgdrawError(f"image {path} is an empty file (0 bytes)")
     try:
-        img = np.asarray(imageio.imread(path))
+        with warnings.catch_warnings():  # imageio's plugin probing warns about plugins a picture does not need
+            warnings.simplefilter("ignore")
+            img = np.asarray(imageio.imread(path))
     except Exception:  # imageio raises several types (and suggests plugins) for files that are no picture
         raise CpgdrawError(f"cannot read image {path}: not a picture file (PNG, JPEG, BMP, TIFF ...)") from None
     if img.size == 0 or img.ndim not in (2, 3):

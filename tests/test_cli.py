@@ -118,14 +118,16 @@ def test_perceive_rendered_pattern_and_bad_inputs(tmp_path):
     (tmp_path / "junk.png").write_bytes(b"not an image")
     imageio.imwrite(tmp_path / "blank.png", np.full((60, 80, 3), 255, np.uint8))
     imageio.imwrite(tmp_path / "edge.png", render_pattern(np.array([[[0.0, 30.0], [40.0, 30.0]]])))
+    from test_reliability import in_process
+
     for args, match in (
         ([str(tmp_path / "junk.png")], "cannot read"),
         ([str(tmp_path / "blank.png")], "found 0 blue"),
         (["--pattern", str(tmp_path / "edge.png")], "runs off"),
         ([], "IMAGE or --pattern"),
     ):
-        r = cpgdraw("perceive", *args, "--out", str(tmp_path / "x"))
-        assert r.returncode == 2 and match in r.stderr and "Traceback" not in r.stderr, r.stderr
+        code, err = in_process("perceive", *args, "--out", str(tmp_path / "x"))
+        assert code == 2 and match in err and "Traceback" not in err, err
 
 
 def test_calibrate_small_run(tmp_path):
@@ -160,14 +162,18 @@ def test_draw_one_letter_writes_the_documented_result(tmp_path):
 
 
 def test_draw_bad_input(tmp_path):
-    r = cpgdraw("draw", "--figure", "A", "--sheet-mm", "120", "120", "--out", str(tmp_path / "a"))
-    assert r.returncode == 2 and "--fit" in r.stderr and "larger than" in r.stderr and "Traceback" not in r.stderr
-    r = cpgdraw("draw", "--figure", "A", "--map", str(tmp_path / "none.json"), "--out", str(tmp_path / "b"))
-    assert r.returncode == 2 and "cpgdraw learn" in r.stderr
-    r = cpgdraw("draw", "--figure", "A", "--calibration", str(tmp_path / "none.json"), "--out", str(tmp_path / "c"))
-    assert r.returncode == 2 and "cpgdraw calibrate" in r.stderr
-    r = cpgdraw("draw", "--figure", "omega", "--out", str(tmp_path / "d"))
-    assert r.returncode == 2 and "built in" in r.stderr
+    from test_reliability import in_process
+
+    for args, matches in (
+        (["--sheet-mm", "120", "120"], ("--fit", "larger than")),
+        (["--map", str(tmp_path / "none.json")], ("cpgdraw learn",)),
+        (["--calibration", str(tmp_path / "none.json")], ("cpgdraw calibrate",)),
+        (["--figure", "omega"], ("built in",)),
+    ):
+        figure = [] if "--figure" in args else ["--figure", "A"]
+        code, err = in_process("draw", *figure, *args, "--out", str(tmp_path / "o"))
+        assert code == 2 and all(m in err for m in matches) and "Traceback" not in err, err
+        assert not (tmp_path / "o").exists()
 
 
 def test_draw_fit_and_short_lines(tmp_path):

@@ -13,6 +13,23 @@ import envs  # noqa: F401
 from assets.errors import CpgdrawError
 
 
+def in_process(*args) -> tuple[int, str]:
+    """The CLI's main() in this process (exit status, stderr): for checks of argument errors, without the
+    second of start-up each subprocess costs."""
+    import contextlib
+    import io
+
+    from scripts.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as e:  # argparse's errors
+            code = e.code
+    return code, err.getvalue()
+
+
 def cpgdraw(*args, cwd=None):
     env = {**os.environ, "MUJOCO_GL": "egl"}
     return subprocess.run([sys.executable, "-m", "scripts.cli", *args], capture_output=True, text=True, env=env,
@@ -69,8 +86,8 @@ def test_keep_ink_must_be_a_bool_and_the_env_pickles():
 
 
 def test_learn_refuses_equal_lengths_and_a_map_with_them():
-    r = cpgdraw("learn", "--lengths", "15", "15", "--samples", "2", "--out", "/tmp/never")
-    assert r.returncode == 2 and "differ" in r.stderr
+    code, err = in_process("learn", "--lengths", "15", "15", "--samples", "2", "--out", "/tmp/never")
+    assert code == 2 and "differ" in err
     from transfer.coordination_map import CoordinationMap
 
     d = CoordinationMap.load_default().to_dict()
@@ -124,16 +141,16 @@ def test_pictures_of_another_aspect_are_refused_not_stretched(tmp_path):
     ],
 )
 def test_bad_arguments_name_the_option(args, match):
-    r = cpgdraw(*args)
-    assert r.returncode == 2 and match in r.stderr and "Traceback" not in r.stderr
+    code, err = in_process(*args)
+    assert code == 2 and match in err and "Traceback" not in err
 
 
 def test_empty_and_text_files_are_no_pictures(tmp_path):
     (tmp_path / "empty.png").write_bytes(b"")
     (tmp_path / "text.png").write_text("hello")
     for name, match in (("empty.png", "empty file"), ("text.png", "not a picture file")):
-        r = cpgdraw("perceive", str(tmp_path / name), "--out", str(tmp_path / "o"))
-        assert r.returncode == 2 and match in r.stderr and r.stderr.count("\n") == 1
+        code, err = in_process("perceive", str(tmp_path / name), "--out", str(tmp_path / "o"))
+        assert code == 2 and match in err and err.count("\n") == 1
 
 
 def test_json_artifacts_never_hold_nan_or_infinity(tmp_path):
