@@ -15,7 +15,6 @@ $(STAMP): pyproject.toml
 		(apt-get update -qq && apt-get install -y -qq libegl1 libegl-mesa0 libgl1-mesa-dri) || \
 		echo "warning: could not install Mesa EGL; rendering will fail"; fi
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e ".[dev,nao]"
 	@touch $(STAMP)
 
