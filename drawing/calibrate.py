@@ -167,6 +167,11 @@ def calibration_accuracy(robot, cal: Calibration, n: int = 100, seed: int = 1) -
     """Simulator check: RMS distance between requested sheet points and where the pen tip really settles
     (`robot.pen_tip_mm()`, physics truth) with the calibration's joints."""
     targets = np.random.default_rng(seed).uniform(0, np.array(robot.sheet_mm), size=(n, 2))
+    lo, span = cal.x_range  # only where the calibration saw the pen (few postures may not cover the sheet)
+    inside = np.all((targets >= lo - 0.05 * span) & (targets <= lo + 1.05 * span), axis=1)
+    targets = targets[inside]
+    if len(targets) == 0:
+        raise CpgdrawError("the calibrated region holds none of the check's points; calibrate with more postures")
     reached = []
     for q in cal.joints_for(targets):
         robot.pen_up()
@@ -176,4 +181,5 @@ def calibration_accuracy(robot, cal: Calibration, n: int = 100, seed: int = 1) -
     robot.pen_up()
     err = np.linalg.norm(np.array(reached) - targets, axis=1)
     rms = float(np.sqrt(np.mean(err**2)))
-    return {"points": n, "rms_mm": rms, "max_mm": float(err.max()), "mean_mm": float(err.mean())}
+    out = {"points": len(targets), "rms_mm": rms, "max_mm": float(err.max()), "mean_mm": float(err.mean())}
+    return out | ({"points_outside_region": int(n - len(targets))} if len(targets) < n else {})

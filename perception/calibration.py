@@ -175,9 +175,11 @@ class Calibration:
         lo, span = self.x_range
         outside = np.any(p < lo - 0.05 * span) or np.any(p > lo + 1.05 * span)
         if outside and not extrapolate:
+            pts = p.reshape(-1, 2)
+            bad = pts[np.any((pts < lo - 0.05 * span) | (pts > lo + 1.05 * span), axis=1)]
             raise CpgdrawError(
-                f"start_mm {np.round(p, 1).tolist()} is outside the calibrated region "
-                f"[{lo[0]:.0f}, {lo[0] + span[0]:.0f}] x [{lo[1]:.0f}, {lo[1] + span[1]:.0f}] mm"
+                f"{len(bad)} of {len(pts)} points (e.g. {np.round(bad[0], 1).tolist()} mm) are outside the calibrated "
+                f"region [{lo[0]:.0f}, {lo[0] + span[0]:.0f}] x [{lo[1]:.0f}, {lo[1] + span[1]:.0f}] mm"
             )
         X = 2 * (p.reshape(-1, 2) - lo) / span - 1
         Y = MLP(2, self.hidden, 2).forward(self.weights, X)

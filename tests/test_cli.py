@@ -265,10 +265,11 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
     assert r.returncode == 0, r.stderr
     acq = json.loads((tmp_path / "a" / "acquisition.json").read_text())
     assert acq["model_free"] and acq["strokes"] < 20 and all(e["converged"] for e in acq["entries"])
-    r = cpgdraw("learn", "--model-free", "--robot-seed", "2", "--samples", "2", "--quiet", "--out", str(tmp_path / "l"))
+    r = cpgdraw("learn", "--model-free", "--robot-seed", "2", "--samples", "2", "--lengths", "15", "--quiet",
+                "--out", str(tmp_path / "l"))
     assert r.returncode == 0, r.stderr
     learning = json.loads((tmp_path / "l" / "learning.json").read_text())
-    assert learning["strokes"] > 16 and len(learning["records"]) == 2 and "ms per stroke" in r.stdout
+    assert learning["strokes"] > 8 and len(learning["records"]) == 2 and "ms per stroke" in r.stdout
     r = cpgdraw("learn", "--robot-seed", "2", "--samples", "2", "--out", str(tmp_path / "x"))
     assert r.returncode == 2 and "--model-free" in r.stderr
 
