@@ -63,6 +63,14 @@ def _model_free(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--calibration", type=Path, default=None, help="calibration.json of this robot (default: shipped)")
 
 
+def _run_folder(p: argparse.ArgumentParser, command: str) -> None:
+    """--resume, --force, --out and --quiet of a long, resumable command."""
+    p.add_argument("--resume", action="store_true", help="continue an interrupted (or finished) run in --out")
+    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
+    p.add_argument("--out", type=out_path, default=None, help=f"output folder (default runs/{command}__SEED__TIME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def _acquire(sub) -> None:
     ga = GAConfig()
     p = sub.add_parser("acquire", help="learn signed alphas for lines from start points with NSGA-II (paper sec. 3)")
@@ -81,10 +89,7 @@ def _acquire(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="GA seed (same seed, same result)")
     p.add_argument("--max-generations", type=positive_int, default=ga.max_generations, help="GA generations per line")
     p.add_argument("--pop-size", type=positive_int, default=ga.pop_size, help="GA population (gamultiobj's 50)")
-    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out (same settings)")
-    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
-    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/acquire__SEED__TIME)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _run_folder(p, "acquire")
     _variant(p)
     _model_free(p, "the secant method instead of the GA,")
     p.set_defaults(func=command("scripts.acquire", "run_acquire"))
@@ -103,10 +108,7 @@ def _learn(sub) -> None:
         "--acquisition", default=None, help="acquisition.json for sample 1 (default: the shipped one; 'none': the GA)"
     )
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--resume", action="store_true", help="continue an interrupted (or finished) run in --out")
-    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
-    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/learn__SEED__TIME)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _run_folder(p, "learn")
     _variant(p)
     _model_free(p, "learn")
     p.set_defaults(func=command("scripts.learn", "run_learn"))
