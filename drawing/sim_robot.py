@@ -56,7 +56,6 @@ class SimRobot:
         self._camera: SceneRenderer | None = None
         self._camera_painted = 0
         self.last_stroke: dict | None = None
-        self.strokes_executed = 0
 
     # -- Robot ----------------------------------------------------------------------------------------
     @property
@@ -101,7 +100,6 @@ class SimRobot:
         targets = program.targets(self._q, self.sim.times)
         batch = self.sim.run_targets(self._state[None], targets[None], record=True)
         self.last_stroke = row_info(batch_info(batch, np.full((1, 2), np.nan)), 0)
-        self.strokes_executed += 1
         if self.film:
             self.film.stroke(batch.states[0], batch.tip_mm[0], batch.inked[0])
         self._lay_ink(batch.tip_mm[0], batch.inked[0], filmed=True)

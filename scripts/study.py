@@ -56,7 +56,7 @@ def run_study_command(args: argparse.Namespace) -> int:
 def study_into(args: argparse.Namespace, specs: list[RunSpec], out: Path, work: Path) -> int:
     path = work / "study.json"
     settings = {"samples": args.samples, "lengths_mm": sorted(args.lengths)}
-    done, failures_before = [], []
+    done = []
     if path.exists():
         old = assets.load_format(path, FORMAT, (1,), "cpgdraw study")
         if old.get("settings") != settings:
@@ -84,7 +84,7 @@ def study_into(args: argparse.Namespace, specs: list[RunSpec], out: Path, work: 
             cluster.close()
     wall = time.perf_counter() - t0
     doc["wall_s"] = wall
-    save(runs, failures + failures_before)
+    save(runs, failures)
     mine = [r for r in runs if r["key"] in keys]
     print_summary(summarise(mine), wall, workers, len(failures))
     plot_figure6(mine, work / "fig6_spread.png")
