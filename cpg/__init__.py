@@ -3,7 +3,7 @@
 Knows nothing of MuJoCo: it turns signed alphas into joint-offset trajectories.
 """
 
-from cpg.motor import CPGConfig, joint_offsets, joint_targets, motor_neuron, pattern_formation
+from cpg.motor import CPGConfig, joint_offsets, joint_targets, motor_neuron, pattern_formation, retimed_offsets
 from cpg.patterns import PATTERNS, RGPattern, get_pattern
 from cpg.rhythm import RGConfig, rg_response
 
@@ -17,5 +17,6 @@ __all__ = [
     "joint_targets",
     "motor_neuron",
     "pattern_formation",
+    "retimed_offsets",
     "rg_response",
 ]

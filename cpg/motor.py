@@ -4,6 +4,13 @@ Each joint has an extensor (E) and a flexor (F) chain RG -> PF -> MN. The signed
 both the PF slope (|alpha*| = alpha_PF) and the direction of the injected current
 (sgn alpha* = sgn i_inj): alpha* > 0 injects +I into F and -I into E, so the joint moves in its positive
 direction. The joint target is the start angle plus g (MN_F - MN_E).
+
+The straight-line action (NaoDrawLine-v1) adds the temporal side of the coordination: two numbers that
+say when and how fast each joint's CPG runs. rho is the log2 ratio of the elbow CPG's time scale to the
+shoulder's (its RG time constants and pulse both scaled by 2^rho), delta the onset delay in seconds
+between the two joints' current pulses (> 0: the elbow's pulse starts later, < 0: the shoulder's).
+With rho = delta = 0 it is the paper's action exactly. Plateau strokes with one time course are straight
+in joint space, so they bow on the board; retiming one joint against the other bends the joint path back.
 """
 
 from __future__ import annotations
@@ -71,23 +78,66 @@ def joint_offsets(
     return config.gain * (mn_f - mn_e)
 
 
-def joint_targets(
+TIMING_STEP_S = 2e-4  # the RG response is sampled this finely for retimed joints, then interpolated
+
+
+def retimed_offsets(
     alpha_star: np.ndarray,
+    times: np.ndarray,
+    onset_s: np.ndarray,
+    time_scale: np.ndarray,
+    pattern: str | RGPattern = "plateau",
+    config: CPGConfig = CPGConfig(),
+) -> np.ndarray:
+    """Offsets (n, len(times)) of CPGs whose pulse starts at onset_s (n,) and whose RG runs time_scale (n,)
+    times slower: V((t - onset) / scale), 0 before the onset. Rows without retiming are exact."""
+    alpha_star, onset_s, time_scale = (
+        np.asarray(v, dtype=float).reshape(-1) for v in (alpha_star, onset_s, time_scale)
+    )
+    out = joint_offsets(alpha_star, times, pattern, config)
+    warped = (onset_s != 0.0) | (time_scale != 1.0)
+    if warped.any():
+        local = np.maximum(times[None, :] - onset_s[warped, None], 0.0) / time_scale[warped, None]
+        horizon = np.ceil(local.max() + 1e-9)  # whole seconds, so that few grids enter the RG cache
+        fine = np.arange(0.0, horizon + TIMING_STEP_S / 2, TIMING_STEP_S)
+        v_plus, v_minus = (np.interp(local, fine, v) for v in rg_response(fine, pattern, config.rg))
+        positive = (alpha_star[warped] >= 0.0)[:, None]
+        slope = np.abs(alpha_star[warped])[:, None]
+        mn_f = motor_neuron(pattern_formation(slope, np.where(positive, v_plus, v_minus), config.theta), config)
+        mn_e = motor_neuron(pattern_formation(slope, np.where(positive, v_minus, v_plus), config.theta), config)
+        out[warped] = config.gain * (mn_f - mn_e)
+    return out
+
+
+def joint_targets(
+    action: np.ndarray,
     q_start: np.ndarray,
     times: np.ndarray,
     pattern: str | RGPattern = "plateau",
     config: CPGConfig = CPGConfig(),
 ) -> np.ndarray:
-    """Motor program of a population: targets of shape (n, len(times), n_joints) in radians.
+    """Motor program of a population: targets of shape (n, len(times), 2) in radians.
 
-    alpha_star and q_start have shape (n, n_joints); one CPG per joint, all driven by the same pulse
-    (the paper starts both joints together; only the current's sign differs).
+    q_start (n, 2): the roll joints' start angles (LShoulderRoll, LElbowRoll). action (n, 2): the signed
+    alphas alpha* (NaoDrawLine-v0; both CPGs driven by the same pulse, as in the paper), or (n, 4):
+    alpha*, then rho (log2 of the elbow CPG's time scale over the shoulder's) and delta (s, the elbow's
+    pulse onset after the shoulder's; negative: the shoulder's after the elbow's), NaoDrawLine-v1.
     """
-    alpha_star = np.atleast_2d(np.asarray(alpha_star, dtype=float))
+    action = np.atleast_2d(np.asarray(action, dtype=float))
     q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
-    if alpha_star.shape != q_start.shape:
-        raise CpgdrawError(f"alpha_star {alpha_star.shape} and q_start {q_start.shape} must have the same shape")
-    n, n_joints = alpha_star.shape
-    offsets = joint_offsets(alpha_star.reshape(-1), times, pattern, config)  # (n * n_joints, T)
-    offsets = offsets.reshape(n, n_joints, -1).transpose(0, 2, 1)
-    return q_start[:, None, :] + offsets
+    n = len(q_start)
+    if q_start.shape[1] != 2 or action.shape not in ((n, 2), (n, 4)):
+        raise CpgdrawError(
+            f"action {action.shape} must be ({n}, 2) alphas or ({n}, 4) alphas, rho and delta "
+            f"for q_start {q_start.shape}"
+        )
+    alpha = action[:, :2]
+    if action.shape[1] == 2:
+        offsets = joint_offsets(alpha.reshape(-1), times, pattern, config).reshape(n, 2, -1)
+    else:
+        rho, delta = action[:, 2], action[:, 3]
+        onset = np.stack([np.maximum(-delta, 0.0), np.maximum(delta, 0.0)], axis=1)  # (n, joint)
+        scale = np.stack([np.ones(n), 2.0**rho], axis=1)
+        offsets = retimed_offsets(alpha.reshape(-1), times, onset.reshape(-1), scale.reshape(-1), pattern, config)
+        offsets = offsets.reshape(n, 2, -1)
+    return q_start[:, None, :] + offsets.transpose(0, 2, 1)

@@ -257,7 +257,7 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
         q_start = cal.joints_for(to_frame(a, sheet_mm, cal_sheet))
     if controller == "cpg":
         alpha = cmap.plan(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length)
-        program = CPGAction(tuple(float(v) for v in alpha))
+        program = CPGAction.from_action(alpha)  # 2 alphas (v0 map) or alphas, rho, delta (v1 map)
     else:
         alpha, program = None, ik_line(model, a, b).program
     plan_s = time.perf_counter() - t0

@@ -28,17 +28,37 @@ NAO_CAMERA_FOVY_DEG = 43.7
 
 @dataclass(frozen=True)
 class CPGAction:
-    """One MLMP-CPG action (eq 8): the signed alphas (alpha*_SR, alpha*_ER) of one stroke. One command."""
+    """One MLMP-CPG action (eq 8): the signed alphas (alpha*_SR, alpha*_ER) of one stroke, and with
+    NaoDrawLine-v1's action the joints' relative timing (rho, delta_s): see `cpg.joint_targets`. One command."""
 
     alpha_star: tuple[float, float]
     duration_s: float = 1.0
     pattern: str = "plateau"
     config: cpg.CPGConfig = field(default_factory=cpg.CPGConfig)
+    timing: tuple[float, float] | None = None
 
     def __post_init__(self):
         a = np.asarray(self.alpha_star, dtype=float)
         if a.shape != (2,) or not np.all(np.isfinite(a)):
             raise CpgdrawError(f"alpha_star must be 2 finite signed alphas, got {self.alpha_star!r}")
+        b = np.asarray(self.timing if self.timing is not None else (0.0, 0.0), dtype=float)
+        if b.shape != (2,) or not np.all(np.isfinite(b)):
+            raise CpgdrawError(f"timing must be None or (rho, delta_s), two finite numbers, got {self.timing!r}")
+
+    @classmethod
+    def from_action(cls, action, **kwargs) -> CPGAction:
+        """From an env action: 2 alphas (NaoDrawLine-v0) or 2 alphas, rho and delta (NaoDrawLine-v1)."""
+        a = np.asarray(action, dtype=float).reshape(-1)
+        if a.shape not in ((2,), (4,)):
+            raise CpgdrawError(f"an action has 2 (v0) or 4 (v1) components, got {a.shape[0]}")
+        timing = None if len(a) == 2 else (float(a[2]), float(a[3]))
+        return cls((float(a[0]), float(a[1])), timing=timing, **kwargs)
+
+    @property
+    def action(self) -> np.ndarray:
+        """The env action: (2,) alphas, or (4,) alphas, rho and delta."""
+        a = np.asarray(self.alpha_star, dtype=float)
+        return a if self.timing is None else np.concatenate([a, np.asarray(self.timing, dtype=float)])
         if not (np.isfinite(self.duration_s) and self.duration_s > 0):
             raise CpgdrawError(f"duration_s must be > 0 seconds, got {self.duration_s}")
 
@@ -47,9 +67,10 @@ class CPGAction:
         return 1
 
     def targets(self, q_start: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """Joint targets (len(times), 2) rad: q_start + g (MN_F - MN_E) (eq 8), times from the pulse onset."""
-        alpha = np.asarray(self.alpha_star, dtype=float)[None]
-        return cpg.joint_targets(alpha, np.asarray(q_start, float)[None], times, self.pattern, self.config)[0]
+        """Joint targets (len(times), 2) rad: q_start + g (MN_F - MN_E) (eq 8, retimed by v1's rho and delta),
+        times from the pulse onset."""
+        q = np.asarray(q_start, float)[None]
+        return cpg.joint_targets(self.action[None], q, times, self.pattern, self.config)[0]
 
 
 @dataclass(frozen=True)

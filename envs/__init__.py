@@ -1,28 +1,41 @@
-"""NaoDrawLine-v0 and the simulation core. `import envs` registers the environment with Gymnasium.
+"""NaoDrawLine-v0 and -v1 and the simulation core. `import envs` registers the environment with Gymnasium.
 
 import gymnasium as gym, envs
 env = gym.make("NaoDrawLine-v0")
+env1 = gym.make("NaoDrawLine-v1")  # + rho and delta, the joints' relative timing: straight lines
 venv = gym.make_vec("NaoDrawLine-v0", num_envs=64, vectorization_mode="vector_entry_point")
 """
 
+import warnings
+
 import gymnasium as gym
 
+from envs.episode import ACTION_DIMS, action_bounds
 from envs.measure import PAPER_ANGLES_DEG, PENALTY, LineMeasure, measure_lines, objectives, wrap_deg
 from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, SheetFrame, load_model, make_sheet
-from envs.simulator import ALPHA_MAX, StrokeBatch, StrokeConfig, StrokeSimulator
+from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeConfig, StrokeSimulator
 
-ENV_ID = "NaoDrawLine-v0"
+ENV_ID = "NaoDrawLine-v0"  # the paper's action: two signed alphas
+ENV_ID_V1 = "NaoDrawLine-v1"  # straight lines: two alphas, then rho and delta (the joints' relative timing)
 
-if ENV_ID not in gym.registry:
-    gym.register(
-        id=ENV_ID,
-        entry_point="envs.nao_draw_line_v0:NaoDrawLineEnv",
-        vector_entry_point="envs.vector:NaoDrawLineVectorEnv",
-    )
+_ENTRY_POINTS = {
+    ENV_ID: ("envs.nao_draw_line_v0:NaoDrawLineEnv", "envs.vector:NaoDrawLineVectorEnv"),
+    ENV_ID_V1: ("envs.nao_draw_line_v1:NaoDrawLineV1Env", "envs.vector:NaoDrawLineV1VectorEnv"),
+}
+# v0 is the paper's action and stays current beside v1; Gymnasium would call it out of date on every make
+warnings.filterwarnings("ignore", message=r".*NaoDrawLine-v0 is out of date", category=DeprecationWarning)
+for _id, (_entry, _vector) in _ENTRY_POINTS.items():
+    if _id not in gym.registry:
+        gym.register(id=_id, entry_point=_entry, vector_entry_point=_vector)
 
 __all__ = [
+    "ACTION_DIMS",
     "ALPHA_MAX",
+    "DELTA_MAX_S",
+    "RHO_MAX",
+    "ENV_ID_V1",
+    "action_bounds",
     "DEFAULT_SHEET_MM",
     "ENV_ID",
     "MARGIN_MM",

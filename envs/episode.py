@@ -11,7 +11,7 @@ from gymnasium import spaces
 from assets.errors import CpgdrawError
 from envs.measure import PAPER_ANGLES_DEG, InkTrace, wrap_deg
 from envs.scene import MARGIN_MM, SheetFrame
-from envs.simulator import ALPHA_MAX, StrokeBatch, StrokeSimulator
+from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeSimulator
 
 OPTION_KEYS = ("start_mm", "start_joint_rad", "target", "keep_ink")
 DEFAULT_LENGTHS_MM = (15.0, 25.0)
@@ -91,9 +91,20 @@ def check_durations(duration_s, settle_s) -> None:
             raise CpgdrawError(f"{name} must be in (0, {hi:g}] s, got {v!r}")
 
 
-def make_spaces() -> tuple[spaces.Box, spaces.Box]:
-    """(action_space, observation_space) of one stroke, as tabled in NaoDrawLineEnv's docstring."""
-    action = spaces.Box(-ALPHA_MAX, ALPHA_MAX, (2,), np.float64)
+ACTION_DIMS = {"NaoDrawLine-v0": 2, "NaoDrawLine-v1": 4}  # v0: the paper's two alphas; v1: + rho and delta
+
+
+def action_bounds(action_dim: int) -> np.ndarray:
+    """|action| bound per component: alphas within ALPHA_MAX; v1's rho within RHO_MAX, delta within DELTA_MAX_S."""
+    if action_dim not in (2, 4):
+        raise CpgdrawError(f"an action has 2 (v0) or 4 (v1) components, got {action_dim}")
+    return np.array([ALPHA_MAX, ALPHA_MAX, RHO_MAX, DELTA_MAX_S][:action_dim])
+
+
+def make_spaces(action_dim: int = 2) -> tuple[spaces.Box, spaces.Box]:
+    """(action_space, observation_space) of one stroke, as tabled in the env docstrings (v0: 2, v1: 4)."""
+    bound = action_bounds(action_dim)
+    action = spaces.Box(-bound, bound, dtype=np.float64)
     low = np.array([-1000.0, -1000.0, -1.0, -1.0, 0.0, -np.pi, -np.pi])
     high = np.array([1000.0, 1000.0, 1.0, 1.0, 1000.0, np.pi, np.pi])
     return action, spaces.Box(low, high, dtype=np.float64)
@@ -111,7 +122,7 @@ def check_alphas(actions, shape: tuple[int, ...], space: spaces.Box) -> tuple[np
     if actions.shape != shape or not np.all(np.isfinite(actions)):
         raise CpgdrawError(f"actions must be finite signed alphas of shape {shape}, got {actions!r}")
     alpha = np.clip(actions, space.low, space.high)
-    return alpha, np.any((alpha != actions).reshape(-1, 2), axis=1)
+    return alpha, np.any((alpha != actions).reshape(-1, shape[-1]), axis=1)
 
 
 def start_joints_for(start_mm, sheet: SheetFrame) -> np.ndarray:
@@ -167,6 +178,7 @@ def batch_info(batch: StrokeBatch, targets: np.ndarray) -> dict[str, Any]:
         "f1": batch.f1,
         "f2": batch.f2,
         "straightness_mm": m.straightness_mm,
+        "chord_deviation_mm": m.deviation_mm,
         "joint_limit_hit": batch.joint_limit_hit,
         "sim_steps": np.full(len(targets), batch.sim_steps),
     }

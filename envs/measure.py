@@ -32,6 +32,7 @@ class LineMeasure:
     angle_deg: np.ndarray  # (n,)
     length_mm: np.ndarray  # (n,)
     straightness_mm: np.ndarray  # (n,) max distance of the ink from the start-end chord
+    deviation_mm: np.ndarray  # (n, 3) signed distance from the chord at 1/4, 1/2, 3/4 of it (+: left of start->end)
     n_inked: np.ndarray  # (n,) number of inked samples
     traces: list[np.ndarray]  # n arrays (k_i, 2) of inked points, sheet mm
 
@@ -55,11 +56,33 @@ def measure_lines(tip_mm: np.ndarray, inked: np.ndarray) -> LineMeasure:
     length = np.nan_to_num(np.hypot(chord[:, 0], chord[:, 1]))
     angle = np.where(length > 0, wrap_deg(np.degrees(np.arctan2(chord[:, 1], chord[:, 0]))), 0.0)
     rel = tip_mm - start[:, None, :]
-    cross = np.abs(rel[..., 0] * chord[:, None, 1] - rel[..., 1] * chord[:, None, 0])
-    dist = np.where(inked, cross / np.maximum(length, 1e-12)[:, None], 0.0)
+    cross = (rel[..., 1] * chord[:, None, 0] - rel[..., 0] * chord[:, None, 1]) / np.maximum(length, 1e-12)[:, None]
+    dist = np.where(inked, np.abs(cross), 0.0)
     straightness = np.where(length > 0, dist.max(axis=1), 0.0)
+    along = np.sum(rel * chord[:, None, :], axis=-1) / np.maximum(length, 1e-12)[:, None] ** 2
+    deviation = np.array([_deviation_at(along[i], cross[i], inked[i]) for i in range(n)]).reshape(n, 3)
     traces = [tip_mm[i, inked[i]] for i in range(n)]
-    return LineMeasure(start, end, angle, length, straightness, inked.sum(axis=1), traces)
+    return LineMeasure(start, end, angle, length, straightness, deviation, inked.sum(axis=1), traces)
+
+
+DEVIATION_AT = (0.25, 0.5, 0.75)  # where along the chord `deviation_mm` is read
+
+
+def _deviation_at(along: np.ndarray, cross: np.ndarray, inked: np.ndarray) -> np.ndarray:
+    """Signed distance from the chord where the ink first passes each fraction of it (0 without ink)."""
+    u, d = along[inked], cross[inked]
+    out = np.zeros(len(DEVIATION_AT))
+    if len(u) < 2:
+        return out
+    reach = np.maximum.accumulate(u)  # the ink's progress; a stroke that dwells or backs up reads its first pass
+    for k, f in enumerate(DEVIATION_AT):
+        j = int(np.searchsorted(reach, f))
+        if 0 < j < len(u):
+            w = (f - reach[j - 1]) / max(reach[j] - reach[j - 1], 1e-12)
+            out[k] = (1 - w) * d[j - 1] + w * d[j]
+        elif j == 0:
+            out[k] = d[0]
+    return out
 
 
 class InkTrace:

@@ -89,7 +89,8 @@ class NaoDrawLineEnv(gym.Env):
     ## Info (after step)
     angle_deg, length_mm, start_mm, end_mm, trace_mm (N x 2 inked points, sheet mm), angle_error_deg,
     length_error_mm, f1, f2, straightness_mm (max distance of the ink from its start-end chord),
-    joint_limit_hit, action_clipped, sim_steps (physics steps of the stroke), alpha_star.
+    chord_deviation_mm (signed distance from the chord at 1/4, 1/2, 3/4 of it, + to the left), joint_limit_hit,
+    action_clipped, sim_steps (physics steps of the stroke), alpha_star.
 
     ## Arguments
     | argument      | default        | meaning                                              |
@@ -113,6 +114,7 @@ class NaoDrawLineEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
+    ACTION_DIM = 2  # the paper's action: one signed alpha per joint
 
     def __init__(
         self,
@@ -141,7 +143,7 @@ class NaoDrawLineEnv(gym.Env):
         self.sheet = self.sim.sheet
         if camera not in CAMERAS:
             raise CpgdrawError(f"camera {camera!r} not in {CAMERAS}")
-        self.action_space, self.observation_space = make_spaces()
+        self.action_space, self.observation_space = make_spaces(self.ACTION_DIM)
         self._width, self._height = width, height
         self._renderer = None
         self._frames: list[np.ndarray] = []
@@ -192,12 +194,15 @@ class NaoDrawLineEnv(gym.Env):
 
     def step(self, action):
         self._begin_step()
-        alpha, clipped = check_alphas(np.asarray(action, dtype=np.float64).reshape(-1), (2,), self.action_space)
+        shape = (self.ACTION_DIM,)
+        act, clipped = check_alphas(np.asarray(action, dtype=np.float64).reshape(-1), shape, self.action_space)
         record = self.render_mode is not None
-        batch = self.sim.run(self._state[None], self._q_start[None], alpha[None], self._target[None], record=record)
+        batch = self.sim.run(self._state[None], self._q_start[None], act[None], self._target[None], record=record)
         info = self._finish(batch)
         info["action_clipped"] = bool(clipped[0])
-        info["alpha_star"] = alpha.copy()
+        info["alpha_star"] = act[:2].copy()
+        if self.ACTION_DIM == 4:
+            info["timing"] = act[2:].copy()
         reward = -(info["f1"] + info["f2"])
         return self._obs(), float(reward), True, False, info
 

@@ -20,6 +20,8 @@ from envs.robot_spec import RobotSpec
 from envs.scene import Physics, SheetFrame, load_model, make_sheet
 
 ALPHA_MAX = 0.4  # |alpha*| bound of the action space: g (MN_F - MN_E) then spans ~1.6 rad, a roll joint's range
+RHO_MAX = 1.0  # v1: |rho| bound, the elbow CPG up to twice as fast or slow as the shoulder's
+DELTA_MAX_S = 0.1  # v1: |delta| bound in s; the straightest lines need under 0.03 s
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
@@ -153,17 +155,18 @@ class StrokeSimulator:
         self,
         states: np.ndarray,
         q_start: np.ndarray,
-        alpha_star: np.ndarray,
+        action: np.ndarray,
         target: np.ndarray | None = None,
         record: bool = False,
     ) -> StrokeBatch:
-        """Run n strokes from settled `states` with signed alphas (n, 2); target (n, 2) = (angle_deg, length_mm).
+        """Run n strokes from settled `states`; target (n, 2) = (angle_deg, length_mm).
 
+        action: the signed alphas (n, 2) of NaoDrawLine-v0, or alphas, rho and delta (n, 4) of v1.
         Without a target, f1 and f2 are NaN. With record=True the full state trajectory is kept.
         """
         q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
-        alpha_star = np.atleast_2d(np.asarray(alpha_star, dtype=float))
-        targets = cpg.joint_targets(alpha_star, q_start, self.times, self.config.pattern, self.config.cpg)
+        action = np.atleast_2d(np.asarray(action, dtype=float))
+        targets = cpg.joint_targets(action, q_start, self.times, self.config.pattern, self.config.cpg)
         return self.run_targets(states, targets, target, record)
 
     def run_targets(
@@ -209,10 +212,10 @@ class StrokeSimulator:
         )
 
     def evaluate(
-        self, q_start: np.ndarray, alpha_star: np.ndarray, target: np.ndarray | None = None, record: bool = False
+        self, q_start: np.ndarray, action: np.ndarray, target: np.ndarray | None = None, record: bool = False
     ) -> StrokeBatch:
         """Settle and stroke in one call; starts that repeat are settled once (a GA population)."""
         q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
         unique, inverse = np.unique(q_start, axis=0, return_inverse=True)
         states = self.settle(unique)[inverse.reshape(-1)]
-        return self.run(states, q_start, alpha_star, target, record)
+        return self.run(states, q_start, action, target, record)

@@ -1,4 +1,4 @@
-"""Native vector env of NaoDrawLine-v0: all strokes of a step in one multi-threaded mujoco.rollout call."""
+"""Native vector envs of NaoDrawLine-v0 and -v1: all strokes of a step in one multi-threaded mujoco.rollout call."""
 
 from __future__ import annotations
 
@@ -35,6 +35,7 @@ class NaoDrawLineVectorEnv(VectorEnv):
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+    ACTION_DIM = 2
 
     def __init__(
         self,
@@ -58,7 +59,7 @@ class NaoDrawLineVectorEnv(VectorEnv):
         self.sim = StrokeSimulator(make_sheet(sheet_mm), config, nthread, robot=robot)
         self.sheet = self.sim.sheet
         self.lengths_mm = check_lengths(lengths_mm)
-        self.single_action_space, self.single_observation_space = make_spaces()
+        self.single_action_space, self.single_observation_space = make_spaces(self.ACTION_DIM)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._states = np.zeros((self.num_envs, self.sim.nstate))
@@ -80,12 +81,14 @@ class NaoDrawLineVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._started:
             raise CpgdrawError("call reset() first")
-        alpha, clipped = check_alphas(actions, (self.num_envs, 2), self.single_action_space)
+        alpha, clipped = check_alphas(actions, (self.num_envs, self.ACTION_DIM), self.single_action_space)
         batch = self.sim.run(self._states, self._q_start, alpha, self._targets)
         rewards = -(batch.f1 + batch.f2)
         final_info = batch_info(batch, self._targets)
         final_info["action_clipped"] = clipped
-        final_info["alpha_star"] = alpha
+        final_info["alpha_star"] = alpha[:, :2]
+        if self.ACTION_DIM == 4:
+            final_info["timing"] = alpha[:, 2:]
         final_obs = observation(batch.final_tip_mm, batch.final_qroll, self._targets)
         self._begin_episodes(None)  # SAME_STEP autoreset: the next episodes start now
         infos = {
@@ -102,3 +105,9 @@ class NaoDrawLineVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs):
         self.sim.close()
+
+
+class NaoDrawLineV1VectorEnv(NaoDrawLineVectorEnv):
+    """Native vector env of NaoDrawLine-v1: actions (num_envs, 4) = alphas, rho and delta per env."""
+
+    ACTION_DIM = 4

@@ -65,19 +65,22 @@ def draw_comparison(letters, out: Path) -> dict:
     """Each letter drawn by the CPG and by the IK baseline (same calibration and physics), small videos."""
     from drawing import FilmConfig
     from perception.patterns import figure_lines, render_pattern
-    from scripts.draw import figure_drawing, save_drawing
+    from scripts.draw import figure_drawing, load_map, save_drawing
 
     rows = {}
-    for controller in ("cpg", "ik"):
+    for controller, method in (("cpg", "angle+length"), ("cpg", "straight"), ("ik", "angle+length")):
         for letter in letters:
             t0 = time.perf_counter()
-            drawing = figure_drawing(letter, film=FilmConfig(160, 120), controller=controller)
+            cmap = load_map(None, method)
+            drawing = figure_drawing(letter, film=FilmConfig(160, 120), controller=controller, cmap=cmap)
             save_drawing(out / f"{controller}_{letter}", drawing, render_pattern(figure_lines(letter)), letter)
             seconds = time.perf_counter() - t0
             strokes = drawing.strokes
-            rows[f"{controller}:{letter}"] = {
+            name = "cpg-v1" if method == "straight" else controller  # the straight map: NaoDrawLine-v1 actions
+            rows[f"{name}:{letter}"] = {
                 **drawing.metrics_vs_figure,
                 "jerk_m2_s6": float(np.mean([s["jerk_m2_s6"] for s in strokes])),
+                "straightness_mm": float(np.max([s["straightness_mm"] for s in strokes])),
                 "commands_per_line": float(np.mean([s["commands"] for s in strokes])),
                 "plan_ms_per_line": 1000 * float(np.mean([s["plan_s"] for s in strokes])),
                 "seconds": seconds,
@@ -132,13 +135,14 @@ def print_table(r: dict, letters) -> None:
     print(f"drawing one letter (CPG)    {cpg_s:>12.2f} s (small video)")
     print(f"peak memory                 {r['peak_memory_mb']:>12.0f} MB; whole bench {r['duration_s']:.0f} s")
     print(
-        f"\n{'letter':7}{'ctrl':5}{'coverage':>9}{'precision':>10}{'chamfer':>9}{'jerk (m/s^3)^2':>16}"
+        f"\n{'letter':7}{'ctrl':7}{'coverage':>9}{'precision':>10}{'chamfer':>9}{'max bow':>9}{'jerk (m/s^3)^2':>16}"
         f"{'commands/line':>14}{'plan ms/line':>13}"
     )
     for key, row in r["drawing"].items():
         controller, letter = key.split(":")
         print(
-            f"{letter:7}{controller:5}{100 * row['coverage']:8.1f}%{100 * row['precision']:9.1f}%"
-            f"{row['chamfer_mm']:7.2f}mm{row['jerk_m2_s6']:16.3g}{row['commands_per_line']:14.1f}"
+            f"{letter:7}{controller:7}{100 * row['coverage']:8.1f}%{100 * row['precision']:9.1f}%"
+            f"{row['chamfer_mm']:7.2f}mm{row['straightness_mm']:7.2f}mm{row['jerk_m2_s6']:16.3g}"
+            f"{row['commands_per_line']:14.1f}"
             f"{row['plan_ms_per_line']:13.3f}"
         )

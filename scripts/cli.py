@@ -100,10 +100,16 @@ def _learn(sub) -> None:
     p = sub.add_parser("learn", help="transfer the coordination over the sheet: SOM + IDW (paper sec. 4)")
     p.add_argument("--samples", type=positive_int, default=100, help="start points (the first is the GA's)")
     p.add_argument(
-        "--method", choices=METHODS, default=cfg.method, help="refine the angle only (paper), or angle and length"
+        "--method",
+        choices=METHODS,
+        default=cfg.method,
+        help="refine the angle only (paper), angle and length, or straight (NaoDrawLine-v1: + rho and delta)",
     )
     p.add_argument("--max-trials", type=positive_int, default=cfg.max_trials, help="refinement trials per line")
     p.add_argument("--lengths", type=float, nargs="+", default=list(cfg.lengths_mm), help="line lengths learned, mm")
+    p.add_argument(
+        "--angles", type=float, nargs="+", default=list(cfg.angles_deg), help="line directions learned, degrees"
+    )
     p.add_argument(
         "--acquisition", default=None, help="acquisition.json for sample 1 (default: the shipped one; 'none': the GA)"
     )
@@ -157,7 +163,7 @@ def _draw(sub) -> None:
         "--method",
         choices=METHODS,
         default="angle+length",
-        help="which shipped map: made by the paper's angle refinement or angle+length",
+        help="which shipped map: angle+length, straight (NaoDrawLine-v1 actions) or the paper's angle refinement",
     )
     p.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
     p.add_argument(
@@ -233,7 +239,9 @@ def _study(sub) -> None:
     p = sub.add_parser("study", help="seeds x methods x robots of learning runs as Dask tasks (local or a cluster)")
     p.add_argument("--seeds", type=positive_int, default=20, help="learning seeds per method and robot")
     p.add_argument("--samples", type=positive_int, default=100, help="samples per learning run")
-    p.add_argument("--methods", nargs="+", default=list(METHODS), help="transfer methods")
+    p.add_argument(
+        "--methods", nargs="+", default=["paper", "angle+length"], help=f"transfer methods ({', '.join(METHODS)})"
+    )
     p.add_argument("--robots", type=int, default=0, help="NAO variants (seeds 0..M-1) beside the nominal robot")
     p.add_argument("--lengths", type=float, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")

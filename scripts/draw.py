@@ -24,7 +24,11 @@ from perception.patterns import figure_lines, render_pattern
 from scripts.runs import robot_spec
 from transfer.coordination_map import CoordinationMap
 
-MAPS = {"angle+length": "coordination_map.json", "paper": "coordination_map_paper.json"}
+MAPS = {
+    "angle+length": "coordination_map.json",  # the default (NaoDrawLine-v0 actions)
+    "straight": "coordination_map_straight.json",  # NaoDrawLine-v1: alphas, rho, delta (issue 13, not yet default)
+    "paper": "coordination_map_paper.json",
+}
 VIDEO_FPS = 30
 
 

@@ -1,10 +1,11 @@
 """Accuracy of planning arbitrary lines with a CoordinationMap, executed in the vector env (not a test).
 
-    python scripts/eval_map.py [MAP.json ...] [--lines 200] [--seed 0]
+    python scripts/eval_map.py [MAP.json ...] [--lines 200] [--seed 0] [--lengths 10 45]
 
 Random lines: start in the sheet's inner region (>= 10 mm inside), angle uniform in (-180, 180],
-length 12-30 mm, end on the sheet and within the arm's reach. Prints mean and 95th-percentile
-|angle error| and |length error| per map.
+length uniform in --lengths (10-45 mm), end on the sheet and within the arm's reach. Each map's actions
+are executed in the vector env of the map's env_id (v0 or v1). Prints mean and 95th-percentile |angle
+error| and |length error|, and the median and 95th percentile of straightness (max chord deviation).
 """
 
 from __future__ import annotations
@@ -14,18 +15,18 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
-import envs
+import envs  # noqa: F401  (registers the envs)
 from envs.scene import MARGIN_MM, make_sheet
 from transfer.coordination_map import CoordinationMap
 
 
-def random_lines(n: int, seed: int, sheet_mm=(60.0, 60.0)) -> tuple[np.ndarray, np.ndarray]:
+def random_lines(n: int, seed: int, sheet_mm=(60.0, 60.0), lengths=(10.0, 45.0)) -> tuple[np.ndarray, np.ndarray]:
     sheet = make_sheet(sheet_mm)
     rng = np.random.default_rng(seed)
     starts, targets = [], []
     while len(starts) < n:
         s = rng.uniform(MARGIN_MM, np.array(sheet_mm) - MARGIN_MM)
-        a, length = rng.uniform(-180.0, 180.0), rng.uniform(12.0, 30.0)
+        a, length = rng.uniform(-180.0, 180.0), rng.uniform(*lengths)
         end = s + length * np.array([np.cos(np.radians(a)), np.sin(np.radians(a))])
         if sheet.contains(end) and not np.isnan(sheet.joints_for(end)).any():
             starts.append(s)
@@ -34,14 +35,18 @@ def random_lines(n: int, seed: int, sheet_mm=(60.0, 60.0)) -> tuple[np.ndarray, 
 
 
 def evaluate(cmap: CoordinationMap, starts: np.ndarray, targets: np.ndarray) -> dict:
-    venv = gym.make_vec(envs.ENV_ID, num_envs=len(starts), vectorization_mode="vector_entry_point")
+    venv = gym.make_vec(cmap.env_id, num_envs=len(starts), vectorization_mode="vector_entry_point")
     venv.reset(options={"start_mm": starts, "target": targets})
     actions = np.array([cmap.plan(s, a, length) for s, (a, length) in zip(starts, targets)])
     _, _, _, _, infos = venv.step(actions)
     venv.close()
     ang = np.abs(infos["final_info"]["angle_error_deg"])
     lng = np.abs(infos["final_info"]["length_error_mm"])
+    straight = infos["final_info"]["straightness_mm"]
     return {
+        "straight_median": np.median(straight),
+        "straight_p95": np.percentile(straight, 95),
+        "straight_max": straight.max(),
         "angle_mean": ang.mean(),
         "angle_p95": np.percentile(ang, 95),
         "length_mean": lng.mean(),
@@ -55,15 +60,19 @@ def main() -> None:
     parser.add_argument("maps", nargs="*", help="map.json files (default: the shipped map)")
     parser.add_argument("--lines", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--lengths", type=float, nargs=2, default=(10.0, 45.0), metavar=("MIN", "MAX"))
     args = parser.parse_args()
-    starts, targets = random_lines(args.lines, args.seed)
+    starts, targets = random_lines(args.lines, args.seed, lengths=tuple(args.lengths))
     maps = [(p, CoordinationMap.load(p)) for p in args.maps] or [("shipped", CoordinationMap.load_default())]
-    print(f"{args.lines} random lines, seed {args.seed}")
+    print(f"{args.lines} random lines of {args.lengths[0]:g}-{args.lengths[1]:g} mm, seed {args.seed}")
     for name, cmap in maps:
         r = evaluate(cmap, starts, targets)
         print(
-            f"{name} (method {cmap.method}): |angle error| mean {r['angle_mean']:.2f} p95 {r['angle_p95']:.2f} deg; "
-            f"|length error| mean {r['length_mean']:.2f} p95 {r['length_p95']:.2f} mm; limit hits {r['limit_hits']}"
+            f"{name} (method {cmap.method}, {cmap.env_id}): |angle error| mean {r['angle_mean']:.2f} "
+            f"p95 {r['angle_p95']:.2f} deg; |length error| mean {r['length_mean']:.2f} p95 {r['length_p95']:.2f} mm; "
+            f"straightness median {r['straight_median']:.2f} p95 {r['straight_p95']:.2f} "
+            f"max {r['straight_max']:.2f} mm; "
+            f"limit hits {r['limit_hits']}"
         )
 
 

@@ -12,6 +12,7 @@ from tqdm import tqdm
 import assets
 from assets import read_json, write_json
 from assets.errors import CpgdrawError
+from envs.measure import wrap_deg
 from envs.simulator import StrokeSimulator
 from scripts.plots import plot_learning
 from scripts.runs import command_line, output_folder, refuse_overwrite
@@ -49,7 +50,12 @@ def run_learn(args: argparse.Namespace) -> int:
         return run_learn_model_free(args)
     if args.robot_seed is not None:
         raise CpgdrawError("--robot-seed needs --model-free: the transfer places starts by the nominal model's IK")
-    config = LearnConfig(method=args.method, max_trials=args.max_trials, lengths_mm=tuple(sorted(args.lengths)))
+    config = LearnConfig(
+        method=args.method,
+        max_trials=args.max_trials,
+        lengths_mm=tuple(sorted(args.lengths)),
+        angles_deg=tuple(float(wrap_deg(a)) for a in args.angles),
+    )
     if args.out is not None:
         refuse_overwrite(args.out, "map.json", args)
     with output_folder(args, "learn", args.seed, resumable=True, fresh=not args.resume) as (out, work):

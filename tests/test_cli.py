@@ -211,7 +211,7 @@ def test_bench_quick(tmp_path):
     assert r.returncode == 0, r.stderr
     bench = json.loads((tmp_path / "bench.json").read_text())
     assert bench["env"]["vector_to_raw_ratio"] > 0.3  # sanity only; the figure itself is reported, not tested
-    assert set(bench["drawing"]) == {"cpg:A", "ik:A"}
+    assert set(bench["drawing"]) == {"cpg:A", "cpg-v1:A", "ik:A"}
     assert bench["drawing"]["ik:A"]["commands_per_line"] > 1 and bench["drawing"]["cpg:A"]["commands_per_line"] == 1
     assert "ratio to raw" in r.stdout and "jerk" in r.stdout
 

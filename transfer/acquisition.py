@@ -1,7 +1,9 @@
-"""Motor-coordination acquisition (paper section 3): NSGA-II over the two signed alphas of one line.
+"""Motor-coordination acquisition (paper section 3): NSGA-II over the signed alphas of one line.
 
 One generation is one batched rollout of the whole population (`StrokeSimulator.run`). The objectives
-are f1, f2 of eq 9; a stroke that reaches a joint limit gets f1 = f2 = PENALTY (envs.measure).
+are f1, f2 of eq 9; a stroke that reaches a joint limit gets f1 = f2 = PENALTY (envs.measure). With the
+straight-line action (NaoDrawLine-v1: alphas and bend betas, `GAConfig(action_dim=4)`) a third objective
+f3 = straightness / 100 (mm, the unit of f2) asks for the line to be straight as well.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pymoo.termination.default import DefaultMultiObjectiveTermination
 import cpg
 from assets.errors import CpgdrawError
 from envs.kinematics import planar_ik
+from envs.measure import PENALTY
 from envs.simulator import StrokeSimulator
 
 ACQUISITION_FORMAT = "cpgdraw.acquisition"
@@ -58,6 +61,17 @@ class GAConfig:
     goal_length_mm: float = 0.25
     max_line_mm: float = 40.0
     ik_seeded: bool = True
+    action_dim: int = 2  # 2: the paper's alphas (NaoDrawLine-v0); 4: + the bend betas (v1), and objective f3
+    goal_straight_mm: float = 0.1  # v1: GoalReached also needs the ink within this of its chord
+    beta_bound: float = 0.06  # v1: |beta*| searched; the straightest lines need <= 0.04
+
+    def __post_init__(self):
+        if self.action_dim not in (2, 4):
+            raise CpgdrawError(f"action_dim must be 2 (NaoDrawLine-v0) or 4 (v1), got {self.action_dim}")
+        if self.pop_size < 1 or self.max_generations < 1:
+            raise CpgdrawError(
+                f"pop_size and max_generations must be >= 1, got {self.pop_size}, {self.max_generations}"
+            )
 
 
 def ik_guess(sim: StrokeSimulator, q_start: np.ndarray, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
@@ -80,8 +94,10 @@ def alpha_for_offset(sim: StrokeSimulator, offset_rad: np.ndarray) -> np.ndarray
 def initial_population(problem: LineProblem, guess: np.ndarray, config: GAConfig, rng: np.random.Generator):
     """Half the population scattered around the kinematic guess, half uniform over the bounds."""
     n_near = config.pop_size // 2 if config.ik_seeded and np.all(np.isfinite(guess)) else 0
-    near = guess + rng.normal(size=(n_near, 2)) * (0.25 * np.abs(guess) + 0.003)
-    uniform = rng.uniform(problem.xl, problem.xu, size=(config.pop_size - n_near, 2))
+    guess = np.concatenate([guess, np.zeros(problem.n_var - len(guess))])  # no bend to begin with
+    spread = np.where(np.arange(problem.n_var) < 2, 0.25 * np.abs(guess) + 0.003, 0.01)
+    near = guess + rng.normal(size=(n_near, problem.n_var)) * spread
+    uniform = rng.uniform(problem.xl, problem.xu, size=(config.pop_size - n_near, problem.n_var))
     return np.clip(np.vstack([near, uniform]), problem.xl, problem.xu)
 
 
@@ -103,10 +119,12 @@ def alpha_bounds(sim: StrokeSimulator, max_line_mm: float = 40.0, margin: float 
 
 
 class LineProblem(Problem):
-    """Two variables (alpha*_SR, alpha*_ER), two objectives (f1, f2); vectorised over the population."""
+    """Variables (alpha*_SR, alpha*_ER) and objectives (f1, f2), or with a bound of 4 (v1: + the bend betas)
+    also f3 = straightness / 100; vectorised over the population."""
 
     def __init__(self, sim: StrokeSimulator, start_mm, angle_deg: float, length_mm: float, bound: np.ndarray):
-        super().__init__(n_var=2, n_obj=2, xl=-bound, xu=bound)
+        n_var = len(bound)
+        super().__init__(n_var=n_var, n_obj=2 if n_var == 2 else 3, xl=-bound, xu=bound)
         self.sim = sim
         self.q_start = sim.sheet.joints_for(np.asarray(start_mm, dtype=float))
         if np.any(np.isnan(self.q_start)):
@@ -117,7 +135,10 @@ class LineProblem(Problem):
     def _evaluate(self, X, out, *args, **kwargs):
         n = len(X)
         batch = self.sim.run(np.repeat(self.state[None], n, 0), np.repeat(self.q_start[None], n, 0), X, self.target)
-        out["F"] = np.column_stack([batch.f1, batch.f2])
+        F = [batch.f1, batch.f2]
+        if self.n_obj == 3:  # eq 9's units: 1 mm off the chord weighs as 1 mm of length
+            F.append(np.where(batch.f1 >= PENALTY, PENALTY, batch.measure.straightness_mm / 100.0))
+        out["F"] = np.column_stack(F)
 
 
 @dataclass(frozen=True)
@@ -125,8 +146,8 @@ class Acquired:
     start_mm: tuple[float, float]
     angle_deg: float
     length_mm: float
-    alpha_star: tuple[float, float]
-    pareto: list[list[float]]  # [sr, er, f1, f2] per kept front member
+    alpha_star: tuple[float, ...]  # the action: 2 alphas (v0) or alphas and betas (v1)
+    pareto: list[list[float]]  # [action..., f1, f2(, f3)] per kept front member
     evaluations: int
     generations: int
     seconds: float
@@ -146,9 +167,11 @@ class GoalReached(Termination):
 
 def termination(config: GAConfig) -> Termination:
     """The first of: the goal (GoalReached), pymoo's multi-objective convergence test, max_generations."""
-    goal = np.array([config.goal_angle_deg / 180.0, config.goal_length_mm / 100.0])  # eq 9 units
+    goal = [config.goal_angle_deg / 180.0, config.goal_length_mm / 100.0]  # eq 9 units
+    if config.action_dim == 4:
+        goal.append(config.goal_straight_mm / 100.0)
     converged = DefaultMultiObjectiveTermination(ftol=1e-4, n_max_gen=config.max_generations)
-    return TerminateIfAny(GoalReached(goal), converged)
+    return TerminateIfAny(GoalReached(np.array(goal)), converged)
 
 
 def pick_final(F: np.ndarray) -> int:
@@ -163,7 +186,10 @@ def acquire_line(
     if length_mm <= 0 or length_mm > config.max_line_mm:
         raise CpgdrawError(f"length_mm must be in (0, {config.max_line_mm}] mm, got {length_mm}")
     t0 = time.perf_counter()
-    problem = LineProblem(sim, start_mm, angle_deg, length_mm, alpha_bounds(sim, config.max_line_mm))
+    bound = alpha_bounds(sim, config.max_line_mm)
+    if config.action_dim == 4:
+        bound = np.concatenate([bound, [config.beta_bound] * 2])
+    problem = LineProblem(sim, start_mm, angle_deg, length_mm, bound)
     guess = ik_guess(sim, problem.q_start, start_mm, angle_deg, length_mm)
     sampling = initial_population(problem, guess, config, np.random.default_rng(seed))
     algorithm = NSGA2(
@@ -183,7 +209,7 @@ def acquire_line(
         start_mm=(float(start_mm[0]), float(start_mm[1])),
         angle_deg=float(angle_deg),
         length_mm=float(length_mm),
-        alpha_star=(float(X[best, 0]), float(X[best, 1])),
+        alpha_star=tuple(float(v) for v in X[best]),
         pareto=np.column_stack([X, F]).tolist(),
         evaluations=int(algorithm.evaluator.n_eval),
         generations=int(algorithm.n_gen),

@@ -10,19 +10,21 @@ import numpy as np
 import assets
 from assets import load_format, write_json
 from assets.errors import CpgdrawError
+from envs.episode import ACTION_DIMS
 from transfer.idw import angle_idw, enclosing_triangle, idw
 from transfer.som import grid_neighbours
 
 FORMAT = "cpgdraw.coordination_map"
-VERSION = 1
+VERSION = 2  # 2 adds env_id (the env whose action the map plans); version-1 files plan NaoDrawLine-v0
 DEFAULT_MAP = "coordination_map.json"
 
 
 @dataclass
 class CoordinationMap:
-    """SOM neurons (sheet mm) with alpha* for every learned (length, angle); plans any line.
+    """SOM neurons (sheet mm) with an action for every learned (length, angle); plans any line.
 
-    alphas: (n_neurons, n_lengths, n_angles, 2), NaN where a neuron is untrained.
+    alphas: (n_neurons, n_lengths, n_angles, k), NaN where a neuron is untrained; k = 2 (the signed
+    alphas, env_id NaoDrawLine-v0) or 4 (alphas, rho, delta: NaoDrawLine-v1).
     """
 
     weights: np.ndarray
@@ -33,6 +35,7 @@ class CoordinationMap:
     sheet_mm: tuple[float, float]
     method: str = "paper"
     meta: dict = field(default_factory=dict)
+    env_id: str = "NaoDrawLine-v0"  # after meta: positional construction of v0 maps stays as it was
 
     def __post_init__(self):
         self.weights = np.asarray(self.weights, dtype=float)
@@ -40,7 +43,9 @@ class CoordinationMap:
         self.angles_deg = np.asarray(self.angles_deg, dtype=float)
         self.lengths_mm = np.asarray(self.lengths_mm, dtype=float)
         n = self.grid_shape[0] * self.grid_shape[1]
-        expected = (n, len(self.lengths_mm), len(self.angles_deg), 2)
+        if self.env_id not in ACTION_DIMS:
+            raise CpgdrawError(f"unknown env_id {self.env_id!r}; valid: {', '.join(ACTION_DIMS)}")
+        expected = (n, len(self.lengths_mm), len(self.angles_deg), ACTION_DIMS[self.env_id])
         if self.weights.shape != (n, 2) or self.alphas.shape != expected:
             raise CpgdrawError(
                 f"map arrays have shapes {self.weights.shape}, {self.alphas.shape}; expected ({n}, 2), {expected}"
@@ -69,14 +74,17 @@ class CoordinationMap:
         return self.alphas[nearest].copy(), "nearest"
 
     def plan(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
-        """Signed alphas (alpha*_SR, alpha*_ER) for a line of any angle and length from a start on the sheet."""
+        """The action for a line of any angle and length from a start on the sheet: the signed alphas
+        (alpha*_SR, alpha*_ER), and for a v1 map also (rho, delta), interpolated the same way."""
         if not np.isfinite(angle_deg):
             raise CpgdrawError(f"angle_deg must be finite, got {angle_deg}")
         if not (np.isfinite(length_mm) and length_mm > 0):
             raise CpgdrawError(f"length_mm must be > 0, got {length_mm}")
         per_length, _ = self.estimate(start_mm)
         by_length = np.array([angle_idw(angle_deg, self.angles_deg, a) for a in per_length])  # eq 12 over directions
-        return self._scale_length(by_length, float(length_mm)) * self._chord_lambda(float(angle_deg))
+        action = self._scale_length(by_length, float(length_mm))
+        action[:2] *= self._chord_lambda(float(angle_deg))  # the alphas' magnitude sets the length, not the timing
+        return action
 
     def _chord_lambda(self, angle_deg: float) -> float:
         """Length correction for eq 12 between two learned directions. Locally the stroke is about linear in
@@ -111,6 +119,7 @@ class CoordinationMap:
             "format": FORMAT,
             "version": VERSION,
             "method": self.method,
+            "env_id": self.env_id,
             "sheet_mm": list(self.sheet_mm),
             "grid_shape": list(self.grid_shape),
             "angles_deg": self.angles_deg.tolist(),
@@ -139,6 +148,7 @@ class CoordinationMap:
                 lengths_mm=np.array(d["lengths_mm"], dtype=float),
                 sheet_mm=tuple(float(v) for v in d["sheet_mm"]),
                 method=str(d.get("method", "paper")),
+                env_id=str(d.get("env_id", "NaoDrawLine-v0")),
                 meta=dict(d.get("meta", {})),
             )
         except (KeyError, TypeError, ValueError) as e:
@@ -146,7 +156,7 @@ class CoordinationMap:
 
     @classmethod
     def load(cls, path: str | Path) -> CoordinationMap:
-        return cls.from_dict(load_format(path, FORMAT, (VERSION,), "cpgdraw learn --out DIR (DIR/map.json)"))
+        return cls.from_dict(load_format(path, FORMAT, (1, VERSION), "cpgdraw learn --out DIR (DIR/map.json)"))
 
     @classmethod
     def load_default(cls) -> CoordinationMap:

@@ -8,25 +8,30 @@ from typing import Protocol
 import numpy as np
 
 from assets.errors import CpgdrawError
-from envs.measure import PAPER_ANGLES_DEG, wrap_deg
+from envs.measure import PAPER_ANGLES_DEG, LineMeasure, wrap_deg
 from envs.scene import MARGIN_MM
 from envs.simulator import StrokeSimulator
 from transfer.coordination_map import CoordinationMap
 from transfer.idw import angle_idw
 from transfer.som import SOM, SOMConfig
+from transfer.straighten import StraightenConfig, straighten
 
-METHODS = ("paper", "angle+length")
+METHODS = ("paper", "angle+length", "straight")
+ENV_OF_METHOD = {"paper": "NaoDrawLine-v0", "angle+length": "NaoDrawLine-v0", "straight": "NaoDrawLine-v1"}
 
 
 @dataclass(frozen=True)
 class LearnConfig:
     """method "paper" refines the angle only (eq 12), exactly as the paper; "angle+length" also rescales
-    the alpha magnitude by l_d / l_expected each trial, until both tolerances hold."""
+    the alpha magnitude by l_d / l_expected each trial, until both tolerances hold. "straight" learns
+    NaoDrawLine-v1's action (alphas, rho, delta) and refines each line by Gauss-Newton on its end and its
+    chord deviation (transfer.straighten) until angle, length and straightness (straight_tol_mm) hold."""
 
     method: str = "paper"
     max_trials: int = 10
     angle_tol_deg: float = 1.0
     length_tol_mm: float = 0.5
+    straight_tol_mm: float = 0.1
     lengths_mm: tuple[float, ...] = (15.0, 25.0)
     angles_deg: tuple[float, ...] = PAPER_ANGLES_DEG
     som: SOMConfig = field(default_factory=SOMConfig)
@@ -41,6 +46,14 @@ class LearnConfig:
             raise CpgdrawError(f"lengths_mm must be in (0, 45] mm, got {list(self.lengths_mm)}")
         if len(np.unique(lengths)) != len(lengths):
             raise CpgdrawError(f"lengths_mm must differ from each other, got {list(self.lengths_mm)}")
+
+    @property
+    def env_id(self) -> str:
+        return ENV_OF_METHOD[self.method]
+
+    @property
+    def action_dim(self) -> int:
+        return 4 if self.method == "straight" else 2
 
 
 def sample_start(seed: int, index: int, sheet_mm: tuple[float, float]) -> np.ndarray:
@@ -70,10 +83,14 @@ class SimulatorExecutor:
         self.strokes = 0
 
     def execute(self, start_mm: np.ndarray, alphas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = np.repeat(self.sim.sheet.joints_for(start_mm)[None], len(alphas), 0)
-        batch = self.sim.evaluate(q, alphas)
-        self.strokes += len(alphas)
-        return batch.measure.angle_deg, batch.measure.length_mm
+        m = self.measure(start_mm, alphas)
+        return m.angle_deg, m.length_mm
+
+    def measure(self, start_mm: np.ndarray, actions: np.ndarray) -> LineMeasure:
+        """The drawn lines in full (chord deviations included), for the straight-line refinement."""
+        q = np.repeat(self.sim.sheet.joints_for(np.asarray(start_mm, dtype=float))[None], len(actions), 0)
+        self.strokes += len(actions)
+        return self.sim.evaluate(q, actions).measure
 
     def reachable(self, start_mm: np.ndarray, ends_mm: np.ndarray, margin_rad: float = 0.05) -> np.ndarray:
         """Whether each end is within the arm's reach with `margin_rad` to the joint limits (25 mm lines from
@@ -105,7 +122,7 @@ class Learner:
         self.records: list[dict] = []
         L, A = len(config.lengths_mm), len(config.angles_deg)
         self.targets = np.array([(a, length) for length in config.lengths_mm for a in config.angles_deg])  # (L*A, 2)
-        self.shape = (L, A, 2)
+        self.shape = (L, A, config.action_dim)
 
     # -- map ------------------------------------------------------------------------------------------
     def coordination_map(self, meta: dict | None = None) -> CoordinationMap:
@@ -118,6 +135,7 @@ class Learner:
             lengths_mm=np.array(self.config.lengths_mm),
             sheet_mm=tuple(self.executor.sheet_mm),
             method=self.config.method,
+            env_id=self.config.env_id,
             meta=meta or {},
         )
 
@@ -135,7 +153,7 @@ class Learner:
         """Estimate at a new random start, refine every line, add it to the SOM; returns the log record."""
         start = sample_start(self.seed, index, self.executor.sheet_mm)
         estimate, how = self.coordination_map().estimate(start)
-        record = self.refine(start, estimate.reshape(-1, 2), how)
+        record = self.refine(start, estimate.reshape(-1, self.config.action_dim), how)
         self.records.append(record)
         return record
 
@@ -146,6 +164,8 @@ class Learner:
         IDW of the pooled lines of the same length drawn just below and above its desired angle. A line
         keeps its best alphas so far (by the method's error).
         """
+        if self.config.method == "straight":
+            return self.refine_straight(start, alphas, how)
         targets = self.targets
         alphas = np.array(alphas, dtype=float)
         angle, length = self.execute(start, alphas)
@@ -174,6 +194,33 @@ class Learner:
             "reachable": reach.tolist(),
             "final_angle_error_deg": wrap_deg(angle - targets[:, 0]).tolist(),
             "final_length_error_mm": (length - targets[:, 1]).tolist(),
+        }
+
+    def refine_straight(self, start: np.ndarray, actions: np.ndarray, how: str) -> dict:
+        """Method "straight": every reachable line refined by transfer.straighten (v1 actions; 2-column
+        actions, e.g. the paper's acquisition, start with rho = delta = 0)."""
+        if not hasattr(self.executor, "measure"):
+            raise CpgdrawError("method straight needs an executor that measures the chord deviation (the simulator's)")
+        actions = np.asarray(actions, dtype=float)
+        if actions.shape[1] == 2:
+            actions = np.column_stack([actions, np.zeros((len(actions), 2))])
+        c = self.config
+        config = StraightenConfig(c.max_trials, c.angle_tol_deg, c.length_tol_mm, c.straight_tol_mm)
+        reach = self.reachable(start)
+        result = straighten(self.executor.measure, start, self.targets, actions, reach, config)
+        self.add_sample(start, result.action)
+        first = result.initial
+        return {
+            "start_mm": np.asarray(start).tolist(),
+            "estimate": how,
+            "initial_angle_error_deg": wrap_deg(first.angle_deg - self.targets[:, 0]).tolist(),
+            "initial_length_error_mm": (first.length_mm - self.targets[:, 1]).tolist(),
+            "initial_straightness_mm": first.straightness_mm.tolist(),
+            "trials": result.trials.tolist(),
+            "reachable": reach.tolist(),
+            "final_angle_error_deg": wrap_deg(result.angle_deg - self.targets[:, 0]).tolist(),
+            "final_length_error_mm": (result.length_mm - self.targets[:, 1]).tolist(),
+            "final_straightness_mm": result.straightness_mm.tolist(),
         }
 
     def reachable(self, start: np.ndarray) -> np.ndarray:

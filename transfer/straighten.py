@@ -1,0 +1,157 @@
+"""Refinement of straight-line actions (NaoDrawLine-v1): Gauss-Newton on the drawn line, model-free.
+
+The paper's refinement (eq 12) steers the angle from lines drawn nearby in angle; with four action
+components (two alphas, rho and delta) and a third aim (a straight path), a line is instead refined on
+its own residual: where its end landed against the desired end, and how far the ink passed from its chord
+at 1/4, 1/2 and 3/4 of it. The Jacobian of that residual comes from four probe strokes per line (each
+action component nudged once, all lines of a start in one batch), later steps refine it by Broyden's
+update from their own strokes. Nothing here knows the arm: only drawn lines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from envs.episode import action_bounds
+from envs.measure import LineMeasure, wrap_deg
+from transfer.secant import displacement
+
+
+@dataclass(frozen=True)
+class StraightenConfig:
+    """Tolerances and step sizes. deviation_weight: 1 mm off the chord counts as this many mm of end error."""
+
+    max_trials: int = 10
+    angle_tol_deg: float = 1.0
+    length_tol_mm: float = 0.5
+    straight_tol_mm: float = 0.1
+    deviation_weight: float = 2.0
+    scale: tuple[float, ...] = (0.01, 0.01, 0.1, 0.005)  # a typical change of alpha, alpha, rho, delta (s)
+    probe_step: float = 0.3  # finite-difference step, in units of `scale`
+    max_step: float = 3.0  # a Gauss-Newton step longer than this (units of `scale`) is shortened
+    damping: float = 1e-3  # Levenberg's damping, relative to the Jacobian's scale
+    # timing (rho, delta) costs this many mm per unit of `scale`: of the many timings that straighten a line,
+    # the smallest, so that neighbouring starts learn similar ones and the map interpolates between them
+    timing_weight: float = 0.05
+
+
+@dataclass(frozen=True)
+class Straightened:
+    action: np.ndarray  # (n, 4) the best action of every line
+    angle_deg: np.ndarray  # (n,) of the best stroke, as measured
+    length_mm: np.ndarray
+    straightness_mm: np.ndarray
+    trials: np.ndarray  # (n,) refinement strokes of each line, probes included
+    initial: LineMeasure  # the first strokes, before any refinement
+
+
+def score(m: LineMeasure, targets: np.ndarray, config: StraightenConfig) -> np.ndarray:
+    """Error in units of the tolerances (<= 1: done): the worst of angle, length and straightness."""
+    a = np.abs(wrap_deg(m.angle_deg - targets[:, 0])) / config.angle_tol_deg
+    ln = np.abs(m.length_mm - targets[:, 1]) / config.length_tol_mm
+    return np.maximum.reduce([a, ln, m.straightness_mm / config.straight_tol_mm])
+
+
+def residual(m: LineMeasure, targets: np.ndarray, config: StraightenConfig) -> np.ndarray:
+    """(n, 5) in mm: drawn minus desired displacement (2), and the weighted chord deviations (3)."""
+    d = displacement(m.angle_deg, m.length_mm) - displacement(targets[:, 0], targets[:, 1])
+    return np.column_stack([d, config.deviation_weight * m.deviation_mm])
+
+
+def straighten(
+    measure, start_mm, targets: np.ndarray, actions: np.ndarray, refine: np.ndarray, config: StraightenConfig
+) -> Straightened:
+    """Refine the actions (n, 4) of lines `targets` (n, 2) = (angle_deg, length_mm) from one start.
+
+    measure(start_mm, actions) -> LineMeasure: draws the strokes (an executor's `measure`). refine (n,)
+    bool: lines to refine (others are drawn once and logged, e.g. those the arm cannot finish).
+    """
+    targets = np.atleast_2d(np.asarray(targets, dtype=float))
+    actions = np.array(actions, dtype=float)
+    bound = action_bounds(actions.shape[1])
+    n = len(targets)
+    first = measure(start_mm, actions)
+    best, best_m = actions.copy(), first
+    best_score = score(first, targets, config)
+    trials = np.zeros(n, dtype=int)
+    todo = np.flatnonzero(refine & (best_score > 1.0))
+    if len(todo):
+        J = _probe_jacobians(measure, start_mm, targets[todo], actions[todo], first, todo, config, bound)
+        trials[todo] += actions.shape[1]
+        current, r_now = actions[todo].copy(), residual(_rows(first, todo), targets[todo], config)
+        lines = todo
+        while len(lines) and trials[lines].max() < config.max_trials:
+            step = _gauss_newton(J, r_now, current, config)
+            proposal = np.clip(current + step, -bound, bound)
+            m = measure(start_mm, proposal)
+            trials[lines] += 1
+            r_new, s_new = residual(m, targets[lines], config), score(m, targets[lines], config)
+            J = _broyden(J, proposal - current, r_new - r_now)
+            better = s_new < best_score[lines]
+            idx = lines[better]
+            best[idx], best_score[idx] = proposal[better], s_new[better]
+            best_m = _merge(best_m, m, idx, better)
+            current, r_now = proposal, r_new
+            keep = best_score[lines] > 1.0
+            lines, current, r_now, J = lines[keep], current[keep], r_now[keep], J[keep]
+    return Straightened(best, best_m.angle_deg, best_m.length_mm, best_m.straightness_mm, trials, first)
+
+
+def _probe_jacobians(measure, start_mm, targets, actions, first, todo, config, bound) -> np.ndarray:
+    """d residual / d action (n, 5, k) by forward differences: one batch of k strokes per line."""
+    n, k = actions.shape
+    h = config.probe_step * np.asarray(config.scale[:k])
+    probes = np.repeat(actions[:, None, :], k, axis=1) + np.eye(k)[None] * h
+    probes = np.clip(probes, -bound, bound).reshape(n * k, k)
+    m = measure(start_mm, probes)
+    r0 = residual(_rows(first, todo), targets, config)
+    r = residual(m, np.repeat(targets, k, axis=0), config).reshape(n, k, -1)
+    step = (probes.reshape(n, k, k) - actions[:, None, :])[:, np.arange(k), np.arange(k)]  # (n, k), clip-aware
+    return np.transpose((r - r0[:, None, :]) / np.where(step == 0, 1.0, step)[..., None], (0, 2, 1))
+
+
+def _gauss_newton(J: np.ndarray, r: np.ndarray, action: np.ndarray, config: StraightenConfig) -> np.ndarray:
+    """Levenberg-damped least-squares steps -(J^T J + mu I)^-1 J^T r for every line, in units of
+    `config.scale` (so that a second and a slope compare) and length-limited there. The residual is
+    extended by timing_weight times the timing components (their Jacobian is that weight exactly)."""
+    k = J.shape[2]
+    scale = np.asarray(config.scale[:k])
+    reg = np.zeros((k - 2, k))
+    reg[:, 2:] = config.timing_weight * np.eye(k - 2)
+    J = np.concatenate([J * scale, np.broadcast_to(reg, (len(J), k - 2, k))], axis=1)
+    r = np.concatenate([r, (action / scale) @ reg.T], axis=1)
+    JtJ = np.einsum("nij,nik->njk", J, J)
+    mu = config.damping * np.trace(JtJ, axis1=1, axis2=2)[:, None, None] / J.shape[2]
+    step = -np.linalg.solve(JtJ + mu * np.eye(J.shape[2]), np.einsum("nij,ni->nj", J, r)[..., None])[..., 0]
+    size = np.linalg.norm(step, axis=1, keepdims=True)
+    return step * np.minimum(1.0, config.max_step / np.maximum(size, 1e-12)) * scale
+
+
+def _broyden(J: np.ndarray, da: np.ndarray, dr: np.ndarray) -> np.ndarray:
+    """Broyden's rank-one update of each line's Jacobian from the step taken and the residual's change."""
+    denom = np.sum(da * da, axis=1)
+    ok = denom > 1e-14
+    corr = (dr - np.einsum("nij,nj->ni", J, da)) / np.where(ok, denom, 1.0)[:, None]
+    return J + np.where(ok[:, None, None], np.einsum("ni,nj->nij", corr, da), 0.0)
+
+
+def _rows(m: LineMeasure, idx: np.ndarray) -> LineMeasure:
+    return LineMeasure(
+        m.start_mm[idx], m.end_mm[idx], m.angle_deg[idx], m.length_mm[idx], m.straightness_mm[idx],
+        m.deviation_mm[idx], m.n_inked[idx], [m.traces[i] for i in idx],
+    )  # fmt: skip
+
+
+def _merge(into: LineMeasure, m: LineMeasure, idx: np.ndarray, better: np.ndarray) -> LineMeasure:
+    """`into` with rows idx replaced by m's rows where `better`."""
+    fields = {}
+    for name in ("start_mm", "end_mm", "angle_deg", "length_mm", "straightness_mm", "deviation_mm", "n_inked"):
+        a = getattr(into, name).copy()
+        a[idx] = getattr(m, name)[better]
+        fields[name] = a
+    traces = list(into.traces)
+    for i, j in zip(idx, np.flatnonzero(better)):
+        traces[i] = m.traces[j]
+    return LineMeasure(traces=traces, **fields)
