@@ -34,6 +34,9 @@ class DrawConfig:
     min_stroke_mm: float = 5.0  # shorter lines are skipped: the CPG stroke cannot draw them reliably
     max_stroke_mm: float = 45.0  # longer lines are drawn with a warning: one stroke bows by millimetres
     max_end_error_mm: float = 2.0  # a stroke whose end lands farther from the line's end is reported
+    # a v1 map's line that one action cannot draw straight (a joint would have to move out and back) is
+    # drawn as this many equal strokes, each straight in one action; 1: drawn in one, bent
+    pieces_if_not_straight: int = 2
 
 
 @dataclass
@@ -210,11 +213,18 @@ def draw_figure(
                     f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end"
                 )
             plan = (controller, cmap, calibration, model, ik_model, sheet_mm, cal_sheet, meter)
-            stroke = _draw_line(robot, *plan, a, b, timing)
-            strokes.append({"line": i, **stroke})
-            off = _end_error_mm(stroke)
-            if off > config.max_end_error_mm:
-                warnings.append(f"line {i} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
+            pieces = _pieces(a, b, controller, cmap, sheet_mm, config)
+            if len(pieces) > 1:
+                warnings.append(
+                    f"line {i} ({length:.1f} mm) needs a joint to move out and back, which one CPG action cannot "
+                    f"do straight: drawn as {len(pieces)} strokes"
+                )
+            for p, q in pieces:
+                stroke = _draw_line(robot, *plan, p, q, timing)
+                strokes.append({"line": i, **stroke})
+                off = _end_error_mm(stroke)
+                if off > config.max_end_error_mm:
+                    warnings.append(f"line {i} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
         t0 = time.perf_counter()
         robot.pen_up()
         robot.move_to(REST_RAD)
@@ -244,6 +254,17 @@ def draw_figure(
     )
     timing["total"] = time.perf_counter() - t_all
     return drawing
+
+
+def _pieces(a, b, controller: str, cmap: CoordinationMap, sheet_mm, config: DrawConfig) -> list:
+    """The strokes of one line: itself, or equal pieces when a v1 map cannot draw it straight in one action."""
+    if controller != "cpg" or config.pieces_if_not_straight <= 1:
+        return [(a, b)]
+    angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
+    if cmap.straight_in_one(to_frame(a, sheet_mm, cmap.sheet_mm), angle, float(np.linalg.norm(b - a))):
+        return [(a, b)]
+    cuts = np.linspace(0.0, 1.0, config.pieces_if_not_straight + 1)
+    return [(a + (b - a) * s, a + (b - a) * t) for s, t in zip(cuts[:-1], cuts[1:])]
 
 
 def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_sheet, meter, a, b, timing) -> dict:

@@ -16,7 +16,7 @@ class NaoDrawLineV1Env(NaoDrawLineEnv):
 
     Why these two: per-line optima over 12 random lines (`python scripts/straight_options.py`, README)
     gave a median / 90th percentile / max chord deviation of 0.45 / 1.13 / 1.98 mm with the two alphas,
-    0.17 / 0.35 / 0.67 mm with rho, 0.11 / 0.37 / 0.48 mm with delta, 0.06 / 0.19 / 0.33 mm with both;
+    0.17 / 0.59 / 0.67 mm with rho, 0.11 / 0.37 / 0.48 mm with delta, 0.06 / 0.19 / 0.33 mm with both;
     a quiescent "bend" chain on each joint did as well (0.07 / 0.13 / 0.24 mm) but only through two large
     bends that cancel, so small errors in a planned action cost millimetres, which an interpolated map
     cannot afford.

@@ -68,7 +68,7 @@ def draw_comparison(letters, out: Path) -> dict:
     from scripts.draw import figure_drawing, load_map, save_drawing
 
     rows = {}
-    for controller, method in (("cpg", "angle+length"), ("cpg", "straight"), ("ik", "angle+length")):
+    for controller, method in (("cpg", "straight"), ("cpg", "angle+length"), ("ik", "straight")):
         for letter in letters:
             t0 = time.perf_counter()
             cmap = load_map(None, method)
@@ -76,7 +76,7 @@ def draw_comparison(letters, out: Path) -> dict:
             save_drawing(out / f"{controller}_{letter}", drawing, render_pattern(figure_lines(letter)), letter)
             seconds = time.perf_counter() - t0
             strokes = drawing.strokes
-            name = "cpg-v1" if method == "straight" else controller  # the straight map: NaoDrawLine-v1 actions
+            name = "cpg-v0" if method == "angle+length" else controller  # the v0 map: the paper's two alphas
             rows[f"{name}:{letter}"] = {
                 **drawing.metrics_vs_figure,
                 "jerk_m2_s6": float(np.mean([s["jerk_m2_s6"] for s in strokes])),

@@ -32,6 +32,13 @@ def positive_int(text: str) -> int:
     return value
 
 
+def positive_float(text: str) -> float:
+    value = float(text)
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text}")
+    return value
+
+
 def out_path(text: str) -> Path:
     if not text.strip() or text.strip() == ".":
         raise argparse.ArgumentTypeError("must name a folder (not empty, not the current folder)")
@@ -106,6 +113,8 @@ def _learn(sub) -> None:
         help="refine the angle only (paper), angle and length, or straight (NaoDrawLine-v1: + rho and delta)",
     )
     p.add_argument("--max-trials", type=positive_int, default=cfg.max_trials, help="refinement trials per line")
+    p.add_argument("--angle-tol", type=positive_float, default=cfg.angle_tol_deg, help="refine until within, deg")
+    p.add_argument("--length-tol", type=positive_float, default=cfg.length_tol_mm, help="refine until within, mm")
     p.add_argument("--lengths", type=float, nargs="+", default=list(cfg.lengths_mm), help="line lengths learned, mm")
     p.add_argument(
         "--angles", type=float, nargs="+", default=list(cfg.angles_deg), help="line directions learned, degrees"
@@ -162,8 +171,8 @@ def _draw(sub) -> None:
     p.add_argument(
         "--method",
         choices=METHODS,
-        default="angle+length",
-        help="which shipped map: angle+length, straight (NaoDrawLine-v1 actions) or the paper's angle refinement",
+        default="straight",
+        help="which shipped map: straight (NaoDrawLine-v1 actions), angle+length, or the paper's angle refinement",
     )
     p.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
     p.add_argument(

@@ -25,9 +25,9 @@ from scripts.runs import robot_spec
 from transfer.coordination_map import CoordinationMap
 
 MAPS = {
-    "angle+length": "coordination_map.json",  # the default (NaoDrawLine-v0 actions)
-    "straight": "coordination_map_straight.json",  # NaoDrawLine-v1: alphas, rho, delta (issue 13, not yet default)
-    "paper": "coordination_map_paper.json",
+    "straight": "coordination_map.json",  # the default: NaoDrawLine-v1 actions (alphas, rho, delta), straight lines
+    "angle+length": "coordination_map_angle_length.json",  # NaoDrawLine-v0 actions
+    "paper": "coordination_map_paper.json",  # NaoDrawLine-v0, the paper's angle-only refinement
 }
 VIDEO_FPS = 30
 

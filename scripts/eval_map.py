@@ -43,7 +43,10 @@ def evaluate(cmap: CoordinationMap, starts: np.ndarray, targets: np.ndarray) -> 
     ang = np.abs(infos["final_info"]["angle_error_deg"])
     lng = np.abs(infos["final_info"]["length_error_mm"])
     straight = infos["final_info"]["straightness_mm"]
+    one = np.array([cmap.straight_in_one(s, a, length) for s, (a, length) in zip(starts, targets)])
     return {
+        "not_straight_in_one": int((~one).sum()),
+        "straight_p95_in_one": np.percentile(straight[one], 95) if one.any() else np.nan,
         "straight_median": np.median(straight),
         "straight_p95": np.percentile(straight, 95),
         "straight_max": straight.max(),
@@ -72,7 +75,8 @@ def main() -> None:
             f"p95 {r['angle_p95']:.2f} deg; |length error| mean {r['length_mean']:.2f} p95 {r['length_p95']:.2f} mm; "
             f"straightness median {r['straight_median']:.2f} p95 {r['straight_p95']:.2f} "
             f"max {r['straight_max']:.2f} mm; "
-            f"limit hits {r['limit_hits']}"
+            f"limit hits {r['limit_hits']}; {r['not_straight_in_one']} lines need a joint to reverse "
+            f"(straightness p95 without them {r['straight_p95_in_one']:.2f} mm)"
         )
 
 

@@ -53,6 +53,8 @@ def run_learn(args: argparse.Namespace) -> int:
     config = LearnConfig(
         method=args.method,
         max_trials=args.max_trials,
+        angle_tol_deg=args.angle_tol,
+        length_tol_mm=args.length_tol,
         lengths_mm=tuple(sorted(args.lengths)),
         angles_deg=tuple(float(wrap_deg(a)) for a in args.angles),
     )

@@ -34,7 +34,8 @@ def offsets(family: str, p: np.ndarray, times: np.ndarray) -> np.ndarray:
     if family == "bend":
         plateau = cpg.joint_offsets(p[:2], times)
         return (plateau + cpg.joint_offsets(p[2:], times, "quiescent")).T
-    rho, delta = {"alphas": (0, 0), "rho": (p[2], 0), "delta": (0, p[2]), "rho+delta": (p[2], p[3])}[family]
+    extra = list(p[2:]) + [0.0, 0.0]
+    rho, delta = {"alphas": (0, 0), "rho": (extra[0], 0), "delta": (0, extra[0]), "rho+delta": extra[:2]}[family]
     onset = np.array([max(-delta, 0.0), max(delta, 0.0)])
     return cpg.retimed_offsets(p[:2], times, onset, np.array([1.0, 2.0**rho])).T
 

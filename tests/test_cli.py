@@ -144,7 +144,8 @@ def test_draw_one_letter_writes_the_documented_result(tmp_path):
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "result.json").read_text())
     assert set(res) >= {"sheet_mm", "lines_detected", "strokes", "metrics", "timing_s"}
-    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2
+    split = sum("move out and back" in w for w in res["warnings"])  # such a line is drawn as 2 strokes
+    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2 + split
     for line in res["lines_detected"]:
         assert set(line) >= {"start_mm", "end_mm", "angle_deg", "length_mm"}
     w, h = res["sheet_mm"]
@@ -211,7 +212,7 @@ def test_bench_quick(tmp_path):
     assert r.returncode == 0, r.stderr
     bench = json.loads((tmp_path / "bench.json").read_text())
     assert bench["env"]["vector_to_raw_ratio"] > 0.3  # sanity only; the figure itself is reported, not tested
-    assert set(bench["drawing"]) == {"cpg:A", "cpg-v1:A", "ik:A"}
+    assert set(bench["drawing"]) == {"cpg:A", "cpg-v0:A", "ik:A"}
     assert bench["drawing"]["ik:A"]["commands_per_line"] > 1 and bench["drawing"]["cpg:A"]["commands_per_line"] == 1
     assert "ratio to raw" in r.stdout and "jerk" in r.stdout
 
@@ -251,7 +252,8 @@ def test_draw_a_perspective_photo(tmp_path):
     r = cpgdraw("draw", "--photo", photo_path, "--width", "96", "--height", "72", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "result.json").read_text())
-    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2
+    split = sum("move out and back" in w for w in res["warnings"])
+    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2 + split
     assert res["metrics"]["coverage"] > 0.95
     r = cpgdraw("draw", "--photo", str(tmp_path / "photo.jpg"), "--figure", "X", "--out", str(tmp_path / "b"))
     assert r.returncode == 2 and "one of" in r.stderr

@@ -98,8 +98,9 @@ def test_dry_run_prints_the_calls_and_sends_none():
     nao = NaoqiRobot("tcp://127.0.0.1:1", dry_run=True, log=lines.append)
     true = figure_lines("T")
     result = draw_figure(render_pattern(true), (60, 60), nao)
-    assert len(result.strokes) == 2
-    assert sum("angleInterpolation(['LShoulderRoll', 'LElbowRoll'], [[50 values]" in x for x in lines) == 2
+    assert len(result.strokes) >= 2  # a line whose joint would reverse is drawn as 2 strokes
+    strokes = sum("angleInterpolation(['LShoulderRoll', 'LElbowRoll'], [[50 values]" in x for x in lines)
+    assert strokes == len(result.strokes)
     assert all(x.startswith("AL") for x in lines)
 
 

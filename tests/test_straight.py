@@ -92,10 +92,8 @@ def test_straighten_makes_a_bowed_line_straight():
     assert np.all(r.trials <= 12)
 
 
-def test_shipped_straight_map_plans_v1_actions_and_old_files_load_as_v0(tmp_path):
-    import assets
-
-    cmap = CoordinationMap.load(assets.ASSETS_DIR / "coordination_map_straight.json")
+def test_shipped_default_map_plans_v1_actions_and_old_files_load_as_v0(tmp_path):
+    cmap = CoordinationMap.load_default()
     assert cmap.env_id == envs.ENV_ID_V1 and cmap.method == "straight"
     assert cmap.plan((30, 30), 45.0, 25.0).shape == (4,)
     cmap.save(tmp_path / "m.json")
@@ -124,3 +122,26 @@ def test_learn_straight_cli_tiny(tmp_path):
     assert doc["env_id"] == "NaoDrawLine-v1" and len(doc["alphas"][0][0][0]) == 4
     record = json.loads((tmp_path / "s" / "learning.json").read_text())["records"][1]
     assert len(record["final_straightness_mm"]) == 8
+
+
+def test_timing_moments_round_trip_and_clip():
+    from transfer.coordination_map import from_moments, to_moments
+
+    a = np.array([[0.05, -0.08, 0.3, 0.02], [0.04, 0.03, -0.5, -0.01]])
+    assert np.allclose(from_moments(to_moments(a)), a)
+    assert np.array_equal(to_moments(a[:, :2]), a[:, :2])  # v0 actions pass unchanged
+    m = to_moments(np.array([[0.05, 0.05, 0.5, 0.05]]))
+    m[0, :2] = [0.05, 0.005]  # the elbow barely moves: the same bend needs ~5x the timing
+    assert np.allclose(from_moments(m)[0, 2:], [1.0, 0.1])  # clipped to the action space
+    assert np.all(np.abs(from_moments(m, clip=False)[0, 2:]) > [1.0, 0.1])
+
+
+def test_a_line_that_needs_a_joint_reversal_is_drawn_in_two_straight_strokes():
+    from scripts.draw import figure_drawing
+
+    d = figure_drawing("X")  # the default map: NaoDrawLine-v1
+    split = [w for w in d.warnings if "move out and back" in w]
+    assert len(split) == 1 and len(d.strokes) == 3
+    assert [s["line"] for s in d.strokes].count(int(split[0].split()[1])) == 2
+    assert d.metrics_vs_figure["coverage"] == 1.0 and d.metrics_vs_figure["chamfer_mm"] < 0.4
+    assert max(s["straightness_mm"] for s in d.strokes) < 0.5

@@ -139,4 +139,4 @@ def test_default_map_loads_and_plans():
     assert "cpgdraw learn" in cmap.meta["command"]
     assert cmap.trained.sum() >= 10
     a = cmap.plan((25.0, 35.0), 30.0, 20.0)
-    assert a.shape == (2,) and np.all(np.isfinite(a))
+    assert a.shape == (4,) and np.all(np.isfinite(a))  # the default map plans NaoDrawLine-v1 actions

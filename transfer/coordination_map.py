@@ -10,13 +10,44 @@ import numpy as np
 import assets
 from assets import load_format, write_json
 from assets.errors import CpgdrawError
-from envs.episode import ACTION_DIMS
+from envs.episode import ACTION_DIMS, action_bounds
 from transfer.idw import angle_idw, enclosing_triangle, idw
 from transfer.som import grid_neighbours
 
 FORMAT = "cpgdraw.coordination_map"
 VERSION = 2  # 2 adds env_id (the env whose action the map plans); version-1 files plan NaoDrawLine-v0
 DEFAULT_MAP = "coordination_map.json"
+
+
+def _coupling(alphas: np.ndarray) -> np.ndarray:
+    """w = alpha_SR alpha_ER / |alpha|: how much a change of the joints' relative timing bends the path.
+
+    Retiming one joint against the other moves the joint path off its chord by about
+    timing x dq_SR dq_ER / |dq| (the two joints' progress differs by timing x speed), so a line whose one
+    joint barely moves needs a huge timing for a small bend, and the timing a line needs jumps between
+    directions. The bend it makes, timing x w, varies smoothly: maps interpolate that."""
+    a1, a2 = alphas[..., 0], alphas[..., 1]
+    w = a1 * a2 / np.sqrt(a1**2 + a2**2 + 1e-12)
+    return np.where(np.abs(w) < 1e-6, np.where(w < 0, -1e-6, 1e-6), w)
+
+
+def to_moments(actions: np.ndarray) -> np.ndarray:
+    """v1 actions (..., 4) -> (alphas, rho w, delta w): the form in which they interpolate (see _coupling)."""
+    actions = np.array(actions, dtype=float)
+    if actions.shape[-1] == 4:
+        actions[..., 2:] *= _coupling(actions)[..., None]
+    return actions
+
+
+def from_moments(moments: np.ndarray, clip: bool = True) -> np.ndarray:
+    """Inverse of to_moments; the timing is clipped to the action space (a line whose one joint would have to
+    move out and back asks for more timing than there is: it is drawn with the most there is)."""
+    actions = np.array(moments, dtype=float)
+    if actions.shape[-1] == 4:
+        actions[..., 2:] /= _coupling(actions)[..., None]
+        if clip:
+            actions[..., 2:] = np.clip(actions[..., 2:], -action_bounds(4)[2:], action_bounds(4)[2:])
+    return actions
 
 
 @dataclass
@@ -63,24 +94,40 @@ class CoordinationMap:
 
     # -- estimation -----------------------------------------------------------------------------------
     def estimate(self, start_mm) -> tuple[np.ndarray, str]:
-        """alphas (n_lengths, n_angles, 2) at a start: eq 11 over the enclosing triangle, else the nearest."""
+        """Actions (n_lengths, n_angles, k) at a start: eq 11 over the enclosing triangle, else the nearest."""
+        moments, how = self._estimate_moments(start_mm)
+        return from_moments(moments), how
+
+    def _estimate_moments(self, start_mm) -> tuple[np.ndarray, str]:
         p = self._check_start(start_mm)
         tri = enclosing_triangle(p, self.weights, self.trained, lambda v: grid_neighbours(self.grid_shape, v))
         if tri is not None:
             idx = list(tri)
-            return idw(self.weights[idx], self.alphas[idx], p), "idw"
+            return idw(self.weights[idx], to_moments(self.alphas[idx]), p), "idw"
         idx = np.flatnonzero(self.trained)
         nearest = idx[np.argmin(np.linalg.norm(self.weights[idx] - p, axis=1))]
-        return self.alphas[nearest].copy(), "nearest"
+        return to_moments(self.alphas[nearest]), "nearest"
 
     def plan(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
         """The action for a line of any angle and length from a start on the sheet: the signed alphas
         (alpha*_SR, alpha*_ER), and for a v1 map also (rho, delta), interpolated the same way."""
+        return from_moments(self._plan_moments(start_mm, angle_deg, length_mm))
+
+    def straight_in_one(self, start_mm, angle_deg: float, length_mm: float, margin: float = 0.8) -> bool:
+        """Whether one action can draw the line straight: False when a v1 map asks for more than `margin` of
+        the timing the action space has (a line on which one joint would have to move out and back: near the
+        bound the learned timings are few and the stroke misses its angle). Always True for v0 maps."""
+        if self.env_id != "NaoDrawLine-v1":
+            return True
+        timing = from_moments(self._plan_moments(start_mm, angle_deg, length_mm), clip=False)[2:]
+        return bool(np.all(np.abs(timing) <= margin * action_bounds(4)[2:]))
+
+    def _plan_moments(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
         if not np.isfinite(angle_deg):
             raise CpgdrawError(f"angle_deg must be finite, got {angle_deg}")
         if not (np.isfinite(length_mm) and length_mm > 0):
             raise CpgdrawError(f"length_mm must be > 0, got {length_mm}")
-        per_length, _ = self.estimate(start_mm)
+        per_length, _ = self._estimate_moments(start_mm)  # v1 timing as moments: they interpolate smoothly
         by_length = np.array([angle_idw(angle_deg, self.angles_deg, a) for a in per_length])  # eq 12 over directions
         action = self._scale_length(by_length, float(length_mm))
         action[:2] *= self._chord_lambda(float(angle_deg))  # the alphas' magnitude sets the length, not the timing

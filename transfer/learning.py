@@ -11,7 +11,7 @@ from assets.errors import CpgdrawError
 from envs.measure import PAPER_ANGLES_DEG, LineMeasure, wrap_deg
 from envs.scene import MARGIN_MM
 from envs.simulator import StrokeSimulator
-from transfer.coordination_map import CoordinationMap
+from transfer.coordination_map import CoordinationMap, from_moments, to_moments
 from transfer.idw import angle_idw
 from transfer.som import SOM, SOMConfig
 from transfer.straighten import StraightenConfig, straighten
@@ -126,7 +126,8 @@ class Learner:
 
     # -- map ------------------------------------------------------------------------------------------
     def coordination_map(self, meta: dict | None = None) -> CoordinationMap:
-        neuron_alphas, _ = self.som.neuron_alphas(np.array(self.starts), np.array(self.alphas))
+        neuron_moments, _ = self.som.neuron_alphas(np.array(self.starts), to_moments(np.array(self.alphas)))
+        neuron_alphas = from_moments(neuron_moments)  # v1 timings are averaged as moments (coordination_map)
         return CoordinationMap(
             weights=self.som.flat_weights.copy(),
             grid_shape=(self.config.som.rows, self.config.som.cols),
@@ -265,6 +266,7 @@ class Learner:
             "config": {
                 "method": self.config.method,
                 "max_trials": self.config.max_trials,
+                "tolerances": [self.config.angle_tol_deg, self.config.length_tol_mm, self.config.straight_tol_mm],
                 "lengths_mm": list(self.config.lengths_mm),
                 "angles_deg": list(self.config.angles_deg),
                 "som": asdict(self.config.som),
