@@ -173,6 +173,8 @@ class Learner:
         pool = Pool(targets[:, 1].copy(), angle.copy(), length.copy(), alphas.copy())
         initial_angle_err, initial_length_err = wrap_deg(angle - targets[:, 0]), length - targets[:, 1]
         trials = np.zeros(len(targets), dtype=int)
+        trace_a = [[float(v)] for v in initial_angle_err]  # Figure 4: every line's error after every trial
+        trace_l = [[float(v)] for v in initial_length_err]
         reach = self.reachable(start)
         done = self._within(angle, length) | ~reach  # a line the arm cannot finish is logged, not refined
         while not done.all() and trials.max() < self.config.max_trials:
@@ -180,6 +182,9 @@ class Learner:
             proposal = np.array([self._propose(i, pool, alphas[i], angle[i], length[i]) for i in todo])
             a, ln = self.execute(start, proposal)
             trials[todo] += 1
+            for j, i in enumerate(todo):
+                trace_a[i].append(float(wrap_deg(a[j] - targets[i, 0])))
+                trace_l[i].append(float(ln[j] - targets[i, 1]))
             pool.add(targets[todo, 1], a, ln, proposal)
             better = self._score(a, ln, todo) < self._score(angle[todo], length[todo], todo)
             idx = todo[better]
@@ -195,6 +200,8 @@ class Learner:
             "reachable": reach.tolist(),
             "final_angle_error_deg": wrap_deg(angle - targets[:, 0]).tolist(),
             "final_length_error_mm": (length - targets[:, 1]).tolist(),
+            "trace_angle_error_deg": trace_a,
+            "trace_length_error_mm": trace_l,
         }
 
     def refine_straight(self, start: np.ndarray, actions: np.ndarray, how: str) -> dict:
@@ -222,6 +229,8 @@ class Learner:
             "final_angle_error_deg": wrap_deg(result.angle_deg - self.targets[:, 0]).tolist(),
             "final_length_error_mm": (result.length_mm - self.targets[:, 1]).tolist(),
             "final_straightness_mm": result.straightness_mm.tolist(),
+            "trace_angle_error_deg": result.trace_angle_error_deg,
+            "trace_length_error_mm": result.trace_length_error_mm,
         }
 
     def reachable(self, start: np.ndarray) -> np.ndarray:

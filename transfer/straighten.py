@@ -45,6 +45,8 @@ class Straightened:
     straightness_mm: np.ndarray
     trials: np.ndarray  # (n,) refinement strokes of each line, probes included
     initial: LineMeasure  # the first strokes, before any refinement
+    trace_angle_error_deg: list  # per line: the angle error of its first stroke and of every refinement step
+    trace_length_error_mm: list
 
 
 def score(m: LineMeasure, targets: np.ndarray, config: StraightenConfig) -> np.ndarray:
@@ -76,6 +78,8 @@ def straighten(
     best, best_m = actions.copy(), first
     best_score = score(first, targets, config)
     trials = np.zeros(n, dtype=int)
+    trace_a = [[float(v)] for v in wrap_deg(first.angle_deg - targets[:, 0])]
+    trace_l = [[float(v)] for v in first.length_mm - targets[:, 1]]
     todo = np.flatnonzero(refine & (best_score > 1.0))
     if len(todo):
         J = _probe_jacobians(measure, start_mm, targets[todo], actions[todo], first, todo, config, bound)
@@ -87,6 +91,9 @@ def straighten(
             proposal = np.clip(current + step, -bound, bound)
             m = measure(start_mm, proposal)
             trials[lines] += 1
+            for j, i in enumerate(lines):
+                trace_a[i].append(float(wrap_deg(m.angle_deg[j] - targets[i, 0])))
+                trace_l[i].append(float(m.length_mm[j] - targets[i, 1]))
             r_new, s_new = residual(m, targets[lines], config), score(m, targets[lines], config)
             J = _broyden(J, proposal - current, r_new - r_now)
             better = s_new < best_score[lines]
@@ -96,7 +103,9 @@ def straighten(
             current, r_now = proposal, r_new
             keep = best_score[lines] > 1.0
             lines, current, r_now, J = lines[keep], current[keep], r_now[keep], J[keep]
-    return Straightened(best, best_m.angle_deg, best_m.length_mm, best_m.straightness_mm, trials, first)
+    return Straightened(
+        best, best_m.angle_deg, best_m.length_mm, best_m.straightness_mm, trials, first, trace_a, trace_l
+    )
 
 
 def _probe_jacobians(measure, start_mm, targets, actions, first, todo, config, bound) -> np.ndarray:
