@@ -43,7 +43,7 @@ class CalibrationRun:
 
 def ink_dots_mm(image: np.ndarray, sheet_mm, px_per_mm: float = 8.0) -> np.ndarray:
     """Centroids (n, 2) in sheet mm of the ink dots seen on the board (via the homography, eq 13)."""
-    rect = rectifier(find_markers(image), sheet_mm, px_per_mm)
+    rect = rectifier(find_markers(image, sheet_mm=sheet_mm), sheet_mm, px_per_mm)
     mask = ink_mask(rect.warp(image), px_per_mm).astype(np.uint8)
     n, _, _, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
     return rect.pixel_to_mm(centroids[1:]) if n > 1 else np.zeros((0, 2))
@@ -147,7 +147,7 @@ def calibrate(
     rng = np.random.default_rng(seed)
     image = look(robot)
     size = (image.shape[1], image.shape[0])
-    pose = camera_pose(find_markers(image), robot.sheet_mm, size, robot.camera_fovy_deg)
+    pose = camera_pose(find_markers(image, sheet_mm=robot.sheet_mm), robot.sheet_mm, size, robot.camera_fovy_deg)
     height, dot_tries = marker_height(robot, pose, rng)
     positions, joints, tries = collect(robot, pose, height, samples, rng, quiet, focus)
     tries += dot_tries

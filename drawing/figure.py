@@ -15,6 +15,7 @@ from assets.errors import CpgdrawError
 from drawing.film import FilmConfig
 from drawing.ik_baseline import ik_line
 from drawing.robot import REST_RAD, CPGAction, Robot, look
+from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
 from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
 from envs.measure import wrap_deg
@@ -176,8 +177,8 @@ def draw_figure(
     if controller not in CONTROLLERS:
         raise CpgdrawError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
     timing, warnings, t_all = {}, [], time.perf_counter()
-    cmap = cmap or CoordinationMap.load_default()
-    calibration = calibration or Calibration.load_default()
+    cmap = cmap or default_map(sheet_mm)  # the shipped map and calibration of the smallest sheet containing it
+    calibration = calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
     given_mm = sheet_mm
     sheet_mm, message = resolve_sheet(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet))

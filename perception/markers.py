@@ -44,12 +44,16 @@ def _shape_ok(stats_row, contour_area: float) -> bool:
     return min(w, h) >= 2 and max(w, h) <= 5 * min(w, h) and contour_area > 0
 
 
-def find_markers(image_rgb: np.ndarray, min_area_frac: float = 1.5e-5, relative_area: float = 0.04) -> np.ndarray:
+def find_markers(
+    image_rgb: np.ndarray, min_area_frac: float = 1.5e-5, relative_area: float = 0.04, sheet_mm=None
+) -> np.ndarray:
     """Centres (4, 2) in image pixels (x right, y down), ordered bottom-left, bottom-right, top-right, top-left.
 
     A marker is a solid blue blob of at least min_area_frac of the image (and 4 pixels) and at least
     relative_area of the largest blue blob. The sheet's bottom edge (the robot's side) is assumed nearest
-    the bottom of the image, as in every view from the robot's camera and any upright photo.
+    the bottom of the image, as in every view from the robot's camera and any upright photo; with sheet_mm
+    of a sheet far from square, it is the nearer of the two edges of its kind (a long edge when W > H: seen
+    obliquely, a wide sheet's short edge can sit lower in the image than its near long edge).
     CpgdrawError says how many markers were found, and where.
     """
     mask = blue_mask(image_rgb).astype(np.uint8)
@@ -61,16 +65,24 @@ def find_markers(image_rgb: np.ndarray, min_area_frac: float = 1.5e-5, relative_
     if len(keep) != 4:
         where = ", ".join(f"({x:.0f}, {y:.0f})" for x, y in centroids[keep]) or "nowhere"
         raise CpgdrawError(f"found {len(keep)} blue markers (need 4, one per sheet corner) at {where}")
-    return order_corners(centroids[keep])
+    return order_corners(centroids[keep], None if sheet_mm is None else float(sheet_mm[0]) / float(sheet_mm[1]))
 
 
-def order_corners(centres: np.ndarray) -> np.ndarray:
-    """Order 4 points counter-clockwise on the sheet starting at its bottom-left corner."""
+def order_corners(centres: np.ndarray, aspect: float | None = None) -> np.ndarray:
+    """Order 4 points counter-clockwise on the sheet starting at its bottom-left corner. aspect = W / H: if
+    it is far from 1 (beyond 1.2 either way), the bottom edge is one of the edges of its kind (the longer
+    pair in the image when W > H)."""
     centres = np.asarray(centres, dtype=float)
     mid = centres.mean(axis=0)
     # image y points down, so counter-clockwise on the sheet is clockwise in image coordinates
     angles = np.arctan2(-(centres[:, 1] - mid[1]), centres[:, 0] - mid[0])
     ring = centres[np.argsort(angles)]  # counter-clockwise as seen on the sheet
     # the bottom edge: the consecutive pair with the largest mean image y; bottom-left comes first
-    k = int(np.argmax([(ring[i, 1] + ring[(i + 1) % 4, 1]) for i in range(4)]))
+    low = np.array([ring[i, 1] + ring[(i + 1) % 4, 1] for i in range(4)])
+    if aspect is not None and not (1 / 1.2 < aspect < 1.2):
+        length = np.array([np.linalg.norm(ring[i] - ring[(i + 1) % 4]) for i in range(4)])
+        long_pair = 0 if length[0] + length[2] > length[1] + length[3] else 1
+        kind = long_pair if aspect > 1 else 1 - long_pair
+        low[[(kind + 1) % 2, (kind + 1) % 2 + 2]] = -np.inf  # edges of the other kind cannot be the bottom
+    k = int(np.argmax(low))
     return np.roll(ring, -k, axis=0)

@@ -50,7 +50,7 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
     if not (0 < w <= MAX_SHEET_MM and 0 < h <= MAX_SHEET_MM):  # also refuses nan and inf
         raise CpgdrawError(f"sheet_mm must be two sizes in (0, {MAX_SHEET_MM:g}] mm, got {sheet_mm}")
     px_per_mm = min(px_per_mm, MAX_RECTIFIED_PX / max(w, h))  # a large sheet is rectified more coarsely
-    markers = find_markers(image)
+    markers = find_markers(image, sheet_mm=(w, h))
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
     ink = ink_mask(sheet, px_per_mm)

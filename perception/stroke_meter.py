@@ -33,7 +33,8 @@ class StrokeMeter:
         self, blank_image: np.ndarray, sheet_mm, px_per_mm: float = 4.0, darken: float = 45.0, margin_mm: float = 0.0
     ):
         """margin_mm: also see the board this far around the sheet (the homography holds on the whole plane)."""
-        self.rect: Rectifier = board_rectifier(find_markers(blank_image), sheet_mm, px_per_mm, margin_mm)
+        markers = find_markers(blank_image, sheet_mm=sheet_mm)
+        self.rect: Rectifier = board_rectifier(markers, sheet_mm, px_per_mm, margin_mm)
         self.margin_mm = margin_mm
         self.darken = darken
         self.before = self._grey(blank_image)

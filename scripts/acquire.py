@@ -13,10 +13,11 @@ from tqdm import tqdm
 import envs
 from assets.errors import CpgdrawError
 from assets.io import write_json
+from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from scripts.plots import plot_acquisition
 from scripts.runs import command_line, output_folder, refuse_overwrite
-from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, GAConfig, acquire_line, load_acquisition
+from transfer.acquisition import ACQUISITION_FORMAT, GAConfig, acquire_line, default_starts, load_acquisition
 
 
 def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
@@ -39,15 +40,18 @@ def run_acquire(args: argparse.Namespace) -> int:
         return run_acquire_model_free(args)
     if args.robot_seed is not None:
         raise CpgdrawError("--robot-seed needs --model-free: the GA's IK seeding and bounds use the nominal model")
-    starts = [tuple(s) for s in (args.start_mm or DEFAULT_STARTS_MM)]
-    config = dataclasses.replace(GAConfig(), max_generations=args.max_generations, pop_size=args.pop_size)
+    sheet = make_sheet(tuple(args.sheet_mm))
+    starts = [tuple(s) for s in (args.start_mm or default_starts(args.sheet_mm))]
+    base = GAConfig.paper() if args.paper else GAConfig()
+    generations = args.max_generations or base.max_generations
+    config = dataclasses.replace(base, max_generations=generations, pop_size=args.pop_size)
     for length in args.lengths:
         if not 0 < length <= config.max_line_mm:
             raise CpgdrawError(f"--lengths must be in (0, {config.max_line_mm:g}] mm, got {length:g}")
     if args.out is not None:
         refuse_overwrite(args.out, "acquisition.json", args)
-    sim = StrokeSimulator()
-    env = gym.make(envs.ENV_ID).unwrapped
+    sim = StrokeSimulator(sheet)
+    env = gym.make(envs.ENV_ID, sheet_mm=tuple(args.sheet_mm)).unwrapped
     for s in starts:  # fail before any work on a bad start
         env.reset(options={"start_mm": s})
     targets = [(s, a, length) for s in starts for length in args.lengths for a in args.angles]

@@ -18,9 +18,9 @@ def run_calibrate(args: argparse.Namespace) -> int:
     if args.robot is not None:
         from drawing.naoqi_robot import NaoqiRobot
 
-        robot = NaoqiRobot(args.robot)
+        robot = NaoqiRobot(args.robot, tuple(args.sheet_mm))
     else:
-        robot = SimRobot(robot=spec)
+        robot = SimRobot(tuple(args.sheet_mm), robot=spec)
     meta = {"command": command_line(args), "robot_seed": args.robot_seed}
     try:
         run = calibrate(robot, args.samples, args.seed, quiet=args.quiet, meta=meta, focus=args.focus)

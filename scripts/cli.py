@@ -94,7 +94,16 @@ def _acquire(sub) -> None:
     p.add_argument("--angles", type=float, nargs="+", default=list(PAPER_ANGLES_DEG), help="line angles, degrees")
     p.add_argument("--lengths", type=float, nargs="+", default=list(LearnConfig().lengths_mm), help="line lengths, mm")
     p.add_argument("--seed", type=int, default=0, help="GA seed (same seed, same result)")
-    p.add_argument("--max-generations", type=positive_int, default=ga.max_generations, help="GA generations per line")
+    p.add_argument(
+        "--max-generations", type=positive_int, default=None,
+        help=f"GA generations per line (default {ga.max_generations}; --paper {GAConfig.paper().max_generations})",
+    )
+    p.add_argument(
+        "--paper", action="store_true",
+        help="MATLAB gamultiobj's defaults as in the paper: random initial population, no IK bounds, up to 400 "
+        "generations, stall 100, tolerance 1e-4, no stop at the goal",
+    )
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument("--pop-size", type=positive_int, default=ga.pop_size, help="GA population (gamultiobj's 50)")
     _run_folder(p, "acquire")
     _variant(p)
@@ -119,6 +128,11 @@ def _learn(sub) -> None:
     p.add_argument(
         "--angles", type=float, nargs="+", default=list(cfg.angles_deg), help="line directions learned, degrees"
     )
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
+    p.add_argument(
+        "--som-grid", type=positive_int, nargs=2, default=[cfg.som.rows, cfg.som.cols], metavar=("ROWS", "COLS"),
+        help="SOM neurons (the paper's 5 x 8; a wide sheet wants fewer rows, e.g. 3 x 13)",
+    )
     p.add_argument(
         "--acquisition", default=None, help="acquisition.json for sample 1 (default: the shipped one; 'none': the GA)"
     )
@@ -137,6 +151,7 @@ def _calibrate(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--focus", action="store_true", help="draw later postures near those seen over the sheet")
     p.add_argument("--robot", default=None, metavar="URL", help="calibrate a NAO over NAOqi (tcp://HOST:PORT)")
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     _variant(p)
     p.set_defaults(func=command("scripts.calibrate", "run_calibrate"))
 
@@ -188,6 +203,29 @@ def _draw(sub) -> None:
     p.add_argument("--dry-run", action="store_true", help="with --robot: print the NAOqi calls, send none")
     _variant(p)
     p.set_defaults(func=command("scripts.draw", "run_draw"))
+
+
+def _write(sub) -> None:
+    from drawing.shipped import WIDE_SHEET_MM
+
+    p = sub.add_parser(
+        "write",
+        help="write a word in a straight-line font across the wide sheet (A E F H I K L M N T V W X Y Z 1 4 7)",
+        epilog="A text wider than the sheet is refused unless --fit writes it smaller (down to 10 mm high).",
+    )
+    p.add_argument("text", help="the text (letters of the built-in font and spaces)")
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(WIDE_SHEET_MM), metavar=("W", "H"))
+    p.add_argument(
+        "--height-mm", type=positive_float, default=20.0,
+        help="glyph height; 20 keeps every stroke's start where the map learned (10 mm inside the 40 mm sheet)",
+    )
+    p.add_argument("--fit", action="store_true", help="write a text too wide for the sheet smaller")
+    p.add_argument("--map", type=Path, default=None, help="map.json (default: the shipped map of --method)")
+    p.add_argument("--method", choices=["straight", "paper"], default="straight", help="which shipped map")
+    p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
+    p.add_argument("--height", type=positive_int, default=360, help="video panel height")
+    p.add_argument("--out", type=out_path, default=Path("runs/write"))
+    p.set_defaults(func=command("scripts.write", "run_write"))
 
 
 def _others(sub) -> None:
@@ -275,7 +313,7 @@ def _naoqi(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _mismatch, _study, _naoqi, _others):
+    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _write, _mismatch, _study, _naoqi, _others):
         add(sub)
     return parser
 

@@ -18,22 +18,19 @@ import numpy as np
 import assets
 from assets.errors import CpgdrawError
 from drawing import Drawing, FilmConfig, SimRobot, draw_figure
+from drawing.shipped import default_calibration, default_map
 from perception.calibration import Calibration
 from perception.images import read_image
 from perception.patterns import figure_lines, render_pattern
 from scripts.runs import robot_spec
 from transfer.coordination_map import CoordinationMap
 
-MAPS = {
-    "straight": "coordination_map.json",  # the default: NaoDrawLine-v1 actions (alphas, rho, delta), straight lines
-    "angle+length": "coordination_map_angle_length.json",  # NaoDrawLine-v0 actions
-    "paper": "coordination_map_paper.json",  # NaoDrawLine-v0, the paper's angle-only refinement
-}
 VIDEO_FPS = 30
 
 
-def load_map(path: Path | None, method: str) -> CoordinationMap:
-    return CoordinationMap.load(path) if path else CoordinationMap.load(assets.ASSETS_DIR / MAPS[method])
+def load_map(path: Path | None, method: str, sheet_mm=(60.0, 60.0)) -> CoordinationMap:
+    """--map, or the shipped map of --method for the sheet (drawing.shipped)."""
+    return CoordinationMap.load(path) if path else default_map(sheet_mm, method)
 
 
 def figure_drawing(
@@ -49,8 +46,8 @@ def run_draw(args: argparse.Namespace) -> int:
     given = [x for x in (args.pattern, args.figure, args.photo) if x is not None]
     if len(given) != 1:
         raise CpgdrawError("give one of PATTERN.png, --figure NAME or --photo PHOTO")
-    cmap = load_map(args.map, args.method)
-    calibration = Calibration.load(args.calibration) if args.calibration else Calibration.load_default()
+    cmap = load_map(args.map, args.method, args.sheet_mm)
+    calibration = Calibration.load(args.calibration) if args.calibration else default_calibration(args.sheet_mm)
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     options = dict(cmap=cmap, calibration=calibration, controller=args.controller, fit=args.fit)
     spec = robot_spec(args)

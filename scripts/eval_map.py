@@ -35,7 +35,9 @@ def random_lines(n: int, seed: int, sheet_mm=(60.0, 60.0), lengths=(10.0, 45.0))
 
 
 def evaluate(cmap: CoordinationMap, starts: np.ndarray, targets: np.ndarray) -> dict:
-    venv = gym.make_vec(cmap.env_id, num_envs=len(starts), vectorization_mode="vector_entry_point")
+    venv = gym.make_vec(
+        cmap.env_id, num_envs=len(starts), vectorization_mode="vector_entry_point", sheet_mm=tuple(cmap.sheet_mm)
+    )
     venv.reset(options={"start_mm": starts, "target": targets})
     actions = np.array([cmap.plan(s, a, length) for s, (a, length) in zip(starts, targets)])
     _, _, _, _, infos = venv.step(actions)
@@ -65,9 +67,16 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--lengths", type=float, nargs=2, default=(10.0, 45.0), metavar=("MIN", "MAX"))
     args = parser.parse_args()
-    starts, targets = random_lines(args.lines, args.seed, lengths=tuple(args.lengths))
     maps = [(p, CoordinationMap.load(p)) for p in args.maps] or [("shipped", CoordinationMap.load_default())]
-    print(f"{args.lines} random lines of {args.lengths[0]:g}-{args.lengths[1]:g} mm, seed {args.seed}")
+    sheets = {tuple(m.sheet_mm) for _, m in maps}
+    if len(sheets) > 1:
+        raise SystemExit(f"the maps are of different sheets {sorted(sheets)}: compare maps of one sheet")
+    sheet_mm = sheets.pop()
+    starts, targets = random_lines(args.lines, args.seed, sheet_mm, lengths=tuple(args.lengths))
+    print(
+        f"{args.lines} random lines of {args.lengths[0]:g}-{args.lengths[1]:g} mm on the {sheet_mm[0]:g} x "
+        f"{sheet_mm[1]:g} mm sheet, seed {args.seed}"
+    )
     for name, cmap in maps:
         r = evaluate(cmap, starts, targets)
         print(

@@ -13,7 +13,7 @@ from assets import read_json
 from assets.errors import CpgdrawError
 from envs.simulator import StrokeSimulator
 from scripts.acquire import front_traces
-from scripts.plots import plot_acquisition, plot_learning
+from scripts.plots import learning_figures, plot_acquisition, plot_learning
 from scripts.runs import output_folder
 from transfer.acquisition import load_acquisition
 
@@ -35,6 +35,7 @@ def figures_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     if not records:
         raise CpgdrawError("the learning file has no records; `cpgdraw learn --out DIR` makes one")
     plot_learning(records, work)
+    print_figure_numbers(records, learning.get("command", "?"))
     written = ["fig2_acquisition.png", "fig4_initial_errors.png", "fig5_errors_per_angle.png", "fig6_mean_error.png"]
     if not args.no_drawing:
         from drawing import FilmConfig
@@ -51,3 +52,28 @@ def figures_into(args: argparse.Namespace, out: Path, work: Path) -> int:
         written.append("fig8_letters.png")
     print(f"wrote {', '.join(written)} in {out}")
     return 0
+
+
+PAPER = {2: "35 (0 deg line)", 50: "6 (0 deg line)", 100: "-"}
+
+
+def print_figure_numbers(records: list[dict], command: str) -> None:
+    """The numbers of Figures 4-6 from this learning log beside the paper's (README table)."""
+    f = learning_figures(records)
+    print(f"Figures 4-6 from {len(records)} samples of `{command}` (initial angle errors, deg, reachable lines):")
+    print(
+        f"{'sample':>8} {'paper':>16} {'0 deg line':>11} {'max, 1st length':>16} {'mean, 1st length':>17} "
+        f"{'mean, all':>10}"
+    )
+    for s in (2, 50, 100):
+        if f"sample_{s}" in f:
+            r = f[f"sample_{s}"]
+            print(
+                f"{s:>8} {PAPER[s]:>16} {r['zero_deg_line']:>11.2f} {r['max_first_length']:>16.2f} "
+                f"{r['mean_first_length']:>17.2f} {r['mean_all_reachable']:>10.2f}"
+            )
+    print(
+        f"last 20 samples: mean {f['late_mean_first_length_reachable']:.2f} (1st length, reachable), "
+        f"{f['late_mean_all_reachable']:.2f} (all lengths, reachable), {f['late_mean_all_lines']:.2f} (all lines); "
+        f"paper about 1; {f['unreachable_lines']} lines out of reach over the run"
+    )

@@ -13,17 +13,18 @@ import assets
 from assets import read_json, write_json
 from assets.errors import CpgdrawError
 from envs.measure import wrap_deg
+from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from scripts.plots import plot_learning
 from scripts.runs import command_line, output_folder, refuse_overwrite
-from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig, acquire_line, load_acquisition
+from transfer.acquisition import GAConfig, acquire_line, default_starts, load_acquisition
 from transfer.learning import LearnConfig, Learner
-
-FIRST_START = DEFAULT_STARTS_MM[0]  # sample 1: the GA's lines from the acquisition's first start
+from transfer.som import SOMConfig
 
 
 def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple[np.ndarray, np.ndarray, str]:
     """Sample 1: the GA's alphas at the acquisition start, from a file; lines it lacks are run by the GA."""
+    FIRST_START = default_starts(learner.executor.sheet_mm)[0]  # sample 1: the acquisition's first start
     targets = [(float(a), float(length)) for a, length in learner.targets]
     by_target: dict = {}
     if acquisition is not None:
@@ -51,6 +52,7 @@ def run_learn(args: argparse.Namespace) -> int:
     if args.robot_seed is not None:
         raise CpgdrawError("--robot-seed needs --model-free: the transfer places starts by the nominal model's IK")
     config = LearnConfig(
+        som=SOMConfig(*args.som_grid),
         method=args.method,
         max_trials=args.max_trials,
         angle_tol_deg=args.angle_tol,
@@ -67,7 +69,7 @@ def run_learn(args: argparse.Namespace) -> int:
 
 def learn_into(args: argparse.Namespace, config: LearnConfig, out: Path, work: Path) -> None:
     checkpoint = work / "checkpoint.json"
-    sim = StrokeSimulator()
+    sim = StrokeSimulator(make_sheet(tuple(args.sheet_mm)))
     learner = Learner(sim, config, seed=args.seed)
     t0 = time.perf_counter()
     if args.resume:
@@ -76,7 +78,8 @@ def learn_into(args: argparse.Namespace, config: LearnConfig, out: Path, work: P
         learner.restore(read_json(checkpoint))
         print(f"resumed at sample {len(learner.records) + 1}")
     if not learner.records:
-        acquisition = None if args.acquisition == "none" else Path(args.acquisition or assets.path("acquisition.json"))
+        shipped = assets.path("acquisition.json") if tuple(args.sheet_mm) == (60.0, 60.0) else None
+        acquisition = None if args.acquisition == "none" else Path(args.acquisition) if args.acquisition else shipped
         start, alphas, how = first_alphas(learner, acquisition, args.seed)
         learner.records.append(learner.refine(start, alphas, how))
     meta = {"command": command_line(args), "seed": args.seed, "method": args.method}

@@ -62,18 +62,56 @@ def _moving_average(x: np.ndarray, k: int = 10) -> np.ndarray:
     return out
 
 
+PAPER_FIGURES = "paper: 0 deg line 35 deg off at sample 2, 6 deg at sample 50; mean about 1 deg late (Figs 4, 6)"
+
+
+def learning_figures(records: list[dict], n_angles: int = 8) -> dict:
+    """The numbers behind Figures 4-6, for the table beside the paper's: reachable lines of the first length
+    (the paper's one length) and of all lengths, at samples 2, 50 and 100 (or the last)."""
+    err = np.abs(np.array([r["initial_angle_error_deg"] for r in records], dtype=float))
+    reach = np.array([r.get("reachable", [True] * err.shape[1]) for r in records], dtype=bool)
+    first = err[:, :n_angles]
+    out = {"samples": len(records)}
+    for s in (2, 50, 100):
+        if s <= len(records):
+            i = s - 1
+            ok = reach[i, :n_angles]
+            out[f"sample_{s}"] = {
+                "zero_deg_line": float(first[i, 0]),
+                "max_first_length": float(first[i][ok].max()) if ok.any() else float("nan"),
+                "mean_first_length": float(first[i][ok].mean()) if ok.any() else float("nan"),
+                "mean_all_reachable": float(err[i][reach[i]].mean()) if reach[i].any() else float("nan"),
+            }
+    late = slice(max(1, len(records) - 20), len(records))
+    out["late_mean_first_length_reachable"] = float(first[late][reach[late, :n_angles]].mean())
+    out["late_mean_all_reachable"] = float(err[late][reach[late]].mean())
+    out["late_mean_all_lines"] = float(err[late].mean())
+    out["unreachable_lines"] = int((~reach).sum())
+    return out
+
+
 def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 180, -135, -90, -45)) -> None:
-    """Figures 4 (initial errors of three samples), 5 (per angle over samples), 6 (mean, idw vs nearest)."""
+    """Figures 4 (error over the refinement of samples 2, 50, 100), 5 (initial error per angle over samples),
+    6 (mean initial error, nearest vs IDW). Figures 4 and 5 show the first learned length (the paper's single
+    length); reachable lines are plotted, lines whose end the arm cannot reach are left out (Figure 6: dashed)."""
     out_dir = Path(out_dir)
     err = np.array([r["initial_angle_error_deg"] for r in records])  # (samples, lines)
+    reach = np.array([r.get("reachable", [True] * err.shape[1]) for r in records], dtype=bool)
     n_angles = len(angles)
-    first_len = err[:, :n_angles]  # the first learned length's lines, as the paper's 1.5 cm
-    picks = sorted({min(1, len(records) - 1), min(49, len(records) - 1), len(records) - 1})
-    fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 3.2), squeeze=False)
-    for ax, i in zip(axes[0], picks):
-        ax.bar([str(a) for a in angles], first_len[i], color="tab:blue")
-        ax.axhline(0, color="k", lw=0.6)
-        ax.set(title=f"sample {i + 1}: initial errors", xlabel="desired angle (deg)", ylabel="angle error (deg)")
+    first_len, first_reach = err[:, :n_angles], reach[:, :n_angles]
+    picks = sorted({min(1, len(records) - 1), min(49, len(records) - 1), min(99, len(records) - 1)})
+    colours = ("tab:blue", "tab:red", "tab:green")
+    fig, axes = plt.subplots(2, 4, figsize=(14, 6), squeeze=False)
+    for k, ax in enumerate(axes.flat[:n_angles]):
+        for i, colour in zip(picks, colours):
+            trace = records[i].get("trace_angle_error_deg", [[v] for v in err[i]])[k]
+            style = "-" if first_reach[i, k] else ":"
+            ax.plot(np.abs(trace), style, marker="o", ms=3, color=colour, label=f"sample {i + 1}")
+        ax.axhline(1.0, color="0.6", lw=0.6)
+        ax.set(title=f"{angles[k]} deg", xlabel="iteration", ylabel="|angle error| (deg)")
+    axes.flat[0].legend(fontsize=7)
+    title = f"Figure 4: refinement (eq 12) of three samples (dotted: end out of reach). {PAPER_FIGURES}"
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(out_dir / "fig4_initial_errors.png", dpi=110)
     plt.close(fig)
@@ -81,27 +119,33 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
     fig, axes = plt.subplots(2, 4, figsize=(14, 6), sharex=True, squeeze=False)
     x = np.arange(1, len(records) + 1)
     for k, ax in enumerate(axes.flat[:n_angles]):
-        ax.plot(x, np.abs(first_len[:, k]), ".", color="0.55", ms=3)
-        ax.plot(x, _moving_average(np.abs(first_len[:, k])), color="k", lw=1.2)
+        ok = first_reach[:, k]
+        ax.plot(x[ok], np.abs(first_len[ok, k]), ".", color="0.55", ms=3)
+        ax.plot(x[~ok], np.abs(first_len[~ok, k]), "x", color="0.8", ms=3)
+        ax.plot(x[ok], _moving_average(np.abs(first_len[ok, k])), color="k", lw=1.2)
         ax.set(title=f"{angles[k]} deg", xlabel="sample", ylabel="|initial error| (deg)")
+    fig.suptitle("Figure 5: initial error per angle, reachable lines (x: out of reach, not averaged)", fontsize=9)
     fig.tight_layout()
     fig.savefig(out_dir / "fig5_errors_per_angle.png", dpi=110)
     plt.close(fig)
 
-    mean = np.abs(err).mean(axis=1)
+    mean_ok = np.array([np.abs(e[m]).mean() if m.any() else np.nan for e, m in zip(err, reach)])
+    mean_all = np.abs(err).mean(axis=1)
     how = np.array([r["estimate"] for r in records])
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig, ax = plt.subplots(figsize=(7.5, 3.8))
     for label, colour in (("nearest", "tab:blue"), ("idw", "tab:red"), ("ga", "k")):
         m = how == label
-        ax.plot(x[m], mean[m], "o", ms=3.5, color=colour, label=label)
-    ax.plot(x, _moving_average(mean), color="k", lw=1.2, label="moving average")
+        ax.plot(x[m], mean_ok[m], "o", ms=3.5, color=colour, label=label)
+    ax.plot(x, _moving_average(mean_ok), color="k", lw=1.2, label="moving average, reachable lines")
+    ax.plot(x, _moving_average(mean_all), color="k", lw=0.8, ls="--", label="moving average, all lines")
     ax.set(
         xlabel="sample",
         ylabel="mean |initial angle error| (deg)",
         yscale="log",
-        title="initial error of the estimate, all lines",
+        title=f"Figure 6: mean initial error, reachable lines of all lengths\n{PAPER_FIGURES}",
     )
-    ax.legend()
+    ax.title.set_fontsize(8)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out_dir / "fig6_mean_error.png", dpi=110)
     plt.close(fig)

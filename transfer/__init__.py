@@ -10,6 +10,7 @@ from transfer.acquisition import (
     LineProblem,
     acquire_line,
     alpha_bounds,
+    default_starts,
     ik_guess,
     pick_final,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "SOMConfig",
     "acquire_line",
     "alpha_bounds",
+    "default_starts",
     "angle_idw",
     "enclosing_triangle",
     "idw",

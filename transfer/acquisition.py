@@ -2,7 +2,7 @@
 
 One generation is one batched rollout of the whole population (`StrokeSimulator.run`). The objectives
 are f1, f2 of eq 9; a stroke that reaches a joint limit gets f1 = f2 = PENALTY (envs.measure). With the
-straight-line action (NaoDrawLine-v1: alphas and bend betas, `GAConfig(action_dim=4)`) a third objective
+straight-line action (NaoDrawLine-v1: alphas, rho and delta, `GAConfig(action_dim=4)`) a third objective
 f3 = straightness / 100 (mm, the unit of f2) asks for the line to be straight as well.
 """
 
@@ -21,9 +21,10 @@ from pymoo.termination.default import DefaultMultiObjectiveTermination
 
 import cpg
 from assets.errors import CpgdrawError
+from envs.episode import action_bounds
 from envs.kinematics import planar_ik
 from envs.measure import PENALTY
-from envs.simulator import StrokeSimulator
+from envs.simulator import ALPHA_MAX, StrokeSimulator
 
 ACQUISITION_FORMAT = "cpgdraw.acquisition"
 
@@ -41,6 +42,15 @@ def load_acquisition(path) -> dict:
 
 # the sheet centre and one near a corner (every 25 mm line from it stays in reach); the first is sample 1
 DEFAULT_STARTS_MM = ((30.0, 30.0), (15.0, 45.0))
+
+
+def default_starts(sheet_mm) -> tuple[tuple[float, float], ...]:
+    """Acquisition starts of a sheet: the 60 x 60 mm sheet's DEFAULT_STARTS_MM; any other sheet its centre and
+    the point halfway from it to the near-left corner's 10 mm margin (sample 1 is the first)."""
+    w, h = (float(v) for v in sheet_mm)
+    if (w, h) == (60.0, 60.0):
+        return DEFAULT_STARTS_MM
+    return ((w / 2, h / 2), ((w / 2 + 10.0) / 2, (h / 2 + 10.0) / 2))
 
 
 @dataclass(frozen=True)
@@ -61,9 +71,18 @@ class GAConfig:
     goal_length_mm: float = 0.25
     max_line_mm: float = 40.0
     ik_seeded: bool = True
-    action_dim: int = 2  # 2: the paper's alphas (NaoDrawLine-v0); 4: + the bend betas (v1), and objective f3
+    ik_bounds: bool = True  # |alpha*| bounded by what inverse kinematics says lines need (else ALPHA_MAX)
+    stop_at_goal: bool = True  # stop as soon as a line is within the goal (MATLAB's gamultiobj has no such stop)
+    stall_generations: int = 50  # pymoo's convergence test looks back this many generations
+    action_dim: int = 2  # 2: the paper's alphas (NaoDrawLine-v0); 4: + rho and delta (v1), and objective f3
     goal_straight_mm: float = 0.1  # v1: GoalReached also needs the ink within this of its chord
-    beta_bound: float = 0.06  # v1: |beta*| searched; the straightest lines need <= 0.04
+
+    @classmethod
+    def paper(cls) -> GAConfig:
+        """MATLAB gamultiobj's defaults as the paper ran them: a random initial population, no IK bounds,
+        population 50, crossover fraction 0.8, Pareto fraction 0.35, up to 400 generations, stall 100
+        generations at a tolerance of 1e-4, no early stop at a goal."""
+        return cls(max_generations=400, ik_seeded=False, ik_bounds=False, stop_at_goal=False, stall_generations=100)
 
     def __post_init__(self):
         if self.action_dim not in (2, 4):
@@ -119,7 +138,7 @@ def alpha_bounds(sim: StrokeSimulator, max_line_mm: float = 40.0, margin: float 
 
 
 class LineProblem(Problem):
-    """Variables (alpha*_SR, alpha*_ER) and objectives (f1, f2), or with a bound of 4 (v1: + the bend betas)
+    """Variables (alpha*_SR, alpha*_ER) and objectives (f1, f2), or with a bound of 4 (v1: + rho and delta)
     also f3 = straightness / 100; vectorised over the population."""
 
     def __init__(self, sim: StrokeSimulator, start_mm, angle_deg: float, length_mm: float, bound: np.ndarray):
@@ -146,7 +165,7 @@ class Acquired:
     start_mm: tuple[float, float]
     angle_deg: float
     length_mm: float
-    alpha_star: tuple[float, ...]  # the action: 2 alphas (v0) or alphas and betas (v1)
+    alpha_star: tuple[float, ...]  # the action: 2 alphas (v0) or alphas, rho and delta (v1)
     pareto: list[list[float]]  # [action..., f1, f2(, f3)] per kept front member
     evaluations: int
     generations: int
@@ -170,8 +189,10 @@ def termination(config: GAConfig) -> Termination:
     goal = [config.goal_angle_deg / 180.0, config.goal_length_mm / 100.0]  # eq 9 units
     if config.action_dim == 4:
         goal.append(config.goal_straight_mm / 100.0)
-    converged = DefaultMultiObjectiveTermination(ftol=1e-4, n_max_gen=config.max_generations)
-    return TerminateIfAny(GoalReached(np.array(goal)), converged)
+    converged = DefaultMultiObjectiveTermination(
+        ftol=1e-4, period=config.stall_generations, n_max_gen=config.max_generations
+    )
+    return TerminateIfAny(GoalReached(np.array(goal)), converged) if config.stop_at_goal else converged
 
 
 def pick_final(F: np.ndarray) -> int:
@@ -186,9 +207,9 @@ def acquire_line(
     if length_mm <= 0 or length_mm > config.max_line_mm:
         raise CpgdrawError(f"length_mm must be in (0, {config.max_line_mm}] mm, got {length_mm}")
     t0 = time.perf_counter()
-    bound = alpha_bounds(sim, config.max_line_mm)
+    bound = alpha_bounds(sim, config.max_line_mm) if config.ik_bounds else np.full(2, ALPHA_MAX)
     if config.action_dim == 4:
-        bound = np.concatenate([bound, [config.beta_bound] * 2])
+        bound = np.concatenate([bound, action_bounds(4)[2:]])
     problem = LineProblem(sim, start_mm, angle_deg, length_mm, bound)
     guess = ik_guess(sim, problem.q_start, start_mm, angle_deg, length_mm)
     sampling = initial_population(problem, guess, config, np.random.default_rng(seed))
