@@ -259,10 +259,13 @@ def draw_figure(
 
 def _pieces(a, b, controller: str, cmap: CoordinationMap, sheet_mm, config: DrawConfig) -> list:
     """The strokes of one line: itself, or equal pieces when a v1 map cannot draw it straight in one action."""
+    length = float(np.linalg.norm(b - a))
     if controller != "cpg" or config.pieces_if_not_straight <= 1:
         return [(a, b)]
+    if length / config.pieces_if_not_straight < config.min_stroke_mm:  # pieces too short to draw: bent, in one
+        return [(a, b)]
     angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
-    if cmap.straight_in_one(to_frame(a, sheet_mm, cmap.sheet_mm), angle, float(np.linalg.norm(b - a))):
+    if cmap.straight_in_one(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length):
         return [(a, b)]
     cuts = np.linspace(0.0, 1.0, config.pieces_if_not_straight + 1)
     return [(a + (b - a) * s, a + (b - a) * t) for s, t in zip(cuts[:-1], cuts[1:])]

@@ -173,7 +173,8 @@ def _draw(sub) -> None:
     p = sub.add_parser(
         "draw",
         help="copy a figure: perceive its lines and draw each with one CPG stroke",
-        epilog="Limits: the sheet the map and calibration learned (60 x 60 mm shipped; --fit scales a larger "
+        epilog="Limits: the sheet the map and calibration learned (60 x 60 and 140 x 40 mm shipped; --fit scales "
+        "a larger "
         "figure into it); a picture must have the sheet's aspect ratio; lines under 5 mm are skipped and lines over "
         "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off.",
     )
