@@ -69,6 +69,11 @@ def joint_offsets(
     if not np.all(np.isfinite(alpha_star)):
         raise CpgdrawError("alpha_star must be finite")
     v_plus, v_minus = rg_response(times, pattern, config.rg)
+    return _offsets(alpha_star, v_plus, v_minus, config)
+
+
+def _offsets(alpha_star: np.ndarray, v_plus: np.ndarray, v_minus: np.ndarray, config: CPGConfig) -> np.ndarray:
+    """g (MN_F - MN_E) (eqs 6-8) from the potentials of the cells receiving +I and -I, (T,) or (n, T)."""
     positive = (alpha_star >= 0.0)[:, None]
     v_flexor = np.where(positive, v_plus, v_minus)  # the flexor gets +I when alpha* > 0 (eq 8)
     v_extensor = np.where(positive, v_minus, v_plus)
@@ -101,11 +106,7 @@ def retimed_offsets(
         horizon = np.ceil(local.max() + 1e-9)  # whole seconds, so that few grids enter the RG cache
         fine = np.arange(0.0, horizon + TIMING_STEP_S / 2, TIMING_STEP_S)
         v_plus, v_minus = (np.interp(local, fine, v) for v in rg_response(fine, pattern, config.rg))
-        positive = (alpha_star[warped] >= 0.0)[:, None]
-        slope = np.abs(alpha_star[warped])[:, None]
-        mn_f = motor_neuron(pattern_formation(slope, np.where(positive, v_plus, v_minus), config.theta), config)
-        mn_e = motor_neuron(pattern_formation(slope, np.where(positive, v_minus, v_plus), config.theta), config)
-        out[warped] = config.gain * (mn_f - mn_e)
+        out[warped] = _offsets(alpha_star[warped], v_plus, v_minus, config)
     return out
 
 

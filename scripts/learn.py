@@ -24,7 +24,7 @@ from transfer.som import SOMConfig
 
 def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple[np.ndarray, np.ndarray, str]:
     """Sample 1: the GA's alphas at the acquisition start, from a file; lines it lacks are run by the GA."""
-    FIRST_START = default_starts(learner.executor.sheet_mm)[0]  # sample 1: the acquisition's first start
+    first_start = list(default_starts(learner.executor.sheet_mm)[0])  # sample 1: the first acquisition start
     targets = [(float(a), float(length)) for a, length in learner.targets]
     by_target: dict = {}
     if acquisition is not None:
@@ -33,15 +33,15 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
         by_target = {
             (e["angle_deg"], e["length_mm"]): e["alpha_star"]
             for e in entries
-            if isinstance(e, dict) and e.get("start_mm") == list(FIRST_START)
+            if isinstance(e, dict) and e.get("start_mm") == first_start
         }
         if not by_target:
-            raise CpgdrawError(f"{acquisition} lacks lines from {FIRST_START}; run `cpgdraw acquire`")
+            raise CpgdrawError(f"{acquisition} lacks lines from {first_start}; run `cpgdraw acquire`")
     missing = [t for t in targets if t not in by_target]
     for i, (a, length) in enumerate(tqdm(missing, desc="GA for sample 1", unit="line", disable=not missing)):
-        line = acquire_line(learner.executor.sim, FIRST_START, a, length, GAConfig(), seed=seed + i)
+        line = acquire_line(learner.executor.sim, first_start, a, length, GAConfig(), seed=seed + i)
         by_target[(a, length)] = line.alpha_star
-    return np.array(FIRST_START), np.array([by_target[t] for t in targets]), "ga"
+    return np.array(first_start), np.array([by_target[t] for t in targets]), "ga"
 
 
 def run_learn(args: argparse.Namespace) -> int:
