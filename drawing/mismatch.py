@@ -22,6 +22,7 @@ from drawing.calibrate import calibrate
 from drawing.figure import draw_figure
 from drawing.identify import ArmModel, identify_arm
 from drawing.model_free import CameraExecutor
+from drawing.shipped import default_map
 from drawing.sim_robot import SimRobot
 from envs.measure import PAPER_ANGLES_DEG
 from envs.robot_spec import RobotSpec
@@ -119,6 +120,8 @@ def draw_letters(spec: RobotSpec, controller: str, learned: Learned | None, lett
             options.update(controller="ik", ik_model=learned.arm)
         elif controller == "cpg_learned":
             options.update(cmap=learned.cmap, calibration=learned.calibration)
+        else:  # cpg_nominal: the nominal NAO's map of the same method and env the variant learns (v0 angle+length)
+            options.update(cmap=default_map((60.0, 60.0), "angle+length"))
         drawing = draw_figure(render_pattern(true), (60.0, 60.0), **options)
         drawing.robot.close()
         m = drawing.metrics_vs_figure
