@@ -99,7 +99,7 @@ def learn_into(args: argparse.Namespace, config: LearnConfig, out: Path, work: P
     learner.coordination_map(meta).save(work / "map.json")
     write_json(work / "learning.json", {**meta, "seconds": seconds, "records": learner.records})
     write_json(checkpoint, learner.state())
-    plot_learning(learner.records, work)
+    plot_learning(learner.records, work, learner.config.angles_deg)
     summarise(learner.records, seconds)
     print(f"wrote {out / 'map.json'}, {out / 'learning.json'} and fig4/5/6 PNGs in {out}")
 

@@ -70,6 +70,7 @@ def learning_figures(records: list[dict], n_angles: int = 8) -> dict:
     (the paper's one length) and of all lengths, at samples 2, 50 and 100 (or the last)."""
     err = np.abs(np.array([r["initial_angle_error_deg"] for r in records], dtype=float))
     reach = np.array([r.get("reachable", [True] * err.shape[1]) for r in records], dtype=bool)
+    n_angles = min(n_angles, err.shape[1])
     first = err[:, :n_angles]
     out = {"samples": len(records)}
     for s in (2, 50, 100):
@@ -97,11 +98,13 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
     out_dir = Path(out_dir)
     err = np.array([r["initial_angle_error_deg"] for r in records])  # (samples, lines)
     reach = np.array([r.get("reachable", [True] * err.shape[1]) for r in records], dtype=bool)
+    angles = tuple(angles)[: err.shape[1]]
     n_angles = len(angles)
     first_len, first_reach = err[:, :n_angles], reach[:, :n_angles]
     picks = sorted({min(1, len(records) - 1), min(49, len(records) - 1), min(99, len(records) - 1)})
     colours = ("tab:blue", "tab:red", "tab:green")
-    fig, axes = plt.subplots(2, 4, figsize=(14, 6), squeeze=False)
+    rows, cols = (n_angles + 3) // 4, min(4, n_angles)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.5 * cols, 3 * rows), squeeze=False)
     for k, ax in enumerate(axes.flat[:n_angles]):
         for i, colour in zip(picks, colours):
             trace = records[i].get("trace_angle_error_deg", [[v] for v in err[i]])[k]
@@ -116,7 +119,7 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
     fig.savefig(out_dir / "fig4_initial_errors.png", dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(2, 4, figsize=(14, 6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.5 * cols, 3 * rows), sharex=True, squeeze=False)
     x = np.arange(1, len(records) + 1)
     for k, ax in enumerate(axes.flat[:n_angles]):
         ok = first_reach[:, k]

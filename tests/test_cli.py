@@ -231,8 +231,8 @@ def test_every_command_has_help(capsys):
 
     from scripts.cli import build_parser
 
-    commands = ("acquire", "learn", "calibrate", "perceive", "draw", "bench", "figures", "demo", "mismatch", "study",
-                "serve-naoqi")  # fmt: skip
+    commands = ("acquire", "learn", "calibrate", "perceive", "draw", "write", "bench", "figures", "demo", "mismatch",
+                "study", "serve-naoqi")  # fmt: skip
     for command in commands:
         with pytest.raises(SystemExit) as done:
             build_parser().parse_args([command, "--help"])

@@ -76,3 +76,23 @@ def test_write_cli_tiny(tmp_path):
     assert (tmp_path / "w" / "drawing.mp4").exists()
     r = cpgdraw("write", "HELLO", "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "no straight-line glyph for 'O'" in r.stderr and not (tmp_path / "bad").exists()
+
+
+def test_learn_and_acquire_on_the_wide_sheet_tiny(tmp_path):
+    r = cpgdraw(
+        "learn", "--sheet-mm", "140", "40", "--som-grid", "3", "13", "--angles", "0", "180", "--lengths", "15",
+        "--samples", "2", "--acquisition", "none", "--quiet", "--out", str(tmp_path / "l"),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "l" / "map.json").read_text())
+    assert doc["sheet_mm"] == [140.0, 40.0] and doc["grid_shape"] == [3, 13]
+    records = json.loads((tmp_path / "l" / "learning.json").read_text())["records"]
+    assert records[0]["start_mm"] == [70.0, 20.0]  # sample 1 at the sheet's centre
+    assert all(len(t) == 1 + n for t, n in zip(records[1]["trace_angle_error_deg"], records[1]["trials"]))
+    r = cpgdraw(
+        "acquire", "--paper", "--sheet-mm", "140", "40", "--angles", "0", "--lengths", "15", "--max-generations", "3",
+        "--quiet", "--out", str(tmp_path / "a"),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    acq = json.loads((tmp_path / "a" / "acquisition.json").read_text())
+    assert acq["ga"]["ik_seeded"] is False and acq["entries"][0]["start_mm"] == [70.0, 20.0]
