@@ -99,8 +99,9 @@ def retimed_offsets(
     alpha_star, onset_s, time_scale = (
         np.asarray(v, dtype=float).reshape(-1) for v in (alpha_star, onset_s, time_scale)
     )
-    out = joint_offsets(alpha_star, times, pattern, config)
     warped = (onset_s != 0.0) | (time_scale != 1.0)
+    out = np.empty((len(alpha_star), len(times)))
+    out[~warped] = joint_offsets(alpha_star[~warped], times, pattern, config)  # each row computed once
     if warped.any():
         local = np.maximum(times[None, :] - onset_s[warped, None], 0.0) / time_scale[warped, None]
         horizon = np.ceil(local.max() + 1e-9)  # whole seconds, so that few grids enter the RG cache
