@@ -14,17 +14,20 @@ import numpy as np
 from assets.errors import CpgdrawError
 from drawing.film import FilmConfig
 from drawing.ik_baseline import ik_line
-from drawing.robot import REST_RAD, CPGAction, Robot, look
+from drawing.robot import REST_RAD, CPGAction, CPGArcAction, Robot, look
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
+from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
 from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
 from envs.measure import wrap_deg
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
-from perception import Line, Perception, check_lines, perceive, perceive_pattern
+from perception import Arc, Line, Perception, check_lines, perceive, perceive_pattern, primitive_segments
 from perception.calibration import Calibration
 from perception.evaluate import drawing_metrics
 from perception.images import check_aspect
+from perception.primitives import arc_as_chords
 from perception.stroke_meter import StrokeMeter
+from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
 
 CONTROLLERS = ("cpg", "ik")
@@ -38,6 +41,10 @@ class DrawConfig:
     # a v1 map's line that one action cannot draw straight (a joint would have to move out and back) is
     # drawn as this many equal strokes, each straight in one action; 1: drawn in one, bent
     pieces_if_not_straight: int = 2
+    # "arcs": each perceived arc is one NaoDrawArc-v0 stroke; "lines": arcs drawn as polylines of straight
+    # CPG strokes of about chord_mm each (the comparison; what cpgdraw did before arcs)
+    curves: str = "arcs"
+    chord_mm: float = 6.0
 
 
 @dataclass
@@ -65,6 +72,7 @@ class Drawing:
         d = {
             "sheet_mm": list(self.sheet_mm),
             "lines_detected": [ln.to_dict() for ln in self.lines],
+            "arcs_detected": [a.to_dict() for a in self.perception.arcs],
             "strokes": self.strokes,
             "metrics": self.metrics,
             "timing_s": self.timing_s,
@@ -100,9 +108,9 @@ def to_frame(p_mm, from_sheet, to_sheet) -> np.ndarray:
     return np.asarray(p_mm, float) + (np.subtract(to_sheet, from_sheet) / 2.0)
 
 
-def order_strokes(lines: list[Line], start_mm) -> list[tuple[int, np.ndarray, np.ndarray]]:
-    """Greedy tour: the next line is the one with an end nearest the pen; it is drawn from that end.
-    Returns (line index, from, to) per line."""
+def order_strokes(lines: list, start_mm) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """Greedy tour over lines and arcs: the next is the one with an end nearest the pen; it is drawn from
+    that end. Returns (index, from, to) per primitive (an arc drawn from its end runs reversed)."""
     todo = list(range(len(lines)))
     pen, order = np.asarray(start_mm, float), []
     while todo:
@@ -119,6 +127,13 @@ def order_strokes(lines: list[Line], start_mm) -> list[tuple[int, np.ndarray, np
         pen = np.array(b)
         todo.remove(i)
     return order
+
+
+def oriented(p, a: np.ndarray):
+    """An arc that runs from point a (itself or reversed); a line as it is."""
+    if isinstance(p, Arc) and np.linalg.norm(p.start_mm - a) > np.linalg.norm(p.end_mm - a):
+        return p.reversed()
+    return p
 
 
 def mean_squared_jerk(tip_mm, dt: float) -> float:
@@ -149,6 +164,19 @@ def _see(robot: Robot, image, photo: bool, sheet_mm) -> tuple[np.ndarray, Percep
     return camera, perceive(camera, sheet_mm)
 
 
+def _given(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarray, Perception]:
+    """Primitives handed over (an SVG's): rendered on the sheet for the film, a Perception without camera."""
+    from perception.patterns import render_primitives
+
+    picture = render_primitives(primitives, sheet_mm)
+    if hasattr(robot, "place_figure"):
+        robot.place_figure(picture)
+    lines = [p for p in primitives if isinstance(p, Line)]
+    arcs = [p for p in primitives if isinstance(p, Arc)]
+    empty = np.zeros(picture.shape[:2], bool)
+    return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
+
+
 def draw_figure(
     image: np.ndarray | None,
     sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM,
@@ -162,6 +190,8 @@ def draw_figure(
     fit: bool = False,
     figure_lines: np.ndarray | None = None,
     ik_model=None,
+    arc_map: ArcMap | None = None,
+    primitives: list | None = None,
     config: DrawConfig = DrawConfig(),
 ) -> Drawing:
     """Copy a figure made of straight lines, one CPG action per line (controller "ik": the IK baseline).
@@ -173,7 +203,13 @@ def draw_figure(
     figure_lines (n, 2, 2) mm, when the true figure is known: metrics_vs_figure.
     ik_model: the IK drawer's kinematic model (anything with `joints_for(p_mm)`, e.g. drawing.identify's
     ArmModel); it then places the starts too. Default: the nominal model, starts from the calibration.
+    arc_map: plans each perceived arc as one NaoDrawArc-v0 stroke (default: the shipped one); with
+    config.curves = "lines" or the IK controller, arcs are drawn as polylines of straight strokes.
+    primitives: lines and arcs in sheet mm given directly (an SVG's): no perception; image must be None
+    (the figure is rendered onto the sheet for the film).
     """
+    if config.curves not in ("arcs", "lines"):
+        raise CpgdrawError(f"curves must be 'arcs' or 'lines', got {config.curves!r}")
     if controller not in CONTROLLERS:
         raise CpgdrawError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
     timing, warnings, t_all = {}, [], time.perf_counter()
@@ -192,7 +228,10 @@ def draw_figure(
         raise CpgdrawError(f"the robot's sheet is {robot.sheet_mm} mm, the figure's {sheet_mm} mm")
     try:
         t0 = time.perf_counter()
-        camera, seen = _see(robot, image, photo, sheet_mm)
+        if primitives is not None:
+            camera, seen = _given(robot, primitives, sheet_mm)
+        else:
+            camera, seen = _see(robot, image, photo, sheet_mm)
         check_lines(seen, sheet_mm)
         meter = _camera_meter(robot, camera, image is None and not photo)
         timing["perceive"] = time.perf_counter() - t0
@@ -200,7 +239,17 @@ def draw_figure(
         model = ik_model or nominal
         strokes, timing["plan"], timing["simulate"] = [], 0.0, 0.0
         # the tour starts where the authors' home posture puts the pen (nominal kinematics: only an order)
-        for i, a, b in order_strokes(seen.lines, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
+        as_arcs = controller == "cpg" and config.curves == "arcs"
+        if as_arcs and seen.arcs:
+            arc_map = arc_map or ArcMap.load_default()
+        chords = [] if as_arcs else [c for arc in seen.arcs for c in arc_as_chords(arc, config.chord_mm)]
+        primitives = [*seen.lines, *chords, *(seen.arcs if as_arcs else [])]
+        for i, a, b in order_strokes(primitives, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
+            if isinstance(primitives[i], Arc):
+                arc = oriented(primitives[i], a)
+                stroke = _draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing)
+                strokes.append({"line": i, **stroke})
+                continue
             length = float(np.linalg.norm(b - a))
             if length < config.min_stroke_mm:
                 warnings.append(
@@ -235,7 +284,7 @@ def draw_figure(
             robot.close()
         raise
     ink = np.concatenate([np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]) if strokes else np.zeros((0, 2))
-    detected = np.array([[ln.start_mm, ln.end_mm] for ln in seen.lines])
+    detected = primitive_segments([*seen.lines, *seen.arcs])
     film = getattr(robot, "film", None)
     drawing = Drawing(
         sheet_mm=sheet_mm,
@@ -310,6 +359,39 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
         "plan_s": plan_s,
         "jerk_m2_s6": seen["jerk_m2_s6"],
     }
+
+
+def _draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing) -> dict:
+    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action."""
+    t0 = time.perf_counter()
+
+    def joints_for(p_mm):
+        return cal.joints_for(to_frame(p_mm, sheet_mm, cal_sheet), extrapolate=True)
+
+    start = np.asarray(arc.start_mm, float)
+    q_start = joints_for(start)
+    alphas = arc_map.plan(to_frame(start, sheet_mm, arc_map.sheet_mm), arc.target(), joints_for, params=None)
+    program = CPGArcAction(tuple(float(v) for v in alphas), arc_map.program)
+    plan_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    robot.pen_up()
+    robot.move_to(np.clip(q_start, ROLL_LOW, ROLL_HIGH))
+    robot.pen_down()
+    log = robot.stroke(program)
+    timing["simulate"] += time.perf_counter() - t0
+    timing["plan"] += plan_s
+    truth = getattr(robot, "last_stroke", None)
+    trace = np.asarray(truth["trace_mm"], float).reshape(-1, 2) if truth is not None else np.zeros((0, 2))
+    target = arc.points(400)
+    out = {"kind": "arc", "arc": arc.to_dict(), "alphas": list(program.alphas), "start_joint_rad": q_start.tolist(),
+           "trace_mm": trace.tolist(), "commands": log.commands, "plan_s": plan_s,
+           "joint_limit_hit": bool(truth["joint_limit_hit"]) if truth is not None else False}  # fmt: skip
+    if len(trace) >= 3:
+        centre, radius = fit_circle(trace)
+        dt = robot.sim.model.opt.timestep
+        out.update(centre_mm=centre.tolist(), radius_mm=radius, sweep_deg=swept_deg(trace, centre),
+                   chamfer_mm=chamfer_mm(trace, target), jerk_m2_s6=mean_squared_jerk(trace, dt))  # fmt: skip
+    return out
 
 
 def _end_error_mm(stroke: dict) -> float:

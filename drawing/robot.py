@@ -103,7 +103,34 @@ class JointTrajectory:
         return np.where((k >= 0)[:, None], held, np.asarray(q_start, float)[None])
 
 
-MotorProgram = CPGAction | JointTrajectory
+@dataclass(frozen=True)
+class CPGArcAction:
+    """One curved-stroke action (NaoDrawArc-v0, `cpg.arc`): the signed alphas of each joint's plateau chain
+    and quiescent bend chains, interleaved by joint. One command."""
+
+    alphas: tuple[float, ...]
+    program: cpg.ArcProgram = field(default_factory=cpg.ArcProgram)
+
+    def __post_init__(self):
+        a = np.asarray(self.alphas, dtype=float)
+        if a.shape != (self.program.action_dim,) or not np.all(np.isfinite(a)):
+            raise CpgdrawError(f"an arc action has {self.program.action_dim} finite alphas, got {np.shape(a)}")
+
+    @property
+    def duration_s(self) -> float:
+        return self.program.duration_s
+
+    @property
+    def commands(self) -> int:
+        return 1
+
+    def targets(self, q_start: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Joint targets (len(times), 2) rad: q_start plus the sum of each joint's chains."""
+        q = np.asarray(q_start, float)[None]
+        return cpg.arc_targets(np.asarray(self.alphas, float)[None], q, times, self.program)[0]
+
+
+MotorProgram = CPGAction | CPGArcAction | JointTrajectory
 
 
 @dataclass(frozen=True)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 
 from assets.errors import CpgdrawError
 from drawing.film import Film, FilmConfig
 from drawing.robot import MotorProgram, StrokeLog, check_joint_angles
-from envs.episode import batch_info, row_info
+from envs.episode import MAX_DURATION_S, batch_info, row_info
 from envs.render import SceneRenderer
 from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
@@ -56,6 +58,7 @@ class SimRobot:
         self._camera: SceneRenderer | None = None
         self._camera_painted = 0
         self.last_stroke: dict | None = None
+        self._other_sims: dict[float, StrokeSimulator] = {}
 
     # -- Robot ----------------------------------------------------------------------------------------
     @property
@@ -92,13 +95,9 @@ class SimRobot:
     def stroke(self, program: MotorProgram) -> StrokeLog:
         if not self.pen_is_down:
             raise CpgdrawError("put the pen down (pen_down) before a stroke")
-        if abs(program.duration_s - self.sim.config.duration_s) > 1e-9:
-            raise CpgdrawError(
-                f"this robot runs strokes of {self.sim.config.duration_s:g} s, "
-                f"got a program of {program.duration_s:g} s"
-            )
-        targets = program.targets(self._q, self.sim.times)
-        batch = self.sim.run_targets(self._state[None], targets[None], record=True)
+        sim = self._simulator_for(program.duration_s)
+        targets = program.targets(self._q, sim.times)
+        batch = sim.run_targets(self._state[None], targets[None], record=True)
         self.last_stroke = row_info(batch_info(batch, np.full((1, 2), np.nan)), 0)
         if self.film:
             self.film.stroke(batch.states[0], batch.tip_mm[0], batch.inked[0])
@@ -107,7 +106,19 @@ class SimRobot:
         self._state[0] = 0.0
         self._q = np.clip(targets[-1], self.sim.physics.ctrl_low, self.sim.physics.ctrl_high)
         self._q_sensed = batch.final_qroll[0].copy()
-        return StrokeLog(program.commands, self.sim.config.duration_s)
+        return StrokeLog(program.commands, sim.config.duration_s)
+
+    def _simulator_for(self, duration_s: float) -> StrokeSimulator:
+        """The simulator of strokes of this duration (lines 1 s, arcs longer): same model, same robot."""
+        if not (np.isfinite(duration_s) and 0 < duration_s <= MAX_DURATION_S):
+            raise CpgdrawError(f"a stroke lasts (0, {MAX_DURATION_S:g}] s, got a program of {duration_s:g} s")
+        if abs(duration_s - self.sim.config.duration_s) < 1e-9:
+            return self.sim
+        key = round(duration_s, 6)
+        if key not in self._other_sims:
+            config = dataclasses.replace(self.sim.config, duration_s=duration_s)
+            self._other_sims[key] = StrokeSimulator(self.sim.sheet, config, nthread=1, robot=self.sim.robot)
+        return self._other_sims[key]
 
     def joint_angles(self) -> np.ndarray:
         return self._q_sensed.copy()
@@ -176,6 +187,8 @@ class SimRobot:
         for r in self._renderers():
             r.close()
         self.sim.close()
+        for sim in self._other_sims.values():
+            sim.close()
 
 
 def camera_view(picture: np.ndarray | None, sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM) -> np.ndarray:

@@ -3,6 +3,7 @@
 import gymnasium as gym, envs
 env = gym.make("NaoDrawLine-v0")
 env1 = gym.make("NaoDrawLine-v1")  # + rho and delta, the joints' relative timing: straight lines
+arc = gym.make("NaoDrawArc-v0")  # one circular arc per action
 venv = gym.make_vec("NaoDrawLine-v0", num_envs=64, vectorization_mode="vector_entry_point")
 """
 
@@ -18,6 +19,7 @@ from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeC
 
 ENV_ID = "NaoDrawLine-v0"  # the paper's action: two signed alphas
 ENV_ID_V1 = "NaoDrawLine-v1"  # straight lines: two alphas, then rho and delta (the joints' relative timing)
+ARC_ENV_ID = "NaoDrawArc-v0"  # one circular arc: a plateau and 8 quiescent chains per joint
 
 _ENTRY_POINTS = {
     ENV_ID: ("envs.nao_draw_line_v0:NaoDrawLineEnv", "envs.vector:NaoDrawLineVectorEnv"),
@@ -28,6 +30,8 @@ warnings.filterwarnings("ignore", message=r".*NaoDrawLine-v0 is out of date", ca
 for _id, (_entry, _vector) in _ENTRY_POINTS.items():
     if _id not in gym.registry:
         gym.register(id=_id, entry_point=_entry, vector_entry_point=_vector)
+if ARC_ENV_ID not in gym.registry:
+    gym.register(id=ARC_ENV_ID, entry_point="envs.nao_draw_arc_v0:NaoDrawArcEnv")
 
 __all__ = [
     "ACTION_DIMS",

@@ -7,6 +7,7 @@ from typing import Any
 import gymnasium as gym
 import mujoco
 import numpy as np
+from gymnasium import spaces
 
 from assets.errors import CpgdrawError
 from envs.episode import (
@@ -143,7 +144,7 @@ class NaoDrawLineEnv(gym.Env):
         self.sheet = self.sim.sheet
         if camera not in CAMERAS:
             raise CpgdrawError(f"camera {camera!r} not in {CAMERAS}")
-        self.action_space, self.observation_space = make_spaces(self.ACTION_DIM)
+        self.action_space, self.observation_space = self._make_spaces()
         self._width, self._height = width, height
         self._renderer = None
         self._frames: list[np.ndarray] = []
@@ -154,6 +155,9 @@ class NaoDrawLineEnv(gym.Env):
         self._q_start = np.zeros(2)
         self._target = np.array([0.0, self.lengths_mm[0]])
         self._awaiting_step = False  # True between reset and the episode's one step
+
+    def _make_spaces(self) -> tuple[spaces.Box, spaces.Box]:
+        return make_spaces(self.ACTION_DIM)
 
     def __getstate__(self):  # the simulator's thread pool and GL context cannot be pickled: rebuild them
         return {"init_kwargs": self._init_kwargs}

@@ -6,8 +6,13 @@ Knows nothing of the CPG.
 from perception.lines import Line, LineConfig, make_line
 from perception.markers import find_markers, order_corners
 from perception.pipeline import Perception, check_lines, extract_lines, perceive, perceive_pattern
+from perception.primitives import Arc, ArcConfig, primitive_segments, split_path
 
 __all__ = [
+    "Arc",
+    "ArcConfig",
+    "primitive_segments",
+    "split_path",
     "Line",
     "LineConfig",
     "Perception",

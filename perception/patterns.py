@@ -152,3 +152,51 @@ def hard_photo(pattern: np.ndarray, sheet_mm, rng: np.random.Generator, size=(64
         far_edge=(0.45, 0.8),
         jpeg_quality=40,
     )
+
+
+# figures with curves, in mm on a 60 x 60 sheet (scaled to others by `curve_figure`): lines as
+# ((x0, y0), (x1, y1)), arcs as (centre, radius, start_deg, sweep_deg)
+CURVED_FIGURES: dict[str, list] = {
+    "O": [("arc", (30.0, 30.0), 14.0, 0.0, 360.0)],
+    "C": [("arc", (30.0, 30.0), 14.0, 45.0, 270.0)],
+    "S": [("arc", (30.0, 37.0), 7.0, 20.0, 250.0), ("arc", (30.0, 23.0), 7.0, 90.0, -250.0)],
+    "U": [("line", (18.0, 46.0), (18.0, 28.0)), ("arc", (30.0, 28.0), 12.0, 180.0, 180.0),
+          ("line", (42.0, 28.0), (42.0, 46.0))],
+    "D": [("line", (20.0, 16.0), (20.0, 44.0)), ("arc", (20.0, 30.0), 14.0, 90.0, -180.0)],
+    "8": [("arc", (30.0, 38.5), 8.5, 270.0, 360.0), ("arc", (30.0, 21.5), 8.5, 90.0, 360.0)],
+    "smiley": [("arc", (30.0, 30.0), 18.0, 0.0, 360.0), ("line", (23.5, 34.0), (23.5, 40.0)),
+               ("line", (36.5, 34.0), (36.5, 40.0)), ("arc", (30.0, 30.0), 10.0, 205.0, 130.0)],
+}  # fmt: skip
+
+
+def curve_figure(name: str, sheet_mm=(60.0, 60.0)) -> list:
+    """Primitives (perception.Line / Arc) of a built-in curved figure, scaled to the sheet's shorter side
+    and centred on it."""
+    from perception.primitives import Arc, make_line
+
+    if name not in CURVED_FIGURES:
+        raise CpgdrawError(f"unknown curved figure {name!r}; built in: {', '.join(CURVED_FIGURES)}")
+    w, h = (float(v) for v in sheet_mm)
+    k = min(w, h) / 60.0
+    off = np.array([w, h]) / 2 - 30.0 * k
+    out = []
+    for kind, *args in CURVED_FIGURES[name]:
+        if kind == "line":
+            out.append(make_line(np.array(args[0]) * k + off, np.array(args[1]) * k + off))
+        else:
+            c = np.array(args[0]) * k + off
+            out.append(Arc((float(c[0]), float(c[1])), args[1] * k, args[2], args[3]))
+    return out
+
+
+def render_primitives(prims, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, width_mm: float = 1.2) -> np.ndarray:
+    """A white RGB picture covering the sheet with lines and arcs drawn in black."""
+    from perception.primitives import primitive_points
+
+    w, h = int(round(sheet_mm[0] * px_per_mm)), int(round(sheet_mm[1] * px_per_mm))
+    img = np.full((h, w, 3), 255, np.uint8)
+    shift = 4
+    for p in prims:
+        pts = np.array([_to_px(q, sheet_mm, (w, h), shift) for q in primitive_points(p, 400)], np.int32)
+        cv2.polylines(img, [pts], False, (0, 0, 0), max(1, int(round(width_mm * px_per_mm))), cv2.LINE_AA, shift)
+    return img

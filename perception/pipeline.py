@@ -11,6 +11,7 @@ from perception.binarize import ink_mask
 from perception.homography import Rectifier, rectifier
 from perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
 from perception.markers import find_markers
+from perception.primitives import Arc, ArcConfig, split_path, tidy_lines
 from perception.skeleton import segments, skeletonize
 
 
@@ -24,6 +25,11 @@ class Perception:
     ink: np.ndarray
     skeleton: np.ndarray
     lines: list[Line] = field(default_factory=list)
+    arcs: list[Arc] = field(default_factory=list)
+
+    @property
+    def primitives(self) -> list:
+        return [*self.lines, *self.arcs]
 
 
 MAX_SHEET_MM = 400.0  # at 8 px/mm a 3200 px rectified sheet; larger ones cost minutes and gigabytes
@@ -43,8 +49,12 @@ def check_image(image_rgb) -> np.ndarray:
     return np.ascontiguousarray(image[..., :3])
 
 
-def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: LineConfig = LineConfig()) -> Perception:
-    """Markers -> homography (eq 13) -> rectified sheet -> ink -> thinning -> segments -> lines (eq 14)."""
+def perceive(
+    image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: LineConfig = LineConfig(),
+    arcs: ArcConfig | None = ArcConfig(),
+) -> Perception:
+    """Markers -> homography (eq 13) -> rectified sheet -> ink -> thinning -> segments -> lines (eq 14),
+    and circular arcs where a segment curves steadily (arcs=None: lines only, as the paper)."""
     image = check_image(image_rgb)
     w, h = (float(v) for v in sheet_mm)
     if not (0 < w <= MAX_SHEET_MM and 0 < h <= MAX_SHEET_MM):  # also refuses nan and inf
@@ -63,6 +73,14 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
     junctions_xy = junctions_rc[:, ::-1] if len(junctions_rc) else np.zeros((0, 2))
     spur = config.spur_mm * px_per_mm
     segs = [s for s in segs if not (len(s.pixels) < spur and -1 in s.end_nodes)]  # thinning's spurs at line ends
+    curved, found_arcs, curve_lines = [], [], []
+    for s in segs if arcs is not None else []:
+        prims = split_path(rect.pixel_to_mm(s.pixels[:, ::-1].astype(float)), s.closed, arcs)
+        if any(isinstance(p, Arc) for p in prims):
+            curved.append(s)
+            found_arcs += [p for p in prims if isinstance(p, Arc)]
+            curve_lines += [p for p in prims if not isinstance(p, Arc)]
+    segs = [s for s in segs if not any(s is c for c in curved)]
     pieces = [p for s in segs for p in segment_lines(s, junctions_xy, px_per_mm, config)]
     pieces = merge_collinear(pieces, px_per_mm, config)
     pieces = close_corners(pieces, config.merge_gap_mm * px_per_mm)
@@ -72,8 +90,12 @@ def perceive(image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: L
         line = make_line(a, b)
         if line.length_mm >= config.min_length_mm:
             lines.append(line)
+    if found_arcs:  # lines that only bridge two arcs go; pieces of one line on a curved path join
+        lines = tidy_lines(lines + curve_lines, found_arcs, arcs)
+        lines = [ln for ln in lines if ln.length_mm >= config.min_length_mm]
     lines.sort(key=lambda ln: (-ln.length_mm, ln.start_mm))
-    return Perception(markers, rect, sheet, ink, skel, lines)
+    found_arcs.sort(key=lambda a: (-a.length_mm, a.centre_mm))
+    return Perception(markers, rect, sheet, ink, skel, lines, found_arcs)
 
 
 def perceive_pattern(pattern_rgb, sheet_mm=(60.0, 60.0)) -> Perception:
@@ -89,8 +111,8 @@ EDGE_MM = 1.0  # a perceived end this close to the edge: the ink runs on past th
 
 def check_lines(p: Perception, sheet_mm) -> None:
     """No lines, or a line that runs to the sheet's edge (it leaves the sheet) -> CpgdrawError."""
-    if not p.lines:
-        raise CpgdrawError("no straight lines found on the sheet (is the figure dark on light paper?)")
+    if not p.lines and not p.arcs:
+        raise CpgdrawError("no lines or arcs found on the sheet (is the figure dark on light paper?)")
     w, h = sheet_mm
     for i, line in enumerate(p.lines):
         for x, y in (line.start_mm, line.end_mm):

@@ -169,6 +169,23 @@ def _perceive(sub) -> None:
     p.set_defaults(func=command("scripts.perceive", "run_perceive"))
 
 
+def _learn_arcs(sub) -> None:
+    from transfer.arc_learning import ArcLearnConfig
+
+    cfg = ArcLearnConfig()
+    p = sub.add_parser("learn-arcs", help="learn the arc coordination (NaoDrawArc-v0): GA at two starts, IDW transfer")
+    p.add_argument("--samples", type=positive_int, default=cfg.samples, help="sample starts after the two GA starts")
+    p.add_argument("--arcs", type=positive_int, default=cfg.arcs_per_start, help="training arcs drawn per start")
+    p.add_argument("--generations", type=positive_int, default=cfg.generations, help="NSGA-II generations")
+    p.add_argument("--population", type=positive_int, default=cfg.population, help="NSGA-II population")
+    p.add_argument("--refine-evals", type=positive_int, default=cfg.refine_evals, help="Nelder-Mead strokes sets")
+    p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
+    p.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
+    p.add_argument("--seed", type=int, default=0)
+    _run_folder(p, "learn-arcs")
+    p.set_defaults(func=command("scripts.learn_arcs", "run_learn_arcs"))
+
+
 def _draw(sub) -> None:
     p = sub.add_parser(
         "draw",
@@ -178,8 +195,17 @@ def _draw(sub) -> None:
         "figure into it); a picture must have the sheet's aspect ratio; lines under 5 mm are skipped and lines over "
         "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off.",
     )
-    p.add_argument("pattern", nargs="?", type=Path, default=None, help="PNG covering the sheet (the figure)")
-    p.add_argument("--figure", default=None, help="a built-in figure instead of a PNG (A, X, Y, Z, ...)")
+    p.add_argument(
+        "pattern", nargs="?", type=Path, default=None,
+        help="PNG covering the sheet (the figure), or an SVG whose viewBox covers it (paths read directly)",
+    )
+    p.add_argument(
+        "--figure", default=None, help="a built-in figure instead (A, X, Y, Z, ...; with curves: O C S U D 8 smiley)"
+    )
+    p.add_argument(
+        "--curves", choices=["arcs", "lines"], default="arcs",
+        help="an arc is one NaoDrawArc-v0 stroke, or a polyline of straight strokes (the comparison)",
+    )
     p.add_argument("--photo", type=Path, default=None, help="a camera photo of a sheet with its 4 blue markers")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument("--fit", action="store_true", help="scale a sheet too large for the arm into its reach")
@@ -314,7 +340,8 @@ def _naoqi(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_acquire, _learn, _calibrate, _perceive, _draw, _write, _mismatch, _study, _naoqi, _others):
+    commands = (_acquire, _learn, _learn_arcs, _calibrate, _perceive, _draw, _write, _mismatch, _study, _naoqi)
+    for add in (*commands, _others):
         add(sub)
     return parser
 

@@ -18,10 +18,13 @@ import numpy as np
 import assets
 from assets.errors import CpgdrawError
 from drawing import Drawing, FilmConfig, SimRobot, draw_figure
+from drawing.figure import DrawConfig
 from drawing.shipped import default_calibration, default_map
+from perception import primitive_segments
 from perception.calibration import Calibration
 from perception.images import read_image
-from perception.patterns import figure_lines, render_pattern
+from perception.patterns import CURVED_FIGURES, curve_figure, figure_lines, render_pattern, render_primitives
+from perception.svg import read_svg
 from scripts.runs import robot_spec
 from transfer.coordination_map import CoordinationMap
 
@@ -33,12 +36,20 @@ def load_map(path: Path | None, method: str, sheet_mm=(60.0, 60.0)) -> Coordinat
     return CoordinationMap.load(path) if path else default_map(sheet_mm, method)
 
 
+def figure_pattern(name: str, sheet_mm=(60.0, 60.0)) -> tuple[np.ndarray, np.ndarray]:
+    """A built-in figure's picture covering the sheet and its true strokes as segments (n, 2, 2) mm."""
+    if name in CURVED_FIGURES:
+        prims = curve_figure(name, sheet_mm)
+        return render_primitives(prims, sheet_mm), primitive_segments(prims)
+    true = figure_lines(name, sheet_mm)
+    return render_pattern(true, sheet_mm), true
+
+
 def figure_drawing(
     name: str, sheet_mm=(60.0, 60.0), *, film: FilmConfig | None = None, controller: str = "cpg", **kwargs
 ) -> Drawing:
-    """A built-in figure drawn and measured against its true lines (for demo, bench and figures)."""
-    true = figure_lines(name, sheet_mm)
-    pattern = render_pattern(true, sheet_mm)
+    """A built-in figure (lines or curves) drawn and measured against its true strokes (demo, bench, figures)."""
+    pattern, true = figure_pattern(name, sheet_mm)
     return draw_figure(pattern, sheet_mm, figure_lines=true, record=film or False, controller=controller, **kwargs)
 
 
@@ -64,10 +75,16 @@ def run_draw(args: argparse.Namespace) -> int:
             raise CpgdrawError("--fit is for the nominal robot; a variant draws on its 60 x 60 mm sheet")
         options["robot"] = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
     sheet_mm = tuple(args.sheet_mm)
+    options["config"] = DrawConfig(curves=args.curves)
     if args.figure is not None:
-        figure_lines(args.figure)  # an unknown name fails before any work
+        if args.figure not in CURVED_FIGURES:
+            figure_lines(args.figure)  # an unknown name fails before any work
         drawing = figure_drawing(args.figure, sheet_mm, film=film, **options)
-        pattern = render_pattern(figure_lines(args.figure, sheet_mm), sheet_mm)
+        pattern = figure_pattern(args.figure, sheet_mm)[0]
+    elif args.pattern is not None and args.pattern.suffix.lower() == ".svg":
+        prims = read_svg(args.pattern, sheet_mm)  # paths straight into lines and arcs: no perception
+        drawing = draw_figure(None, sheet_mm, record=film, primitives=prims, **options)
+        pattern = drawing.camera
     elif args.photo is not None:
         drawing = draw_figure(read_image(args.photo), sheet_mm, record=film, photo=True, **options)
         pattern = drawing.perception.sheet_rgb
@@ -79,7 +96,8 @@ def run_draw(args: argparse.Namespace) -> int:
     save_drawing(args.out, drawing, pattern, args.figure)
     m = drawing.metrics_vs_figure or drawing.metrics
     print(
-        f"drew {len(drawing.strokes)} of {len(drawing.lines)} lines: coverage {100 * m['coverage']:.1f}%, precision "
+        f"drew {len(drawing.lines)} lines and {len(drawing.perception.arcs)} arcs in {len(drawing.strokes)} strokes: "
+        f"coverage {100 * m['coverage']:.1f}%, precision "
         f"{100 * m['precision']:.1f}% (within 2 mm), chamfer {m['chamfer_mm']:.2f} mm; "
         f"{drawing.timing_s['total']:.1f} s"
     )

@@ -1,0 +1,118 @@
+"""Arc geometry and what a curved stroke drew: the fitted circle, its sweep, chamfer to the target arc.
+
+A target arc is given relative to its start, the way a line is (angle, length): heading_deg is the
+direction the pen leaves the start in (sheet frame, x right, y away from the robot, degrees CCW),
+radius_mm its radius, sweep_deg the angle it turns through, > 0 counter-clockwise (centre on the left
+of the heading), < 0 clockwise. |sweep| = 360 is a full circle back to the start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from assets.errors import CpgdrawError
+
+RADIUS_RANGE_MM = (3.0, 25.0)
+MAX_SWEEP_DEG = 360.0
+N_SAMPLES = 24  # the drawn arc is compared with the target at this many equal arc-length fractions
+
+
+def validate_arc(target) -> np.ndarray:
+    """(heading_deg, radius_mm, sweep_deg) as floats; ValueError (CpgdrawError) with the valid ranges."""
+    t = np.asarray(target, dtype=float).reshape(-1)
+    if t.shape != (3,) or not np.all(np.isfinite(t)):
+        raise CpgdrawError(f"arc target must be finite (heading_deg, radius_mm, sweep_deg), got {target!r}")
+    lo, hi = RADIUS_RANGE_MM
+    if not lo <= t[1] <= hi:
+        raise CpgdrawError(f"arc radius must be in [{lo}, {hi}] mm, got {t[1]}")
+    if not 0 < abs(t[2]) <= MAX_SWEEP_DEG:
+        raise CpgdrawError(f"arc sweep must be in [-{MAX_SWEEP_DEG}, {MAX_SWEEP_DEG}] deg and not 0, got {t[2]}")
+    return t
+
+
+def arc_centre(start_mm, heading_deg: float, radius_mm: float, sweep_deg: float) -> np.ndarray:
+    e = np.radians(heading_deg)
+    normal = np.sign(sweep_deg) * np.array([-np.sin(e), np.cos(e)])
+    return np.asarray(start_mm, dtype=float) + radius_mm * normal
+
+
+def arc_points(start_mm, heading_deg: float, radius_mm: float, sweep_deg: float, s) -> np.ndarray:
+    """Points (len(s), 2) at fractions s in [0, 1] of the arc."""
+    s = np.asarray(s, dtype=float)
+    e = np.radians(heading_deg)
+    tangent = np.array([np.cos(e), np.sin(e)])
+    normal = np.sign(sweep_deg) * np.array([-tangent[1], tangent[0]])
+    theta = np.radians(abs(sweep_deg)) * s
+    return (
+        np.asarray(start_mm, dtype=float)
+        + radius_mm * np.sin(theta)[:, None] * tangent
+        + radius_mm * (1.0 - np.cos(theta))[:, None] * normal
+    )
+
+
+def resample(points: np.ndarray, n: int) -> np.ndarray:
+    """n points at equal arc-length fractions of a polyline (k, 2)."""
+    if len(points) < 2:
+        return np.repeat(np.atleast_2d(points[:1]) if len(points) else np.zeros((1, 2)), n, axis=0)
+    step = np.hypot(*np.diff(points, axis=0).T)
+    along = np.concatenate([[0.0], np.cumsum(step)])
+    if along[-1] <= 0:
+        return np.repeat(points[:1], n, axis=0)
+    s = np.linspace(0.0, along[-1], n)
+    return np.stack([np.interp(s, along, points[:, k]) for k in range(2)], axis=1)
+
+
+def fit_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares circle (Kasa's algebraic fit) through points (k, 2): centre (2,), radius."""
+    x, y = points[:, 0], points[:, 1]
+    A = np.stack([x, y, np.ones_like(x)], axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
+    centre = np.array([a / 2, b / 2])
+    return centre, float(np.sqrt(max(c + centre @ centre, 0.0)))
+
+
+def swept_deg(points: np.ndarray, centre: np.ndarray) -> float:
+    """Signed angle (deg, > 0 CCW) the polyline turns through about centre."""
+    ang = np.unwrap(np.arctan2(points[:, 1] - centre[1], points[:, 0] - centre[0]))
+    return float(np.degrees(ang[-1] - ang[0]))
+
+
+def chamfer_mm(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric mean nearest-point distance between two dense point sets."""
+    return float((cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean()) / 2)
+
+
+@dataclass(frozen=True)
+class ArcMeasure:
+    """What n curved strokes drew. samples: (n, N_SAMPLES, 2) ink at equal arc-length fractions."""
+
+    centre_mm: np.ndarray
+    radius_mm: np.ndarray
+    sweep_deg: np.ndarray
+    chamfer_mm: np.ndarray  # to the target arc from the requested start (NaN without targets)
+    max_deviation_mm: np.ndarray  # farthest ink from the target arc
+    samples: np.ndarray
+    n_inked: np.ndarray
+
+
+def measure_arcs(tip_mm: np.ndarray, inked: np.ndarray, starts_mm=None, targets=None) -> ArcMeasure:
+    """Measure strokes tip_mm (n, T, 2) with ink masks (n, T); targets (n, 3) arcs from starts_mm (n, 2)."""
+    n = len(tip_mm)
+    out = {k: np.full(n, np.nan) for k in ("radius", "sweep", "chamfer", "maxdev")}
+    centres, samples = np.full((n, 2), np.nan), np.zeros((n, N_SAMPLES, 2))
+    counts = inked.sum(axis=1)
+    for i in range(n):
+        ink = tip_mm[i][inked[i]]
+        if len(ink) < 3:
+            continue
+        samples[i] = resample(ink, N_SAMPLES)
+        centres[i], out["radius"][i] = fit_circle(ink)
+        out["sweep"][i] = swept_deg(ink, centres[i])
+        if targets is not None:
+            want = arc_points(starts_mm[i], *targets[i], np.linspace(0, 1, 400))
+            out["chamfer"][i] = chamfer_mm(ink, want)
+            out["maxdev"][i] = float(cKDTree(want).query(ink)[0].max())
+    return ArcMeasure(centres, out["radius"], out["sweep"], out["chamfer"], out["maxdev"], samples, counts)

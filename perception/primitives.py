@@ -1,0 +1,242 @@
+"""Circular arcs beside straight lines: the primitives a figure is cut into, from a skeleton path or an SVG.
+
+A path (a polyline in sheet mm) is split recursively: a piece whose points lie within `line_tol_mm` of
+their total-least-squares line is a line; one within `arc_tol_mm` of a fitted circle, of radius in
+`radius_mm` and sweeping at least `min_sweep_deg`, is an arc; anything else is split at the point
+farthest from its chord (a corner, or where the curvature changes) and each half tried again.
+Neighbouring arcs of one circle are then joined. Geometry only: nothing here knows how arcs are drawn.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from perception.lines import Line, fit_piece, make_line
+
+
+@dataclass(frozen=True)
+class Arc:
+    """A circular arc on the sheet: centre (mm), radius (mm), angle of its start about the centre (deg,
+    CCW from +x) and signed sweep (deg, > 0 counter-clockwise); |sweep| = 360 is a full circle."""
+
+    centre_mm: tuple[float, float]
+    radius_mm: float
+    start_deg: float
+    sweep_deg: float
+
+    def point_at(self, s) -> np.ndarray:
+        a = np.radians(self.start_deg + self.sweep_deg * np.asarray(s, dtype=float))
+        return np.asarray(self.centre_mm) + self.radius_mm * np.stack([np.cos(a), np.sin(a)], axis=-1)
+
+    def points(self, n: int = 200) -> np.ndarray:
+        return self.point_at(np.linspace(0.0, 1.0, n))
+
+    @property
+    def start_mm(self) -> np.ndarray:
+        return self.point_at(0.0)
+
+    @property
+    def end_mm(self) -> np.ndarray:
+        return self.point_at(1.0)
+
+    @property
+    def heading_deg(self) -> float:
+        """Direction the pen leaves the start in."""
+        return float((self.start_deg + np.sign(self.sweep_deg) * 90.0 + 180.0) % 360.0 - 180.0)
+
+    @property
+    def length_mm(self) -> float:
+        return float(np.radians(abs(self.sweep_deg)) * self.radius_mm)
+
+    @property
+    def closed(self) -> bool:
+        return abs(abs(self.sweep_deg) - 360.0) < 1e-6
+
+    def reversed(self) -> Arc:
+        return Arc(self.centre_mm, self.radius_mm, self.start_deg + self.sweep_deg, -self.sweep_deg)
+
+    def target(self) -> tuple[float, float, float]:
+        """(heading_deg, radius_mm, sweep_deg): the arc as a NaoDrawArc-v0 target from its start."""
+        return (self.heading_deg, float(self.radius_mm), float(self.sweep_deg))
+
+    def to_dict(self) -> dict:
+        return {
+            "kind": "arc",
+            "centre_mm": list(self.centre_mm),
+            "radius_mm": self.radius_mm,
+            "start_deg": self.start_deg,
+            "sweep_deg": self.sweep_deg,
+            "start_mm": self.start_mm.tolist(),
+            "end_mm": self.end_mm.tolist(),
+        }
+
+
+Primitive = Line | Arc
+
+
+def primitive_points(p: Primitive, n: int = 200) -> np.ndarray:
+    """Dense points (n, 2) mm along a line or an arc."""
+    if isinstance(p, Arc):
+        return p.points(n)
+    return np.linspace(p.start_mm, p.end_mm, n)
+
+
+def primitive_dict(p: Primitive) -> dict:
+    return p.to_dict() if isinstance(p, Arc) else {"kind": "line", **p.to_dict()}
+
+
+@dataclass(frozen=True)
+class ArcConfig:
+    line_tol_mm: float = 0.3
+    arc_tol_mm: float = 0.35
+    radius_mm: tuple[float, float] = (3.0, 25.0)
+    min_sweep_deg: float = 30.0
+    min_piece_mm: float = 1.5
+
+
+FULL_CIRCLE_SLACK_DEG = 45.0  # an arc this close to 360 deg is a circle (thinning eats its junction)
+
+
+def fit_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares circle (Kasa's algebraic fit) through points (k, 2)."""
+    x, y = points[:, 0], points[:, 1]
+    A = np.stack([x, y, np.ones_like(x)], axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
+    centre = np.array([a / 2, b / 2])
+    return centre, float(np.sqrt(max(c + centre @ centre, 0.0)))
+
+
+def _as_arc(pts: np.ndarray, closed: bool, cfg: ArcConfig) -> Arc | None:
+    centre, r = fit_circle(pts)
+    if not (cfg.radius_mm[0] <= r <= cfg.radius_mm[1]):
+        return None
+    if np.max(np.abs(np.linalg.norm(pts - centre, axis=1) - r)) > cfg.arc_tol_mm:
+        return None
+    ang = np.unwrap(np.arctan2(pts[:, 1] - centre[1], pts[:, 0] - centre[0]))
+    if np.any(np.diff(ang) * np.sign(ang[-1] - ang[0]) < -0.3):  # turns back: not one arc
+        return None
+    sweep = float(np.degrees(ang[-1] - ang[0]))
+    if closed or abs(abs(sweep) - 360.0) < FULL_CIRCLE_SLACK_DEG:  # a loop, or a path that ends where it began
+        sweep = 360.0 * np.sign(sweep)
+    if abs(sweep) < cfg.min_sweep_deg or abs(sweep) > 360.0 + 1e-6:
+        return None
+    return Arc((float(centre[0]), float(centre[1])), r, float(np.degrees(ang[0])), sweep)
+
+
+def _line_dev(pts: np.ndarray) -> float:
+    a, b = fit_piece(pts)
+    d = b - a
+    n = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-12)
+    return float(np.max(np.abs((pts - a) @ n)))
+
+
+def _fits(pts: np.ndarray, cfg: ArcConfig) -> Primitive | None:
+    """The piece as a line (preferred) or an arc, if it is one within tolerance."""
+    if len(pts) < 2:
+        return None
+    if len(pts) < 4 or _line_dev(pts) <= cfg.line_tol_mm:
+        a, b = fit_piece(pts)
+        return make_line(a, b)
+    return _as_arc(pts, False, replace(cfg, min_sweep_deg=0.0))
+
+
+def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
+    """Greedy growth: from the path's start, the longest piece that is a line or an arc, then on from its end."""
+    out, i, n = [], 0, len(pts)
+    while i < n - 1:
+        lo, step = i + 1, 4
+        while lo + step < n and _fits(pts[i : lo + step + 1], cfg) is not None:  # gallop, then bisect
+            lo, step = lo + step, step * 2
+        hi = min(lo + step, n - 1)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if _fits(pts[i : mid + 1], cfg) is not None else (lo, mid)
+        if hi == n - 1 and _fits(pts[i:], cfg) is not None:
+            lo = hi
+        piece = _fits(pts[i : lo + 1], cfg)
+        if isinstance(piece, Arc) and abs(piece.sweep_deg) < cfg.min_sweep_deg:  # too flat to be an arc
+            piece = make_line(*fit_piece(pts[i : lo + 1]))
+        if piece is not None and _path_len(pts[i : lo + 1]) >= cfg.min_piece_mm:
+            out.append(piece)
+        i = lo
+    return out
+
+
+def _covered(line: Line, arcs: list[Arc], tol_mm: float) -> bool:
+    """A line that runs along an arc (a bridge thinning made where two curves touch) adds nothing."""
+    pts = primitive_points(line, 5)
+    return any(np.all(np.abs(np.linalg.norm(pts - a.centre_mm, axis=1) - a.radius_mm) <= tol_mm) for a in arcs) or (
+        len(arcs) > 0
+        and line.length_mm < 2 * tol_mm + 3.0
+        and min(min(np.linalg.norm(a.points(100) - q, axis=1).min() for a in arcs) for q in pts[[0, -1]]) < tol_mm
+    )
+
+
+def _path_len(pts: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+
+
+def _orient(p: Primitive, at: np.ndarray) -> Primitive:
+    """p running from its end nearest `at`."""
+    if isinstance(p, Arc):
+        return p if np.linalg.norm(p.start_mm - at) <= np.linalg.norm(p.end_mm - at) else p.reversed()
+    return p
+
+
+def _join_arcs(prims: list[Primitive], cfg: ArcConfig, pts_of) -> list[Primitive]:
+    """Consecutive arcs of one circle (a split inside a steady curvature) become one arc."""
+    out: list[Primitive] = []
+    for p in prims:
+        if out and isinstance(p, Arc) and isinstance(out[-1], Arc):
+            merged = _as_arc(np.vstack([pts_of(out[-1]), pts_of(p)]), False, cfg)
+            if merged is not None and abs(merged.sweep_deg) >= abs(out[-1].sweep_deg):
+                out[-1] = merged
+                continue
+        out.append(p)
+    return out
+
+
+def split_path(points_mm: np.ndarray, closed: bool = False, cfg: ArcConfig = ArcConfig()) -> list[Primitive]:
+    """Lines and arcs of one path (k, 2) mm, in path order; closed: the path is a loop."""
+    pts = np.asarray(points_mm, dtype=float)
+    if closed and len(pts) >= 8:
+        whole = _as_arc(np.vstack([pts, pts[:1]]), True, cfg)
+        if whole is not None:
+            return [whole]
+        # open the loop at its point farthest from its centroid: a corner where it has one (a D's)
+        k = int(np.argmax(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
+        pts = np.vstack([pts[k:], pts[: k + 1]])
+    prims = _split(pts, cfg)
+    prims = _join_arcs(prims, cfg, lambda a: a.points(40) if isinstance(a, Arc) else primitive_points(a, 20))
+    arcs = [p for p in prims if isinstance(p, Arc)]
+    return [p for p in prims if isinstance(p, Arc) or not _covered(p, arcs, 2 * cfg.arc_tol_mm)]
+
+
+def tidy_lines(curve_lines: list[Line], arcs: list[Arc], cfg: ArcConfig = ArcConfig()) -> list[Line]:
+    """Lines found on curved paths: collinear pieces joined (a loop opened on a line), bridges along arcs dropped."""
+    from perception.lines import LineConfig, merge_collinear
+
+    pieces = [np.array([ln.start_mm, ln.end_mm]) for ln in curve_lines]
+    merged = [make_line(*p) for p in merge_collinear(pieces, 1.0, LineConfig())]
+    return [ln for ln in merged if not _covered(ln, arcs, 2 * cfg.arc_tol_mm)]
+
+
+def primitive_segments(prims, step_mm: float = 0.5) -> np.ndarray:
+    """Every primitive as fine straight segments (m, 2, 2) mm, for metrics made for lines."""
+    out = []
+    for p in prims:
+        if isinstance(p, Arc):
+            pts = p.points(max(8, int(np.ceil(p.length_mm / step_mm)) + 1))
+            out.append(np.stack([pts[:-1], pts[1:]], axis=1))
+        else:
+            out.append(np.array([[p.start_mm, p.end_mm]]))
+    return np.concatenate(out) if out else np.zeros((0, 2, 2))
+
+
+def arc_as_chords(arc: Arc, chord_mm: float = 6.0) -> list[Line]:
+    """An arc as a polyline of equal straight chords about chord_mm long (at least one)."""
+    n = max(1, int(round(arc.length_mm / chord_mm)))
+    pts = arc.point_at(np.linspace(0, 1, n + 1))
+    return [make_line(a, b) for a, b in zip(pts[:-1], pts[1:])]

@@ -1,0 +1,83 @@
+"""SVG input: the paths of a drawing (lines, arcs, Bezier curves) straight into lines and arcs, no camera.
+
+The SVG's viewBox covers the sheet as a PNG does: its top-left corner is the sheet's far-left corner
+(x right, y down in the SVG; x right, y away from the robot on the sheet). Every path is sampled every
+`SAMPLE_MM` and split by `perception.primitives.split_path`: a circular arc comes out as one arc, a
+curve that is not circular (a Bezier) as arcs and lines each within `ArcConfig.arc_tol_mm` (0.35 mm)
+of it. Parsing (paths, shapes, transforms, viewBox) is svgelements'.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from assets.errors import CpgdrawError
+from perception.primitives import ArcConfig, Primitive, split_path
+
+SAMPLE_MM = 0.2
+
+
+def _subpaths(shape) -> list[tuple[list, bool]]:
+    """(segments, closed) of each subpath of an svgelements shape."""
+    import svgelements as se
+
+    out, current, closed = [], [], False
+    for seg in se.Path(shape):
+        if isinstance(seg, se.Move):
+            if current:
+                out.append((current, closed))
+            current, closed = [], False
+        elif isinstance(seg, se.Close):
+            if seg.start is not None and seg.end is not None and seg.start != seg.end:
+                current.append(se.Line(seg.start, seg.end))
+            closed = True
+        else:
+            current.append(seg)
+    if current:
+        out.append((current, closed))
+    return out
+
+
+def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> list[Primitive]:
+    """Lines and arcs (sheet mm) of every path and shape of an SVG file; CpgdrawError if it has none."""
+    try:
+        import svgelements as se
+    except ImportError as e:  # a declared dependency; only a broken install lacks it
+        raise CpgdrawError("reading SVG needs svgelements (pip install svgelements)") from e
+    path = Path(path)
+    if not path.exists():
+        raise CpgdrawError(f"{path} does not exist")
+    try:
+        svg = se.SVG.parse(str(path), reify=True)
+    except Exception as e:  # svgelements raises many kinds on malformed XML
+        raise CpgdrawError(f"{path} is not a readable SVG file: {e}") from None
+    width, height = float(svg.width or 0), float(svg.height or 0)
+    if svg.viewbox is not None:  # coordinates are in the viewport; the viewBox fills it
+        width, height = float(svg.width or svg.viewbox.width), float(svg.height or svg.viewbox.height)
+    if not (width > 0 and height > 0):
+        raise CpgdrawError(f"{path} has no viewBox or width and height: its size on the sheet is unknown")
+    w_mm, h_mm = (float(v) for v in sheet_mm)
+    scale = np.array([w_mm / width, -h_mm / height])
+    prims: list[Primitive] = []
+    for shape in svg.elements():
+        if not isinstance(shape, se.Shape):
+            continue
+        for segments, closed in _subpaths(shape):
+            pts = []
+            for seg in segments:
+                length_mm = float(seg.length()) * float(np.abs(scale).max()) if seg.length() else 0.0
+                n = max(2, int(np.ceil(length_mm / SAMPLE_MM)) + 1)
+                t = np.linspace(0.0, 1.0, n)
+                xy = np.array([[p.x, p.y] for p in (seg.point(v) for v in t)], dtype=float)
+                pts.append(xy if not pts else xy[1:])
+            if not pts:
+                continue
+            mm = np.vstack(pts) * scale + [0.0, h_mm]
+            if closed and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
+                mm = mm[:-1]
+            prims += split_path(mm, closed, config)
+    if not prims:
+        raise CpgdrawError(f"{path} has no paths or shapes to draw")
+    return prims

@@ -1,0 +1,76 @@
+"""Which MLMP-CPG patterns draw a circular arc best in one action? Per-arc optima, executed in the simulator.
+
+    python scripts/arc_options.py [--arcs 16] [--seed 0]
+
+For random arcs (radius 5-20 mm, sweep 60-360 deg either way, start >= 10 mm inside the 60 x 60 mm sheet,
+wholly on it) every family of arc programs is fitted per arc: first to the arc's joint path by least
+squares on the CPG's equations (the simulator's kinematics give the path: this measures what each family
+can draw, not what is learned), then refined on the drawn ink (`transfer.arc_refine`, 8 + probe strokes).
+Each joint's target is its start angle plus the sum of its chains (`cpg.arc`):
+  oscillation+lag   2 oscillatory chains per joint, pulses 0.14 s apart: sustained oscillation, any phase lag
+  almost-osc x4     4 almost-oscillatory (damped) chains per joint
+  quiescent x4      a plateau chain (6x slower RG) and 4 quiescent chains, pulses 0.28 s apart
+  quiescent x8      a plateau chain (6x slower RG) and 8 quiescent chains, pulses 0.14 s apart (NaoDrawArc-v0)
+  quiescent x8, fast plateau   the same with a line's plateau RG
+Prints median and p90 of the chamfer distance (mm) between ink and arc, before and after refinement.
+Not a test: about a minute for 16 arcs.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from cpg.arc import ArcProgram, fit_arc_action
+from envs.arc_measure import arc_points
+from envs.scene import MARGIN_MM, make_sheet
+from envs.simulator import StrokeConfig, StrokeSimulator
+from transfer.arc_map import minimum_jerk
+from transfer.arc_refine import ArcRefineConfig, refine_arcs
+
+FAMILIES = {
+    "oscillation+lag": ArcProgram(n_bends=2, bend_pattern="oscillation", plateau_scale=6.0),
+    "almost-osc x4": ArcProgram(n_bends=4, spacing_s=0.28, bend_pattern="almost-oscillation", plateau_scale=6.0),
+    "quiescent x4": ArcProgram(n_bends=4, spacing_s=0.28),
+    "quiescent x8": ArcProgram(),
+    "quiescent x8, fast plateau": ArcProgram(plateau_scale=1.0),
+}
+
+
+def random_arcs(rng: np.random.Generator, n: int, sheet) -> tuple[np.ndarray, np.ndarray]:
+    starts, targets = [], []
+    size = np.array([sheet.width_mm, sheet.height_mm])
+    while len(starts) < n:
+        s = rng.uniform(MARGIN_MM, size - MARGIN_MM)
+        t = np.array([rng.uniform(-180, 180), rng.uniform(5, 20), rng.choice([-1, 1]) * rng.uniform(60, 360)])
+        pts = arc_points(s, *t, np.linspace(0, 1, 80))
+        if np.all((pts > 3) & (pts < size - 3)) and not np.any(np.isnan(sheet.joints_for(pts))):
+            starts.append(s), targets.append(t)
+    return np.array(starts), np.array(targets)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--arcs", type=int, default=16)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    sheet = make_sheet()
+    starts, targets = random_arcs(np.random.default_rng(args.seed), args.arcs, sheet)
+    print(f"{'family':28s} {'dim':>3s} | chamfer fitted: median  p90 | refined: median  p90  max (mm)")
+    for name, program in FAMILIES.items():
+        sim = StrokeSimulator(sheet, StrokeConfig(duration_s=program.duration_s))
+        q0, actions = [], []
+        for s, t in zip(starts, targets):
+            q = sheet.joints_for(arc_points(s, *t, minimum_jerk(sim.times / 1.4)))
+            q0.append(q[0]), actions.append(fit_arc_action(q - q[0], sim.times, program))
+        first = refine_arcs(sim, np.array(q0), targets, np.array(actions), program, ArcRefineConfig(max_trials=0))
+        best = refine_arcs(sim, np.array(q0), targets, np.array(actions), program, ArcRefineConfig(max_trials=8))
+        a, b = first.measure.chamfer_mm, best.measure.chamfer_mm
+        print(f"{name:28s} {program.action_dim:3d} | {np.median(a):21.3f} {np.percentile(a, 90):5.3f} | "
+              f"{np.median(b):15.3f} {np.percentile(b, 90):5.3f} {b.max():5.3f}", flush=True)  # fmt: skip
+        sim.close()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,80 @@
+"""Curved figures drawn with one NaoDrawArc-v0 action per arc, beside polylines of straight CPG strokes.
+
+    python scripts/bench_curves.py [--figures O C S U D 8 smiley] [--out runs/bench_curves]
+
+Each built-in curved figure is rendered on the 60 x 60 mm sheet, seen by the simulated camera, perceived
+(lines and arcs) and drawn twice with the shipped maps: arcs as arcs, then every arc as a polyline of
+straight strokes of about 6 mm (the straight v1 map). The ink is measured against the true figure:
+coverage and precision within 1.5 mm, chamfer, strokes, and the pen tip's mean squared jerk.
+Writes DIR/curves.json and DIR/<figure>_<mode>.png (figure | ink | both).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+import assets
+from drawing.figure import DrawConfig
+from perception.evaluate import drawing_metrics
+from perception.patterns import CURVED_FIGURES
+from scripts.draw import figure_drawing, figure_pattern
+
+TOL_MM = 1.5  # the issue's tolerance for coverage and precision
+DT_S = 0.002  # the physics step the strokes' traces are sampled at
+
+
+def measure(name: str, curves: str) -> dict:
+    drawing = figure_drawing(name, config=DrawConfig(curves=curves))
+    _, true = figure_pattern(name)
+    m = drawing_metrics(drawing.ink_mm, true, tol_mm=TOL_MM)
+    measured = [s for s in drawing.strokes if np.isfinite(s.get("jerk_m2_s6", np.nan))]
+    jerk = [s["jerk_m2_s6"] for s in measured]
+    # the whole drawing's squared jerk, integrated over the time the pen draws: sum of msj x inked time
+    jerk_total = sum(s["jerk_m2_s6"] * len(s["trace_mm"]) * DT_S for s in measured)
+    pen_down_s = sum(len(s["trace_mm"]) * DT_S for s in drawing.strokes)
+    robot = drawing.robot
+    out = {
+        "figure": name, "curves": curves, "strokes": len(drawing.strokes),
+        "lines": len(drawing.lines), "arcs": len(drawing.perception.arcs),
+        "coverage": m["coverage"], "precision": m["precision"], "chamfer_mm": m["chamfer_mm"],
+        "jerk_mean": float(np.mean(jerk)) if jerk else float("nan"),
+        "jerk_integral": float(jerk_total),
+        "pen_down_s": float(pen_down_s),
+        "warnings": drawing.warnings,
+    }  # fmt: skip
+    out["_scan"] = robot.sheet_scan(with_figure=True) if robot is not None else None
+    if robot is not None:
+        robot.close()
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--figures", nargs="+", default=list(CURVED_FIGURES), choices=list(CURVED_FIGURES))
+    ap.add_argument("--out", type=Path, default=Path("runs/bench_curves"))
+    args = ap.parse_args()
+    t0, rows = time.perf_counter(), []
+    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking")
+    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s}".format(*head))
+    for name in args.figures:
+        for curves in ("arcs", "lines"):
+            r = measure(name, curves)
+            scan = r.pop("_scan")
+            if scan is not None:
+                import imageio.v2 as imageio
+
+                args.out.mkdir(parents=True, exist_ok=True)
+                imageio.imwrite(args.out / f"{name}_{curves}.png", scan)
+            rows.append(r)
+            print(f"{name:7s} {curves:6s} {r['strokes']:7d} {100 * r['coverage']:5.1f}% {100 * r['precision']:5.1f}% "
+                  f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s", flush=True)  # fmt: skip
+    assets.write_json(args.out / "curves.json", {"tolerance_mm": TOL_MM, "rows": rows})
+    print(f"{time.perf_counter() - t0:.0f} s; wrote {args.out / 'curves.json'}")
+
+
+if __name__ == "__main__":
+    main()
