@@ -70,8 +70,11 @@ def main() -> None:
                 args.out.mkdir(parents=True, exist_ok=True)
                 imageio.imwrite(args.out / f"{name}_{curves}.png", scan)
             rows.append(r)
-            print(f"{name:7s} {curves:6s} {r['strokes']:7d} {100 * r['coverage']:5.1f}% {100 * r['precision']:5.1f}% "
-                  f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s", flush=True)  # fmt: skip
+            print(
+                f"{name:7s} {curves:6s} {r['strokes']:7d} {100 * r['coverage']:5.1f}% {100 * r['precision']:5.1f}% "
+                f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s",
+                flush=True,
+            )
     assets.write_json(args.out / "curves.json", {"tolerance_mm": TOL_MM, "rows": rows})
     print(f"{time.perf_counter() - t0:.0f} s; wrote {args.out / 'curves.json'}")
 

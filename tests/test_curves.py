@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import envs  # noqa: F401  (registers the envs)
-from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram, arc_targets, fit_arc_action
 from envs.arc_measure import arc_points, fit_circle, measure_arcs, swept_deg, validate_arc
 from perception.patterns import curve_figure, figure_lines, render_pattern, render_primitives
