@@ -51,6 +51,12 @@ class Arc:
         return float(np.radians(abs(self.sweep_deg)) * self.radius_mm)
 
     @property
+    def bow_mm(self) -> float:
+        """How far the arc bows from its chord (its sagitta; the radius and more past a half circle)."""
+        half = np.radians(min(abs(self.sweep_deg), 360.0)) / 2
+        return float(self.radius_mm * (1 - np.cos(half)))
+
+    @property
     def closed(self) -> bool:
         return abs(abs(self.sweep_deg) - 360.0) < 1e-6
 
@@ -91,8 +97,9 @@ def primitive_dict(p: Primitive) -> dict:
 class ArcConfig:
     line_tol_mm: float = 0.3
     arc_tol_mm: float = 0.35
-    radius_mm: tuple[float, float] = (3.0, 25.0)
+    radius_mm: tuple[float, float] = (4.5, 25.0)  # thinning rounds a sharp corner to a radius of ~3 mm
     min_sweep_deg: float = 30.0
+    min_bow_mm: float = 0.8  # an arc bowing less from its chord is a line (a camera bends straight lines ~0.6 mm)
     min_piece_mm: float = 1.5
 
 
@@ -156,7 +163,7 @@ def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
         if hi == n - 1 and _fits(pts[i:], cfg) is not None:
             lo = hi
         piece = _fits(pts[i : lo + 1], cfg)
-        if isinstance(piece, Arc) and abs(piece.sweep_deg) < cfg.min_sweep_deg:  # too flat to be an arc
+        if isinstance(piece, Arc) and (abs(piece.sweep_deg) < cfg.min_sweep_deg or piece.bow_mm < cfg.min_bow_mm):
             piece = make_line(*fit_piece(pts[i : lo + 1]))
         if piece is not None and _path_len(pts[i : lo + 1]) >= cfg.min_piece_mm:
             out.append(piece)

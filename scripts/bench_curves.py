@@ -52,6 +52,31 @@ def measure(name: str, curves: str) -> dict:
     return out
 
 
+def _sheet(out: Path, figures: list[str]) -> None:
+    """DIR/curves.png: every figure's board (figure in grey, ink in black), arcs above, polylines below."""
+    import imageio.v2 as imageio
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(figures), figsize=(2.2 * len(figures), 4.6), squeeze=False)
+    for j, name in enumerate(figures):
+        for i, mode in enumerate(("arcs", "lines")):
+            path = out / f"{name}_{mode}.png"
+            ax = axes[i, j]
+            if path.exists():
+                ax.imshow(imageio.imread(path))
+            ax.set_xticks([]), ax.set_yticks([])
+            if i == 0:
+                ax.set_title(name)
+        axes[0, 0].set_ylabel("one action per arc")
+        axes[1, 0].set_ylabel("straight polylines")
+    fig.tight_layout()
+    fig.savefig(out / "curves.png", dpi=90)
+    plt.close(fig)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--figures", nargs="+", default=list(CURVED_FIGURES), choices=list(CURVED_FIGURES))
@@ -76,6 +101,7 @@ def main() -> None:
                 flush=True,
             )
     assets.write_json(args.out / "curves.json", {"tolerance_mm": TOL_MM, "rows": rows})
+    _sheet(args.out, args.figures)
     print(f"{time.perf_counter() - t0:.0f} s; wrote {args.out / 'curves.json'}")
 
 

@@ -159,7 +159,7 @@ def _calibrate(sub) -> None:
 def _perceive(sub) -> None:
     p = sub.add_parser(
         "perceive",
-        help="straight lines from a camera image of the sheet (paper 5.1-5.2)",
+        help="straight lines and circular arcs from a camera image of the sheet (paper 5.1-5.2)",
         epilog="Limits: images of 16 to 8192 px a side; sheets up to 400 x 400 mm.",
     )
     p.add_argument("image", nargs="?", type=Path, default=None, help="camera image of the sheet with 4 blue markers")
@@ -182,18 +182,22 @@ def _learn_arcs(sub) -> None:
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
     p.add_argument("--seed", type=int, default=0)
-    _run_folder(p, "learn-arcs")
+    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/learn-arcs__SEED__TIME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.learn_arcs", "run_learn_arcs"))
 
 
 def _draw(sub) -> None:
     p = sub.add_parser(
         "draw",
-        help="copy a figure: perceive its lines and draw each with one CPG stroke",
+        help="copy a figure: perceive its lines and arcs and draw each with one CPG stroke",
         epilog="Limits: the sheet the map and calibration learned (60 x 60 and 140 x 40 mm shipped; --fit scales "
         "a larger "
         "figure into it); a picture must have the sheet's aspect ratio; lines under 5 mm are skipped and lines over "
-        "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off.",
+        "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off. "
+        "Arcs (radius 3-25 mm, up to a full circle) are one NaoDrawArc-v0 stroke each, planned by assets/arc_map.json "
+        "(learned on the 60 x 60 mm sheet).",
     )
     p.add_argument(
         "pattern", nargs="?", type=Path, default=None,

@@ -1,6 +1,7 @@
 """`cpgdraw learn-arcs`: learn the arc coordination (GA at two starts, IDW + refinement at sample starts).
 
-Writes DIR/arc_map.json (the map `cpgdraw draw` plans arcs with) and DIR/arc_learning.json (the log).
+Writes DIR/arc_map.json (the map `cpgdraw draw` plans arcs with) and DIR/arc_learning.json (the log),
+atomically at the end (a run is about two minutes: no checkpoints; an interrupted run leaves DIR as it was).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from drawing.shipped import default_calibration
 from envs.scene import make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
 from perception.calibration import Calibration
-from scripts.runs import command_line, output_folder
+from scripts.runs import command_line, output_folder, refuse_overwrite, run_dir
 from transfer.acquisition import default_starts
 from transfer.arc_learning import ArcLearnConfig, learn_arcs
 from transfer.arc_map import NOMINAL, ArcMap
@@ -23,6 +24,8 @@ from transfer.arc_map import NOMINAL, ArcMap
 
 def run_learn_arcs(args: argparse.Namespace) -> int:
     sheet_mm = tuple(float(v) for v in args.sheet_mm)
+    args.out = args.out if args.out is not None else run_dir("learn-arcs", args.seed)
+    refuse_overwrite(args.out, "arc_map.json", args)
     config = ArcLearnConfig(samples=args.samples, arcs_per_start=args.arcs, generations=args.generations,
                             population=args.population, refine_evals=args.refine_evals, seed=args.seed)  # fmt: skip
     cal = Calibration.load(args.calibration) if args.calibration else default_calibration(sheet_mm)
@@ -41,7 +44,7 @@ def run_learn_arcs(args: argparse.Namespace) -> int:
     finally:
         sim.close()
     arc_map.meta.update(command=command_line(args), seconds=time.perf_counter() - t0)
-    with output_folder(args, "learn-arcs") as (out, work):
+    with output_folder(args, "learn-arcs", args.seed) as (out, work):
         arc_map.save(work / "arc_map.json")
         assets.write_json(work / "arc_learning.json", {"log": log, "config": config.__dict__})
     for row in log:

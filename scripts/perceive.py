@@ -1,4 +1,4 @@
-"""`cpgdraw perceive`: lines of a camera image of the sheet; lines.json and perception.png."""
+"""`cpgdraw perceive`: lines and arcs of a camera image of the sheet; lines.json, primitives.json, perception.png."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import assets
 from assets.errors import CpgdrawError
 from drawing import camera_view
 from perception import check_lines, perceive
+from perception.primitives import primitive_dict
 from perception.images import check_aspect, read_image
 from scripts.plots import plot_perception
 from scripts.runs import output_folder
@@ -32,11 +33,18 @@ def run_perceive(args: argparse.Namespace) -> int:
         if args.pattern is not None:
             imageio.imwrite(work / "camera.png", image)
         assets.write_json(work / "lines.json", {"sheet_mm": list(sheet_mm), "lines": [ln.to_dict() for ln in p.lines]})
+        prims = [primitive_dict(q) for q in p.primitives]
+        assets.write_json(work / "primitives.json", {"sheet_mm": list(sheet_mm), "primitives": prims})
         plot_perception(image, p, work / "perception.png")
+    for i, arc in enumerate(p.arcs):
+        print(
+            f"arc {i}: centre {np.round(arc.centre_mm, 2).tolist()} mm, radius {arc.radius_mm:.2f} mm, "
+            f"from {arc.start_deg:.1f} deg sweeping {arc.sweep_deg:.1f} deg"
+        )
     for i, ln in enumerate(p.lines):
         print(
             f"line {i}: {np.round(ln.start_mm, 2).tolist()} -> {np.round(ln.end_mm, 2).tolist()} mm, "
             f"{ln.angle_deg:.1f} deg, {ln.length_mm:.2f} mm"
         )
-    print(f"wrote {out / 'lines.json'} and {out / 'perception.png'}")
+    print(f"wrote {out / 'lines.json'}, {out / 'primitives.json'} and {out / 'perception.png'}")
     return 0

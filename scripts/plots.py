@@ -155,7 +155,7 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
 
 
 def plot_perception(image: np.ndarray, p, path: str | Path) -> None:
-    """Markers found, rectified sheet, skeleton, and the lines over the sheet."""
+    """Markers found, rectified sheet, skeleton, and the lines and arcs (centre +, start o) over the sheet."""
     fig, axes = plt.subplots(1, 4, figsize=(16, 4.2))
     axes[0].imshow(image)
     for (x, y), name in zip(p.markers_px, ("BL", "BR", "TR", "TL")):
@@ -173,7 +173,15 @@ def plot_perception(image: np.ndarray, p, path: str | Path) -> None:
         (x0, y0), (x1, y1) = line.start_mm, line.end_mm
         axes[3].plot([x0, x1], [y0, y1], "-o", lw=2, ms=3)
         axes[3].annotate(str(i), ((x0 + x1) / 2, (y0 + y1) / 2), fontsize=9)
-    axes[3].set_title(f"{len(p.lines)} straight lines (mm)")
+    for k, arc in enumerate(p.arcs):
+        pts = arc.points(200)
+        axes[3].plot(pts[:, 0], pts[:, 1], "-", lw=2)
+        axes[3].plot(*arc.start_mm, "o", ms=3, color="k")
+        axes[3].plot(*arc.centre_mm, "+", ms=6, color="gray")
+        mid = arc.point_at(0.5)
+        axes[3].annotate(f"a{k}", tuple(mid), fontsize=9)
+    title = f"{len(p.lines)} straight lines" + (f", {len(p.arcs)} arcs" if p.arcs else "") + " (mm)"
+    axes[3].set_title(title)
     for ax in axes[1:]:
         ax.set(xlabel="x (mm)", ylabel="y (mm)")
     fig.tight_layout()

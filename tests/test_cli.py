@@ -231,8 +231,8 @@ def test_every_command_has_help(capsys):
 
     from scripts.cli import build_parser
 
-    commands = ("acquire", "learn", "calibrate", "perceive", "draw", "write", "bench", "figures", "demo", "mismatch",
-                "study", "serve-naoqi")  # fmt: skip
+    commands = ("acquire", "learn", "learn-arcs", "calibrate", "perceive", "draw", "write", "bench", "figures",
+                "demo", "mismatch", "study", "serve-naoqi")  # fmt: skip
     for command in commands:
         with pytest.raises(SystemExit) as done:
             build_parser().parse_args([command, "--help"])
@@ -291,3 +291,36 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
     assert (tmp_path / "mismatch_drawings.png").exists() and "cpg_learned" in r.stdout
     r = cpgdraw(*args)  # resumed: nothing left to do
     assert r.returncode == 0 and json.loads((tmp_path / "mismatch.json").read_text()) == doc
+
+
+def test_learn_arcs_and_draw_an_svg_with_arcs(tmp_path):
+    r = cpgdraw("learn-arcs", "--samples", "1", "--arcs", "2", "--population", "4", "--generations", "1",
+                "--refine-evals", "4", "--quiet", "--out", str(tmp_path / "arcs"))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "arcs" / "arc_map.json").read_text())
+    assert doc["format"] == "cpgdraw.arc_map" and len(doc["nodes_mm"]) == 3
+    svg = tmp_path / "f.svg"
+    svg.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 60 60">'
+        '<path d="M 20 40 A 10 10 0 1 1 40 40" fill="none" stroke="black"/>'
+        '<path d="M 20 48 L 40 48" stroke="black"/></svg>'
+    )
+    r = cpgdraw("draw", str(svg), "--width", "96", "--height", "72", "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "o" / "result.json").read_text())
+    kinds = sorted(s.get("kind", "line") for s in res["strokes"])
+    assert kinds == ["arc", "line"] and len(res["arcs_detected"]) == 1
+    arc = next(s for s in res["strokes"] if s.get("kind") == "arc")
+    assert arc["commands"] == 1 and arc["chamfer_mm"] < 0.8 and abs(arc["radius_mm"] - 10) < 1
+    r = cpgdraw("draw", str(tmp_path / "none.svg"), "--out", str(tmp_path / "o2"))
+    assert r.returncode != 0 and "does not exist" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_perceive_writes_primitives_with_arcs(tmp_path):
+    from perception.patterns import curve_figure, render_primitives
+
+    Image.fromarray(render_primitives(curve_figure("D"))).save(tmp_path / "D.png")
+    r = cpgdraw("perceive", "--pattern", str(tmp_path / "D.png"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    prims = json.loads((tmp_path / "o" / "primitives.json").read_text())["primitives"]
+    assert sorted(p["kind"] for p in prims) == ["arc", "line"] and "arc 0:" in r.stdout
