@@ -11,8 +11,8 @@ import assets
 from assets.errors import CpgdrawError
 from drawing import camera_view
 from perception import check_lines, perceive
-from perception.primitives import primitive_dict
 from perception.images import check_aspect, read_image
+from perception.primitives import primitive_dict
 from scripts.plots import plot_perception
 from scripts.runs import output_folder
 
