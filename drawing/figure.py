@@ -233,7 +233,7 @@ def draw_figure(
         else:
             camera, seen = _see(robot, image, photo, sheet_mm)
         check_lines(seen, sheet_mm)
-        meter = _camera_meter(robot, camera, image is None and not photo)
+        meter = _camera_meter(robot, camera, image is None and not photo and primitives is None)
         timing["perceive"] = time.perf_counter() - t0
         nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's, and the tour's start
         model = ik_model or nominal

@@ -18,6 +18,7 @@ import numpy as np
 
 from drawing.robot import JointTrajectory, check_joint_angles
 from drawing.sim_robot import SimRobot
+from envs.episode import MAX_DURATION_S
 
 ROLL = ("LShoulderRoll", "LElbowRoll")
 POSTURE = {"LShoulderPitch": 0.0, "LElbowYaw": 0.0, "LWristYaw": -np.pi / 2, "LHand": 1.0}
@@ -192,10 +193,11 @@ class ALMotion:
         if not self.robot.pen_is_down:
             self.robot.move_to(q[-1])  # the lifted pen inks nothing: kinematic, as in SimRobot
             return
-        duration = self.robot.sim.config.duration_s
-        if keys[-1] > duration + 1e-9:
-            raise RuntimeError(f"a motion with the pen down may last up to {duration:g} s, got {keys[-1]:g} s")
-        self.robot.stroke(JointTrajectory(np.array(keys), q, duration, 1, hold=False))
+        # a line's stroke is simulated for 1 s, a longer motion (an arc's) for its own length in 20 ms steps
+        duration = max(self.robot.sim.config.duration_s, np.ceil(keys[-1] / 0.02 - 1e-9) * 0.02)
+        if duration > MAX_DURATION_S + 1e-9:
+            raise RuntimeError(f"a motion with the pen down may last up to {MAX_DURATION_S:g} s, got {keys[-1]:g} s")
+        self.robot.stroke(JointTrajectory(np.array(keys), q, float(duration), 1, hold=False))
 
     # -- the hand (the paper's pen routine) ---------------------------------------------------------
     def openHand(self, handName: str) -> None:

@@ -73,14 +73,7 @@ def perceive(
     junctions_xy = junctions_rc[:, ::-1] if len(junctions_rc) else np.zeros((0, 2))
     spur = config.spur_mm * px_per_mm
     segs = [s for s in segs if not (len(s.pixels) < spur and -1 in s.end_nodes)]  # thinning's spurs at line ends
-    curved, found_arcs, curve_lines = [], [], []
-    for s in segs if arcs is not None else []:
-        prims = split_path(rect.pixel_to_mm(s.pixels[:, ::-1].astype(float)), s.closed, arcs)
-        if any(isinstance(p, Arc) for p in prims):
-            curved.append(s)
-            found_arcs += [p for p in prims if isinstance(p, Arc)]
-            curve_lines += [p for p in prims if not isinstance(p, Arc)]
-    segs = [s for s in segs if not any(s is c for c in curved)]
+    segs, found_arcs, curve_lines = _curved_segments(segs, rect, arcs)
     pieces = [p for s in segs for p in segment_lines(s, junctions_xy, px_per_mm, config)]
     pieces = merge_collinear(pieces, px_per_mm, config)
     pieces = close_corners(pieces, config.merge_gap_mm * px_per_mm)
@@ -98,6 +91,20 @@ def perceive(
     return Perception(markers, rect, sheet, ink, skel, lines, found_arcs)
 
 
+def _curved_segments(segs: list, rect: Rectifier, arcs: ArcConfig | None) -> tuple[list, list[Arc], list[Line]]:
+    """Split each segment into lines and arcs; segments with an arc leave the line pipeline. Returns the
+    straight segments, the arcs and the lines of the curved segments (sheet mm)."""
+    straight, found_arcs, curve_lines = [], [], []
+    for s in segs:
+        prims = [] if arcs is None else split_path(rect.pixel_to_mm(s.pixels[:, ::-1].astype(float)), s.closed, arcs)
+        if not any(isinstance(p, Arc) for p in prims):
+            straight.append(s)
+            continue
+        found_arcs += [p for p in prims if isinstance(p, Arc)]
+        curve_lines += [p for p in prims if not isinstance(p, Arc)]
+    return straight, found_arcs, curve_lines
+
+
 def perceive_pattern(pattern_rgb, sheet_mm=(60.0, 60.0)) -> Perception:
     """Perceive a flat picture that covers the sheet (no camera): put it on a page with its 4 markers."""
     from perception.patterns import with_markers
@@ -110,7 +117,7 @@ EDGE_MM = 1.0  # a perceived end this close to the edge: the ink runs on past th
 
 
 def check_lines(p: Perception, sheet_mm) -> None:
-    """No lines, or a line that runs to the sheet's edge (it leaves the sheet) -> CpgdrawError."""
+    """No lines or arcs, or one that runs to the sheet's edge (it leaves the sheet) -> CpgdrawError."""
     if not p.lines and not p.arcs:
         raise CpgdrawError("no lines or arcs found on the sheet (is the figure dark on light paper?)")
     w, h = sheet_mm
@@ -121,6 +128,13 @@ def check_lines(p: Perception, sheet_mm) -> None:
                     f"line {i} from {np.round(line.start_mm, 1).tolist()} to "
                     f"{np.round(line.end_mm, 1).tolist()} mm runs off the {w:g} x {h:g} mm sheet"
                 )
+    for i, arc in enumerate(p.arcs):
+        pts = arc.points(90)
+        if np.any(pts < EDGE_MM) or np.any(pts > np.array([w, h]) - EDGE_MM):
+            raise CpgdrawError(
+                f"arc {i} (centre {np.round(arc.centre_mm, 1).tolist()} mm, radius {arc.radius_mm:.1f} mm) "
+                f"runs off the {w:g} x {h:g} mm sheet"
+            )
 
 
 def extract_lines(image_rgb, sheet_mm=(60.0, 60.0)) -> list[Line]:

@@ -13,7 +13,7 @@ Each joint's target is its start angle plus the sum of its chains (`cpg.arc`):
   quiescent x8      a plateau chain (6x slower RG) and 8 quiescent chains, pulses 0.14 s apart (NaoDrawArc-v0)
   quiescent x8, fast plateau   the same with a line's plateau RG
 Prints median and p90 of the chamfer distance (mm) between ink and arc, before and after refinement.
-Not a test: about a minute for 16 arcs.
+Not a test: it draws about 3,000 strokes.
 """
 
 from __future__ import annotations

@@ -93,6 +93,23 @@ def test_a_figure_drawn_over_naoqi_matches_the_direct_simulation(served):
     nao.close()
 
 
+def test_an_arc_drawn_over_naoqi_is_one_command(served):
+    from perception import Arc
+    from perception.primitives import primitive_segments
+
+    url, client, robot, _ = served
+    robot.place_figure(None)
+    circle = [Arc((30.0, 30.0), 10.0, 90.0, 360.0)]
+    nao = NaoqiRobot(url)
+    over_naoqi = draw_figure(None, (60, 60), nao, primitives=circle, figure_lines=primitive_segments(circle))
+    nao.close()
+    (stroke,) = over_naoqi.strokes
+    assert stroke["kind"] == "arc" and stroke["commands"] == 1  # one angleInterpolation for the whole circle
+    ink = np.array(client.service("CpgdrawSimulator").ink())
+    d = np.abs(np.linalg.norm(ink - [30.0, 30.0], axis=1) - 10.0)
+    assert np.median(d) < 0.5, np.median(d)
+
+
 def test_dry_run_prints_the_calls_and_sends_none():
     lines = []
     nao = NaoqiRobot("tcp://127.0.0.1:1", dry_run=True, log=lines.append)
