@@ -10,12 +10,13 @@ from drawing.calibrate import CalibrationRun, calibrate, calibration_accuracy
 from drawing.figure import DrawConfig, Drawing, draw_figure, order_strokes
 from drawing.film import Film, FilmConfig
 from drawing.ik_baseline import IKPlan, ik_line
-from drawing.robot import REST_RAD, CPGAction, JointTrajectory, MotorProgram, Robot, StrokeLog
+from drawing.robot import REST_RAD, CPGAction, CPGArcAction, JointTrajectory, MotorProgram, Robot, StrokeLog
 from drawing.sim_robot import SimRobot, camera_view
 
 __all__ = [
     "REST_RAD",
     "CPGAction",
+    "CPGArcAction",
     "CalibrationRun",
     "DrawConfig",
     "Drawing",

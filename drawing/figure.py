@@ -12,12 +12,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from assets.errors import CpgdrawError
+from drawing.arcs import draw_arc, given_primitives, mean_squared_jerk, oriented, to_frame
 from drawing.film import FilmConfig
 from drawing.ik_baseline import ik_line
-from drawing.robot import REST_RAD, CPGAction, CPGArcAction, Robot, look
+from drawing.robot import REST_RAD, CPGAction, Robot, look
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
-from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
 from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
 from envs.measure import wrap_deg
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
@@ -103,11 +103,6 @@ def resolve_sheet(sheet_mm, fit: bool, learned_mm) -> tuple[tuple[float, float],
     return fitted, f"the {w:g} x {h:g} mm figure was scaled by {scale:.3f} to {fitted[0]:.1f} x {fitted[1]:.1f} mm"
 
 
-def to_frame(p_mm, from_sheet, to_sheet) -> np.ndarray:
-    """Sheets are centred on the same board point: shift a point between two sheets' frames."""
-    return np.asarray(p_mm, float) + (np.subtract(to_sheet, from_sheet) / 2.0)
-
-
 def order_strokes(lines: list, start_mm) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """Greedy tour over lines and arcs: the next is the one with an end nearest the pen; it is drawn from
     that end. Returns (index, from, to) per primitive (an arc drawn from its end runs reversed)."""
@@ -129,22 +124,6 @@ def order_strokes(lines: list, start_mm) -> list[tuple[int, np.ndarray, np.ndarr
     return order
 
 
-def oriented(p, a: np.ndarray):
-    """An arc that runs from point a (itself or reversed); a line as it is."""
-    if isinstance(p, Arc) and np.linalg.norm(p.start_mm - a) > np.linalg.norm(p.end_mm - a):
-        return p.reversed()
-    return p
-
-
-def mean_squared_jerk(tip_mm, dt: float) -> float:
-    """Mean squared jerk of the pen tip, (m/s^3)^2: third differences of its positions at step dt."""
-    p = np.asarray(tip_mm, float) / 1000.0
-    if len(p) < 4:
-        return float("nan")
-    jerk = np.diff(p, n=3, axis=0) / dt**3
-    return float(np.mean(np.sum(jerk**2, axis=1)))
-
-
 def _see(robot: Robot, image, photo: bool, sheet_mm) -> tuple[np.ndarray, Perception]:
     """What the robot sees of the figure and the perception of it."""
     if photo:
@@ -162,19 +141,6 @@ def _see(robot: Robot, image, photo: bool, sheet_mm) -> tuple[np.ndarray, Percep
         robot.place_figure(np.asarray(image))
     camera = look(robot)
     return camera, perceive(camera, sheet_mm)
-
-
-def _given(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarray, Perception]:
-    """Primitives handed over (an SVG's): rendered on the sheet for the film, a Perception without camera."""
-    from perception.patterns import render_primitives
-
-    picture = render_primitives(primitives, sheet_mm)
-    if hasattr(robot, "place_figure"):
-        robot.place_figure(picture)
-    lines = [p for p in primitives if isinstance(p, Line)]
-    arcs = [p for p in primitives if isinstance(p, Arc)]
-    empty = np.zeros(picture.shape[:2], bool)
-    return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
 
 
 def draw_figure(
@@ -229,7 +195,7 @@ def draw_figure(
     try:
         t0 = time.perf_counter()
         if primitives is not None:
-            camera, seen = _given(robot, primitives, sheet_mm)
+            camera, seen = given_primitives(robot, primitives, sheet_mm)
         else:
             camera, seen = _see(robot, image, photo, sheet_mm)
         check_lines(seen, sheet_mm)
@@ -247,7 +213,7 @@ def draw_figure(
         for i, a, b in order_strokes(primitives, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
             if isinstance(primitives[i], Arc):
                 arc = oriented(primitives[i], a)
-                stroke = _draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing)
+                stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing)
                 strokes.append({"line": i, **stroke})
                 continue
             length = float(np.linalg.norm(b - a))
@@ -359,39 +325,6 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
         "plan_s": plan_s,
         "jerk_m2_s6": seen["jerk_m2_s6"],
     }
-
-
-def _draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing) -> dict:
-    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action."""
-    t0 = time.perf_counter()
-
-    def joints_for(p_mm):
-        return cal.joints_for(to_frame(p_mm, sheet_mm, cal_sheet), extrapolate=True)
-
-    start = np.asarray(arc.start_mm, float)
-    q_start = joints_for(start)
-    alphas = arc_map.plan(to_frame(start, sheet_mm, arc_map.sheet_mm), arc.target(), joints_for, params=None)
-    program = CPGArcAction(tuple(float(v) for v in alphas), arc_map.program)
-    plan_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    robot.pen_up()
-    robot.move_to(np.clip(q_start, ROLL_LOW, ROLL_HIGH))
-    robot.pen_down()
-    log = robot.stroke(program)
-    timing["simulate"] += time.perf_counter() - t0
-    timing["plan"] += plan_s
-    truth = getattr(robot, "last_stroke", None)
-    trace = np.asarray(truth["trace_mm"], float).reshape(-1, 2) if truth is not None else np.zeros((0, 2))
-    target = arc.points(400)
-    out = {"kind": "arc", "arc": arc.to_dict(), "alphas": list(program.alphas), "start_joint_rad": q_start.tolist(),
-           "trace_mm": trace.tolist(), "commands": log.commands, "plan_s": plan_s,
-           "joint_limit_hit": bool(truth["joint_limit_hit"]) if truth is not None else False}  # fmt: skip
-    if len(trace) >= 3:
-        centre, radius = fit_circle(trace)
-        dt = robot.sim.model.opt.timestep
-        out.update(centre_mm=centre.tolist(), radius_mm=radius, sweep_deg=swept_deg(trace, centre),
-                   chamfer_mm=chamfer_mm(trace, target), jerk_m2_s6=mean_squared_jerk(trace, dt))  # fmt: skip
-    return out
 
 
 def _end_error_mm(stroke: dict) -> float:

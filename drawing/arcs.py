@@ -1,0 +1,83 @@
+"""Arcs in a drawing (NaoDrawArc-v0): primitives handed over, the direction an arc runs, one arc stroke.
+
+Also the two helpers line and arc strokes share: sheet frames and the pen tip's jerk.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from drawing.robot import CPGArcAction, Robot
+from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
+from envs.kinematics import ROLL_HIGH, ROLL_LOW
+from perception import Arc, Line, Perception
+from transfer.arc_map import ArcMap
+
+
+def to_frame(p_mm, from_sheet, to_sheet) -> np.ndarray:
+    """Sheets are centred on the same board point: shift a point between two sheets' frames."""
+    return np.asarray(p_mm, float) + (np.subtract(to_sheet, from_sheet) / 2.0)
+
+
+def mean_squared_jerk(tip_mm, dt: float) -> float:
+    """Mean squared jerk of the pen tip, (m/s^3)^2: third differences of its positions at step dt."""
+    p = np.asarray(tip_mm, float) / 1000.0
+    if len(p) < 4:
+        return float("nan")
+    jerk = np.diff(p, n=3, axis=0) / dt**3
+    return float(np.mean(np.sum(jerk**2, axis=1)))
+
+
+def oriented(p, a: np.ndarray):
+    """An arc that runs from point a (itself or reversed); a line as it is."""
+    if isinstance(p, Arc) and np.linalg.norm(p.start_mm - a) > np.linalg.norm(p.end_mm - a):
+        return p.reversed()
+    return p
+
+
+def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarray, Perception]:
+    """Primitives handed over (an SVG's): rendered on the sheet for the film, a Perception without camera."""
+    from perception.patterns import render_primitives
+
+    picture = render_primitives(primitives, sheet_mm)
+    if hasattr(robot, "place_figure"):
+        robot.place_figure(picture)
+    lines = [p for p in primitives if isinstance(p, Line)]
+    arcs = [p for p in primitives if isinstance(p, Arc)]
+    empty = np.zeros(picture.shape[:2], bool)
+    return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
+
+
+def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing) -> dict:
+    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action."""
+    t0 = time.perf_counter()
+
+    def joints_for(p_mm):
+        return cal.joints_for(to_frame(p_mm, sheet_mm, cal_sheet), extrapolate=True)
+
+    start = np.asarray(arc.start_mm, float)
+    q_start = joints_for(start)
+    alphas = arc_map.plan(to_frame(start, sheet_mm, arc_map.sheet_mm), arc.target(), joints_for, params=None)
+    program = CPGArcAction(tuple(float(v) for v in alphas), arc_map.program)
+    plan_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    robot.pen_up()
+    robot.move_to(np.clip(q_start, ROLL_LOW, ROLL_HIGH))
+    robot.pen_down()
+    log = robot.stroke(program)
+    timing["simulate"] += time.perf_counter() - t0
+    timing["plan"] += plan_s
+    truth = getattr(robot, "last_stroke", None)
+    trace = np.asarray(truth["trace_mm"], float).reshape(-1, 2) if truth is not None else np.zeros((0, 2))
+    target = arc.points(400)
+    out = {"kind": "arc", "arc": arc.to_dict(), "alphas": list(program.alphas), "start_joint_rad": q_start.tolist(),
+           "trace_mm": trace.tolist(), "commands": log.commands, "plan_s": plan_s,
+           "joint_limit_hit": bool(truth["joint_limit_hit"]) if truth is not None else False}  # fmt: skip
+    if len(trace) >= 3:
+        centre, radius = fit_circle(trace)
+        dt = robot.sim.model.opt.timestep
+        out.update(centre_mm=centre.tolist(), radius_mm=radius, sweep_deg=swept_deg(trace, centre),
+                   chamfer_mm=chamfer_mm(trace, target), jerk_m2_s6=mean_squared_jerk(trace, dt))  # fmt: skip
+    return out
