@@ -272,8 +272,10 @@ def _others(sub) -> None:
     p.add_argument("--out", type=out_path, default=Path("runs/figures"))
     p.set_defaults(func=command("scripts.figures", "run_figures"))
 
-    p = sub.add_parser("demo", help="the main job: draw the paper's letters A, X, Y, Z with the shipped map")
-    p.add_argument("--letters", nargs="+", default=["A", "X", "Y", "Z"], help="built-in figures to draw")
+    p = sub.add_parser("demo", help="the main job: draw A, X, Y, Z, an S and a smiley with the shipped maps")
+    p.add_argument(
+        "--letters", nargs="+", default=["A", "X", "Y", "Z", "S", "smiley"], help="built-in figures to draw"
+    )
     p.add_argument(
         "--directions",
         action="store_true",

@@ -1,4 +1,5 @@
-"""`cpgdraw demo`: the main job with shipped defaults: draw the paper's letters A, X, Y, Z (Figure 8).
+"""`cpgdraw demo`: the main job with shipped defaults: draw the paper's letters A, X, Y, Z (Figure 8), and an S
+and a smiley, whose arcs are each one NaoDrawArc-v0 action (the paper's future work).
 
 `--directions` draws instead the 8 paper directions from one start with GA alphas (default: the shipped
 acquisition's first start, the sheet centre).
@@ -18,8 +19,8 @@ import envs
 from assets.errors import CpgdrawError
 from drawing import FilmConfig
 from drawing.robot import REST_RAD
-from perception.patterns import figure_lines, render_pattern
-from scripts.draw import VIDEO_FPS, figure_drawing, save_drawing
+from perception.patterns import CURVED_FIGURES, figure_lines
+from scripts.draw import VIDEO_FPS, figure_drawing, figure_pattern, save_drawing
 from scripts.runs import output_folder
 from transfer.acquisition import load_acquisition
 
@@ -30,11 +31,12 @@ def run_demo(args: argparse.Namespace) -> int:
     t0, rows = time.perf_counter(), []
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     for letter in args.letters:
-        figure_lines(letter)  # an unknown figure fails before any work
+        if letter not in CURVED_FIGURES:
+            figure_lines(letter)  # an unknown figure fails before any work
     with output_folder(args, "demo") as (out, work):
         for letter in args.letters:
             drawing = figure_drawing(letter, film=film)
-            save_drawing(work / letter, drawing, render_pattern(figure_lines(letter)), letter)
+            save_drawing(work / letter, drawing, figure_pattern(letter)[0], letter)
             rows.append((letter, drawing.metrics_vs_figure))
             print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {out / letter}")
     print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}")
