@@ -167,3 +167,23 @@ def test_draw_curved_figures_arcs_against_polylines():
     for d in (arcs, lines):
         m = d.metrics_vs_figure
         assert m["coverage"] > 0.9 and m["precision"] > 0.9 and m["chamfer_mm"] < 0.8, m
+
+
+def test_svg_bezier_is_split_into_arcs_within_the_stated_tolerance(tmp_path):
+    from perception.primitives import ArcConfig, primitive_points
+    from perception.svg import read_svg
+
+    f = tmp_path / "s.svg"
+    f.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 60 60">'
+                 '<path d="M 15 45 C 25 5, 35 55, 45 15" fill="none" stroke="black"/></svg>')  # fmt: skip
+    prims = read_svg(f, (60, 60))
+    assert len(prims) >= 2 and any(isinstance(p, Arc) for p in prims)
+    t = np.linspace(0, 1, 400)[:, None]  # the cubic Bezier itself, in sheet mm (y flipped)
+    p0, p1, p2, p3 = (np.array([x, 60 - y]) for x, y in ((15, 45), (25, 5), (35, 55), (45, 15)))
+    curve = (1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t**2 * p2 + t**3 * p3
+    ours = np.vstack([primitive_points(p, 400) for p in prims])
+    from scipy.spatial import cKDTree
+
+    tol = max(ArcConfig().arc_tol_mm, ArcConfig().line_tol_mm)
+    assert cKDTree(curve).query(ours)[0].max() <= tol + 0.05  # every primitive within the tolerance of the curve
+    assert cKDTree(ours).query(curve)[0].max() <= tol + 0.05  # and the whole curve covered
