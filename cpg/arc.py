@@ -27,11 +27,12 @@ from cpg.motor import CPGConfig, joint_offsets, retimed_offsets
 class ArcProgram:
     """The chains of an arc stroke. The quiescent pulses start at `first_onset_s` + k `spacing_s`."""
 
-    n_bends: int = 8
+    n_bends: int = 10
     first_onset_s: float = 0.0
-    spacing_s: float = 0.14
-    duration_s: float = 1.6  # the stroke: the bends' pulses start over its first 1 s, the last bend settles
-    plateau_scale: float = 6.0  # the plateau RG runs this many times slower than a line's: a gradual step
+    spacing_s: float = 0.11
+    duration_s: float = 1.6  # the stroke: the bends' pulses start over its first 1 s
+    bend_scale: float = 1.5  # the quiescent RGs run this many times slower: wider, smoother bends
+    plateau_scale: float = 8.0  # the plateau RG runs this many times slower than a line's: a gradual step
     bend_pattern: str = "quiescent"
     cpg: CPGConfig = field(default_factory=CPGConfig)
 
@@ -59,9 +60,8 @@ def chain_offsets(alpha: np.ndarray, times: np.ndarray, program: ArcProgram = Ar
         scale = np.full(n, program.plateau_scale)
         out[:, 0] = retimed_offsets(alpha[:, 0], times, np.zeros(n), scale, "plateau", program.cpg)
     onset = np.tile(program.onsets_s, n)
-    bends = retimed_offsets(
-        alpha[:, 1:].reshape(-1), times, onset, np.ones_like(onset), program.bend_pattern, program.cpg
-    )
+    scale = np.full_like(onset, program.bend_scale)
+    bends = retimed_offsets(alpha[:, 1:].reshape(-1), times, onset, scale, program.bend_pattern, program.cpg)
     out[:, 1:] = bends.reshape(n, program.n_bends, -1)
     return out
 

@@ -19,7 +19,7 @@ from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeC
 
 ENV_ID = "NaoDrawLine-v0"  # the paper's action: two signed alphas
 ENV_ID_V1 = "NaoDrawLine-v1"  # straight lines: two alphas, then rho and delta (the joints' relative timing)
-ARC_ENV_ID = "NaoDrawArc-v0"  # one circular arc: a plateau and 8 quiescent chains per joint
+ARC_ENV_ID = "NaoDrawArc-v0"  # one circular arc: a plateau and 10 quiescent chains per joint
 
 _ENTRY_POINTS = {
     ENV_ID: ("envs.nao_draw_line_v0:NaoDrawLineEnv", "envs.vector:NaoDrawLineVectorEnv"),

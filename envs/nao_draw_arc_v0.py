@@ -26,23 +26,24 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
     The paper's future work: "involving other CPG patterns such as quiescent, oscillatory, etc. to allow
     drawing shapes not only consisting of straight lines". One episode is one circular arc, drawn by ONE
     action of the MLMP-CPG in which each roll joint is driven by one plateau chain (its net displacement,
-    as for a line, but with its RG 6 times slower) and 8 quiescent chains whose current pulses start
-    0.14 s apart: each quiescent RG answers its pulse with a transient (section 2 of the paper), a bend
-    in the joint's path; the joint's target is its start angle plus the sum of its chains (`cpg.arc`).
+    as for a line, but with its RG 8 times slower) and 10 quiescent chains (RGs 1.5 times slower) whose
+    current pulses start 0.11 s apart: each quiescent RG answers its pulse with a transient (section 2 of
+    the paper), a bend in the joint's path; the joint's target is its start angle plus the sum of its
+    chains (`cpg.arc`).
     Why these chains, against sustained oscillation with a phase lag and the almost-oscillatory pattern,
     is measured by `python scripts/arc_options.py` (README). A stroke lasts 1.6 s.
 
     ## Action Space
-    `Box(-0.4, 0.4, (18,), float64)`: the signed alpha (eq 8) of every chain, interleaved by joint:
+    `Box(-0.4, 0.4, (22,), float64)`: the signed alpha (eq 8) of every chain, interleaved by joint:
 
     | Num   | Action                                           | Min  | Max | Joint         |
     |-------|--------------------------------------------------|------|-----|---------------|
     | 0     | plateau chain of LShoulderRoll                   | -0.4 | 0.4 | LShoulderRoll |
     | 1     | plateau chain of LElbowRoll                      | -0.4 | 0.4 | LElbowRoll    |
-    | 2k    | quiescent chain k (pulse at 0.14 (k - 1) s), SR | -0.4 | 0.4 | LShoulderRoll |
+    | 2k    | quiescent chain k (pulse at 0.11 (k - 1) s), SR | -0.4 | 0.4 | LShoulderRoll |
     | 2k+1  | quiescent chain k, ER                            | -0.4 | 0.4 | LElbowRoll    |
 
-    for k = 1..8. Out-of-box actions are clipped (`info["action_clipped"]`), non-finite ones raise.
+    for k = 1..10. Out-of-box actions are clipped (`info["action_clipped"]`), non-finite ones raise.
 
     ## Observation Space
     `Box(8,)`: pen tip (x, y) mm on the sheet, cos and sin of the target heading, the target radius (mm)
@@ -78,7 +79,7 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
     height=360, robot=None)`.
 
     ## Version History
-    * v0: plateau + 8 quiescent chains per joint, 1.6 s strokes.
+    * v0: plateau + 10 quiescent chains per joint, 1.6 s strokes.
     """
 
     PROGRAM = ArcProgram()

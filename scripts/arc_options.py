@@ -10,9 +10,12 @@ Each joint's target is its start angle plus the sum of its chains (`cpg.arc`):
   oscillation+lag   2 oscillatory chains per joint, pulses 0.14 s apart: sustained oscillation, any phase lag
   almost-osc x4     4 almost-oscillatory (damped) chains per joint
   quiescent x4      a plateau chain (6x slower RG) and 4 quiescent chains, pulses 0.28 s apart
-  quiescent x8      a plateau chain (6x slower RG) and 8 quiescent chains, pulses 0.14 s apart (NaoDrawArc-v0)
+  quiescent x8      a plateau chain (6x slower RG) and 8 quiescent chains, pulses 0.14 s apart
   quiescent x8, fast plateau   the same with a line's plateau RG
-Prints median and p90 of the chamfer distance (mm) between ink and arc, before and after refinement.
+  quiescent x10, wide   a plateau chain (8x slower) and 10 quiescent chains (1.5x slower), 0.11 s apart
+                        (NaoDrawArc-v0)
+Prints median and p90 of the chamfer distance (mm) between ink and arc, before and after refinement, and the
+median mean squared jerk of the refined strokes' ink smoothed over 10 ms (the tip's contact chatter removed).
 Not a test: it draws about 3,000 strokes.
 """
 
@@ -21,20 +24,27 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from scipy.ndimage import gaussian_filter1d
 
 from cpg.arc import ArcProgram, fit_arc_action
+from drawing.arcs import mean_squared_jerk
 from envs.arc_measure import arc_points
 from envs.scene import MARGIN_MM, make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
 from transfer.arc_map import minimum_jerk
-from transfer.arc_refine import ArcRefineConfig, refine_arcs
+from transfer.arc_refine import ArcRefineConfig, draw_arcs, refine_arcs
 
 FAMILIES = {
-    "oscillation+lag": ArcProgram(n_bends=2, bend_pattern="oscillation", plateau_scale=6.0),
-    "almost-osc x4": ArcProgram(n_bends=4, spacing_s=0.28, bend_pattern="almost-oscillation", plateau_scale=6.0),
-    "quiescent x4": ArcProgram(n_bends=4, spacing_s=0.28),
-    "quiescent x8": ArcProgram(),
-    "quiescent x8, fast plateau": ArcProgram(plateau_scale=1.0),
+    "oscillation+lag": ArcProgram(
+        n_bends=2, spacing_s=0.14, bend_pattern="oscillation", bend_scale=1.0, plateau_scale=6.0
+    ),
+    "almost-osc x4": ArcProgram(
+        n_bends=4, spacing_s=0.28, bend_pattern="almost-oscillation", bend_scale=1.0, plateau_scale=6.0
+    ),
+    "quiescent x4": ArcProgram(n_bends=4, spacing_s=0.28, bend_scale=1.0, plateau_scale=6.0),
+    "quiescent x8": ArcProgram(n_bends=8, spacing_s=0.14, bend_scale=1.0, plateau_scale=6.0),
+    "quiescent x8, fast plateau": ArcProgram(n_bends=8, spacing_s=0.14, bend_scale=1.0, plateau_scale=1.0),
+    "quiescent x10, wide": ArcProgram(),
 }
 
 
@@ -57,7 +67,7 @@ def main() -> None:
     args = ap.parse_args()
     sheet = make_sheet()
     starts, targets = random_arcs(np.random.default_rng(args.seed), args.arcs, sheet)
-    print(f"{'family':28s} {'dim':>3s} | chamfer fitted: median  p90 | refined: median  p90  max (mm)")
+    print(f"{'family':28s} {'dim':>3s} | chamfer fitted: median  p90 | refined: median  p90  max (mm) | jerk")
     for name, program in FAMILIES.items():
         sim = StrokeSimulator(sheet, StrokeConfig(duration_s=program.duration_s))
         q0, actions = [], []
@@ -67,8 +77,11 @@ def main() -> None:
         first = refine_arcs(sim, np.array(q0), targets, np.array(actions), program, ArcRefineConfig(max_trials=0))
         best = refine_arcs(sim, np.array(q0), targets, np.array(actions), program, ArcRefineConfig(max_trials=8))
         a, b = first.measure.chamfer_mm, best.measure.chamfer_mm
+        tip, inked = draw_arcs(sim, sim.settle(np.array(q0)), np.array(q0), best.action, program)
+        jerk = [mean_squared_jerk(gaussian_filter1d(t[k], 5, axis=0), 0.002) for t, k in zip(tip, inked)]
         print(f"{name:28s} {program.action_dim:3d} | {np.median(a):21.3f} {np.percentile(a, 90):5.3f} | "
-              f"{np.median(b):15.3f} {np.percentile(b, 90):5.3f} {b.max():5.3f}", flush=True)  # fmt: skip
+              f"{np.median(b):15.3f} {np.percentile(b, 90):5.3f} {b.max():5.3f} | {np.median(jerk):6.1f}",
+              flush=True)  # fmt: skip
         sim.close()
 
 

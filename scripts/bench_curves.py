@@ -16,8 +16,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.ndimage import gaussian_filter1d
 
 import assets
+from drawing.arcs import mean_squared_jerk
 from drawing.figure import DrawConfig
 from perception.evaluate import drawing_metrics
 from perception.patterns import CURVED_FIGURES
@@ -25,6 +27,7 @@ from scripts.draw import figure_drawing, figure_pattern
 
 TOL_MM = 1.5  # the issue's tolerance for coverage and precision
 DT_S = 0.002  # the physics step the strokes' traces are sampled at
+SMOOTH_STEPS = 5  # Gaussian sigma, in samples, of the smoothed jerk (10 ms)
 
 
 def measure(name: str, curves: str) -> dict:
@@ -36,6 +39,10 @@ def measure(name: str, curves: str) -> dict:
     # the whole drawing's squared jerk, integrated over the time the pen draws: sum of msj x inked time
     jerk_total = sum(s["jerk_m2_s6"] * len(s["trace_mm"]) * DT_S for s in measured)
     pen_down_s = sum(len(s["trace_mm"]) * DT_S for s in drawing.strokes)
+    # the same, of the trace smoothed over 10 ms: the pen's contact chatter (2 ms hops of the sliding tip)
+    # dominates the raw figure; smoothed, what is left is the motion's own jerk
+    smooth = [mean_squared_jerk(gaussian_filter1d(np.asarray(s["trace_mm"], float), SMOOTH_STEPS, axis=0), DT_S)
+              for s in measured if len(s["trace_mm"]) > 4 * SMOOTH_STEPS]  # fmt: skip
     robot = drawing.robot
     out = {
         "figure": name, "curves": curves, "strokes": len(drawing.strokes),
@@ -44,6 +51,7 @@ def measure(name: str, curves: str) -> dict:
         "jerk_mean": float(np.mean(jerk)) if jerk else float("nan"),
         "jerk_integral": float(jerk_total),
         "pen_down_s": float(pen_down_s),
+        "jerk_mean_smoothed": float(np.mean(smooth)) if smooth else float("nan"),
         "warnings": drawing.warnings,
     }  # fmt: skip
     out["_scan"] = robot.sheet_scan(with_figure=True) if robot is not None else None
@@ -83,8 +91,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("runs/bench_curves"))
     args = ap.parse_args()
     t0, rows = time.perf_counter(), []
-    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking")
-    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s}".format(*head))
+    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking", "msj 10ms")
+    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s} {:>8s}".format(*head))
     for name in args.figures:
         for curves in ("arcs", "lines"):
             r = measure(name, curves)
@@ -97,7 +105,8 @@ def main() -> None:
             rows.append(r)
             print(
                 f"{name:7s} {curves:6s} {r['strokes']:7d} {100 * r['coverage']:5.1f}% {100 * r['precision']:5.1f}% "
-                f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s",
+                f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s "
+                f"{r['jerk_mean_smoothed']:8.1f}",
                 flush=True,
             )
     assets.write_json(args.out / "curves.json", {"tolerance_mm": TOL_MM, "rows": rows})

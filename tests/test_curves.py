@@ -116,7 +116,7 @@ def test_arc_env_draws_a_planned_circle_and_refuses_bad_options():
         with pytest.raises(ValueError, match=match):
             env.reset(options=options)
     env.reset(seed=1)
-    with pytest.raises(ValueError, match="18 finite alphas"):
+    with pytest.raises(ValueError, match="22 finite alphas"):
         env.step(np.zeros(4))
     env.close()
 
