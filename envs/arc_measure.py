@@ -14,6 +14,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from assets.errors import CpgdrawError
+from assets.geometry import fit_circle, swept_deg
 
 RADIUS_RANGE_MM = (3.0, 25.0)
 MAX_SWEEP_DEG = 360.0
@@ -65,21 +66,6 @@ def resample(points: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.interp(s, along, points[:, k]) for k in range(2)], axis=1)
 
 
-def fit_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
-    """Least-squares circle (Kasa's algebraic fit) through points (k, 2): centre (2,), radius."""
-    x, y = points[:, 0], points[:, 1]
-    A = np.stack([x, y, np.ones_like(x)], axis=1)
-    (a, b, c), *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
-    centre = np.array([a / 2, b / 2])
-    return centre, float(np.sqrt(max(c + centre @ centre, 0.0)))
-
-
-def swept_deg(points: np.ndarray, centre: np.ndarray) -> float:
-    """Signed angle (deg, > 0 CCW) the polyline turns through about centre."""
-    ang = np.unwrap(np.arctan2(points[:, 1] - centre[1], points[:, 0] - centre[0]))
-    return float(np.degrees(ang[-1] - ang[0]))
-
-
 def chamfer_mm(a: np.ndarray, b: np.ndarray) -> float:
     """Symmetric mean nearest-point distance between two dense point sets."""
     return float((cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean()) / 2)
@@ -116,3 +102,16 @@ def measure_arcs(tip_mm: np.ndarray, inked: np.ndarray, starts_mm=None, targets=
             out["chamfer"][i] = chamfer_mm(ink, want)
             out["maxdev"][i] = float(cKDTree(want).query(ink)[0].max())
     return ArcMeasure(centres, out["radius"], out["sweep"], out["chamfer"], out["maxdev"], samples, counts)
+
+
+FRACTIONS = np.linspace(0.0, 1.0, N_SAMPLES)
+
+
+def arc_residual(tip_mm: np.ndarray, inked: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """(n, 2 N_SAMPLES) mm: the ink's samples minus the target arc's, anchored at the stroke's start."""
+    m = measure_arcs(tip_mm, inked)
+    out = np.empty((len(targets), 2 * N_SAMPLES))
+    for i, t in enumerate(targets):
+        start = tip_mm[i, 0]
+        out[i] = (m.samples[i] - arc_points(start, *t, FRACTIONS)).reshape(-1) if m.n_inked[i] >= 3 else 1e3
+    return out

@@ -26,6 +26,20 @@ class Episodes:
     keep_ink: bool
 
 
+def check_option_keys(options: dict[str, Any] | None, known: tuple[str, ...]) -> dict[str, Any]:
+    """A copy of reset options with known keys only, one start given at most, keep_ink a bool."""
+    options = dict(options or {})
+    unknown = set(options) - set(known)
+    if unknown:
+        raise CpgdrawError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(known)}")
+    if "start_mm" in options and "start_joint_rad" in options:
+        raise CpgdrawError("give start_mm or start_joint_rad, not both")
+    keep_ink = options.get("keep_ink", False)  # a truthy string such as "no" is refused, not taken as True
+    if not isinstance(keep_ink, bool | np.bool_):
+        raise CpgdrawError(f"keep_ink must be True or False, got {keep_ink!r}")
+    return options
+
+
 def parse_options(
     options: dict[str, Any] | None, n: int | None, sim: StrokeSimulator, rng: np.random.Generator, lengths_mm
 ) -> Episodes:
@@ -34,15 +48,8 @@ def parse_options(
     n=None: one env, each option one row (2,); n: a vector env, each option (n, 2). A missing start is
     uniform >= MARGIN_MM inside the sheet; a missing target one of the paper's 8 directions x lengths_mm.
     """
-    options = dict(options or {})
-    unknown = set(options) - set(OPTION_KEYS)
-    if unknown:
-        raise CpgdrawError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(OPTION_KEYS)}")
-    if "start_mm" in options and "start_joint_rad" in options:
-        raise CpgdrawError("give start_mm or start_joint_rad, not both")
-    keep_ink = options.get("keep_ink", False)  # a truthy string such as "no" is refused, not taken as True
-    if not isinstance(keep_ink, bool | np.bool_):
-        raise CpgdrawError(f"keep_ink must be True or False, got {keep_ink!r}")
+    options = check_option_keys(options, OPTION_KEYS)
+    keep_ink = options.get("keep_ink", False)
     rows = 1 if n is None else n
 
     def table(key: str) -> np.ndarray:

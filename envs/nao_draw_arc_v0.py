@@ -10,8 +10,8 @@ from gymnasium import spaces
 
 from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram, arc_targets
-from envs.arc_measure import MAX_SWEEP_DEG, RADIUS_RANGE_MM, arc_points, measure_arcs, validate_arc
-from envs.episode import start_joints_for, validate_start_joints
+from envs.arc_measure import MAX_SWEEP_DEG, RADIUS_RANGE_MM, arc_points, arc_residual, measure_arcs, validate_arc
+from envs.episode import check_option_keys, start_joints_for, validate_start_joints
 from envs.nao_draw_line_v0 import NaoDrawLineEnv
 from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM
 from envs.simulator import ALPHA_MAX
@@ -109,12 +109,7 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         gym.Env.reset(self, seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - set(ARC_OPTION_KEYS)
-        if unknown:
-            raise CpgdrawError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(ARC_OPTION_KEYS)}")
-        if "start_mm" in options and "start_joint_rad" in options:
-            raise CpgdrawError("give start_mm or start_joint_rad, not both")
+        options = check_option_keys(options, ARC_OPTION_KEYS)
         if "start_joint_rad" in options:
             self._q_start = validate_start_joints(options["start_joint_rad"], self.sim)
             start = self.sheet.pen_mm(self._q_start)
@@ -129,8 +124,6 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
         self._start_mm = np.asarray(start, float)
         self._target = validate_arc(options["target"]) if "target" in options else self._random_arc(self._start_mm)
         keep_ink = options.get("keep_ink", False)
-        if not isinstance(keep_ink, bool | np.bool_):
-            raise CpgdrawError(f"keep_ink must be True or False, got {keep_ink!r}")
         states, tip, q = self.sim.settle(self._q_start[None], readout=True)
         self._state, self._tip, self._qroll = states[0], tip[0], q[0]
         self._frames = []
@@ -166,8 +159,6 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
         return self._obs(), float(info["reward"]), True, False, info
 
     def _arc_info(self, batch) -> dict[str, Any]:
-        from transfer.arc_refine import arc_residual
-
         tip, inked = batch.tip_mm, batch.inked
         m = measure_arcs(tip, inked, self._start_mm[None], self._target[None])
         d = np.linalg.norm(arc_residual(tip, inked, self._target[None]).reshape(-1, 2), axis=1)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from assets.geometry import fit_circle
 from perception.lines import Line, fit_piece, make_line
 
 
@@ -104,15 +105,6 @@ class ArcConfig:
 
 
 FULL_CIRCLE_SLACK_DEG = 45.0  # an arc this close to 360 deg is a circle (thinning eats its junction)
-
-
-def fit_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
-    """Least-squares circle (Kasa's algebraic fit) through points (k, 2)."""
-    x, y = points[:, 0], points[:, 1]
-    A = np.stack([x, y, np.ones_like(x)], axis=1)
-    (a, b, c), *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
-    centre = np.array([a / 2, b / 2])
-    return centre, float(np.sqrt(max(c + centre @ centre, 0.0)))
 
 
 def _as_arc(pts: np.ndarray, closed: bool, cfg: ArcConfig) -> Arc | None:

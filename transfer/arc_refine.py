@@ -14,9 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cpg.arc import ArcProgram, arc_targets
-from envs.arc_measure import N_SAMPLES, ArcMeasure, arc_points, measure_arcs
-
-FRACTIONS = np.linspace(0.0, 1.0, N_SAMPLES)
+from envs.arc_measure import ArcMeasure, arc_residual, measure_arcs
 
 
 @dataclass(frozen=True)
@@ -44,16 +42,6 @@ def draw_arcs(sim, states, q_start, actions, program: ArcProgram) -> tuple[np.nd
     """Ink (n, T, 2) mm and masks (n, T) of arc actions from settled states."""
     batch = sim.run_targets(states, arc_targets(actions, q_start, sim.times, program), record=True)
     return batch.tip_mm, batch.inked
-
-
-def arc_residual(tip_mm: np.ndarray, inked: np.ndarray, targets: np.ndarray) -> np.ndarray:
-    """(n, 2 N_SAMPLES) mm: the ink's samples minus the target arc's, anchored at the stroke's start."""
-    m = measure_arcs(tip_mm, inked)
-    out = np.empty((len(targets), 2 * N_SAMPLES))
-    for i, t in enumerate(targets):
-        start = tip_mm[i, 0]
-        out[i] = (m.samples[i] - arc_points(start, *t, FRACTIONS)).reshape(-1) if m.n_inked[i] >= 3 else 1e3
-    return out
 
 
 def refine_arcs(sim, q_start, targets, actions, program: ArcProgram = ArcProgram(), config=ArcRefineConfig()):
