@@ -196,8 +196,8 @@ def _draw(sub) -> None:
         "a larger "
         "figure into it); a picture must have the sheet's aspect ratio; lines under 5 mm are skipped and lines over "
         "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off. "
-        "Arcs (perceived at radius 4.5-25 mm, up to a full circle) are one NaoDrawArc-v0 stroke each, planned by assets/arc_map.json "
-        "(learned on the 60 x 60 mm sheet).",
+        "Arcs (perceived at radius 4.5-25 mm, up to a full circle) are one NaoDrawArc-v0 stroke each, planned "
+        "by assets/arc_map.json (learned on the 60 x 60 mm sheet).",
     )
     p.add_argument(
         "pattern", nargs="?", type=Path, default=None,
