@@ -118,7 +118,7 @@ def _as_arc(pts: np.ndarray, closed: bool, cfg: ArcConfig) -> Arc | None:
         return None
     sweep = float(np.degrees(ang[-1] - ang[0]))
     if closed or abs(abs(sweep) - 360.0) < FULL_CIRCLE_SLACK_DEG:  # a loop, or a path that ends where it began
-        sweep = 360.0 * np.sign(sweep)
+        sweep = float(360.0 * np.sign(sweep))
     if abs(sweep) < cfg.min_sweep_deg or abs(sweep) > 360.0 + 1e-6:
         return None
     return Arc((float(centre[0]), float(centre[1])), r, float(np.degrees(ang[0])), sweep)

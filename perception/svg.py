@@ -40,6 +40,17 @@ def _subpaths(shape) -> list[tuple[list, bool]]:
     return out
 
 
+def _has_size(path: Path) -> bool:
+    """The root element names its extent: a viewBox, or both width and height (svgelements would assume one)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        return True  # svgelements has parsed it; its own reading stands
+    return "viewBox" in root.attrib or {"width", "height"} <= set(root.attrib)
+
+
 def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> list[Primitive]:
     """Lines and arcs (sheet mm) of every path and shape of an SVG file; CpgdrawError if it has none."""
     try:
@@ -53,11 +64,12 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> lis
         svg = se.SVG.parse(str(path), reify=True)
     except Exception as e:  # svgelements raises many kinds on malformed XML
         raise CpgdrawError(f"{path} is not a readable SVG file: {e}") from None
-    width, height = float(svg.width or 0), float(svg.height or 0)
-    if svg.viewbox is not None:  # coordinates are in the viewport; the viewBox fills it
-        width, height = float(svg.width or svg.viewbox.width), float(svg.height or svg.viewbox.height)
+    if not _has_size(path):
+        raise CpgdrawError(f"{path} has no viewBox, nor width and height: what part of it covers the sheet is unknown")
+    # coordinates are in the viewport (width x height; the viewBox fills it, or is it)
+    width, height = float(svg.width), float(svg.height)
     if not (width > 0 and height > 0):
-        raise CpgdrawError(f"{path} has no viewBox or width and height: its size on the sheet is unknown")
+        raise CpgdrawError(f"{path} has an empty viewport ({width:g} x {height:g})")
     w_mm, h_mm = (float(v) for v in sheet_mm)
     scale = np.array([w_mm / width, -h_mm / height])
     prims: list[Primitive] = []

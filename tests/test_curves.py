@@ -99,6 +99,10 @@ def test_svg_paths_become_lines_and_arcs(tmp_path):
         read_svg(bad, (60, 60))
     with pytest.raises(ValueError, match="does not exist"):
         read_svg(tmp_path / "none.svg", (60, 60))
+    unsized = tmp_path / "unsized.svg"  # without a viewBox or width and height its extent is a guess: refused
+    unsized.write_text('<svg xmlns="http://www.w3.org/2000/svg"><circle cx="30" cy="30" r="10"/></svg>')
+    with pytest.raises(ValueError, match="no viewBox"):
+        read_svg(unsized, (60, 60))
 
 
 def test_arc_env_draws_a_planned_circle_and_refuses_bad_options():
