@@ -185,6 +185,7 @@ def _learn_arcs(sub) -> None:
     p.add_argument("--force", action="store_true", help="replace a finished run in --out")
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/learn-arcs__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _variant(p)
     p.set_defaults(func=command("scripts.learn_arcs", "run_learn_arcs"))
 
 

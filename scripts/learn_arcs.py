@@ -12,11 +12,12 @@ import time
 import numpy as np
 
 import assets
+from assets.errors import CpgdrawError
 from drawing.shipped import default_calibration
 from envs.scene import make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
 from perception.calibration import Calibration
-from scripts.runs import command_line, output_folder, refuse_overwrite, run_dir
+from scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec, run_dir
 from transfer.acquisition import default_starts
 from transfer.arc_learning import ArcLearnConfig, learn_arcs
 from transfer.arc_map import NOMINAL, ArcMap
@@ -28,9 +29,15 @@ def run_learn_arcs(args: argparse.Namespace) -> int:
     refuse_overwrite(args.out, "arc_map.json", args)
     config = ArcLearnConfig(samples=args.samples, arcs_per_start=args.arcs, generations=args.generations,
                             population=args.population, refine_evals=args.refine_evals, seed=args.seed)  # fmt: skip
+    spec = robot_spec(args)
+    if spec is not None and args.calibration is None:
+        raise CpgdrawError(
+            f"a variant needs its own calibration: cpgdraw calibrate --robot-seed {args.robot_seed} first, "
+            "then --calibration DIR/calibration.json"
+        )
     cal = Calibration.load(args.calibration) if args.calibration else default_calibration(sheet_mm)
     program = ArcMap(np.zeros((1, 2)), NOMINAL[None], sheet_mm).program
-    sim = StrokeSimulator(make_sheet(sheet_mm), StrokeConfig(duration_s=program.duration_s))
+    sim = StrokeSimulator(make_sheet(sheet_mm), StrokeConfig(duration_s=program.duration_s), robot=spec)
     t0 = time.perf_counter()
     try:
         arc_map, log = learn_arcs(
