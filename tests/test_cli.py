@@ -314,6 +314,10 @@ def test_learn_arcs_and_draw_an_svg_with_arcs(tmp_path):
     assert arc["commands"] == 1 and arc["chamfer_mm"] < 0.8 and abs(arc["radius_mm"] - 10) < 1
     r = cpgdraw("draw", str(tmp_path / "none.svg"), "--out", str(tmp_path / "o2"))
     assert r.returncode != 0 and "does not exist" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    from test_reliability import in_process
+
+    code, err = in_process("learn-arcs", "--robot-seed", "2", "--out", str(tmp_path / "v"))
+    assert code == 2 and "its own calibration" in err and not (tmp_path / "v").exists()
 
 
 def test_perceive_writes_primitives_with_arcs(tmp_path):
