@@ -1,8 +1,9 @@
-"""Words as straight-line figures: a built-in single-stroke font and its layout on a sheet.
+"""Words as figures: a built-in single-stroke font of lines and arcs, and its layout on a sheet.
 
-Each glyph is a set of straight lines in a unit box (x right, y up; width `GLYPH_WIDTH` of the height).
-Only glyphs made of straight lines are built in (A E F H I K L M N T V W X Y Z, the digits 1 4 7); curved
-ones need curved strokes. `text_lines` lays a text out on one line, centred on the sheet.
+A straight glyph is a set of lines in a unit box (x right, y up; width `GLYPH_WIDTH` of the height): A E F
+H I K L M N T V W X Y Z, the digits 1 4 7. A curved glyph (O C D U J S P R, the digits 0 8) is lines and
+circular arcs in units of the glyph's height (x in [0, GLYPH_WIDTH]), so that its arcs stay circular.
+`text_primitives` lays a text out on one line, centred on the sheet; `text_lines` is its straight-only form.
 """
 
 from __future__ import annotations
@@ -27,6 +28,23 @@ _UNIT = {  # x in [0, 1] of the glyph's width, y in [0, 1] of its height
     "7": [((0.0, 1.0), (1.0, 1.0)), ((1.0, 1.0), (0.35, 0.0))],
 }
 GLYPHS: dict[str, list] = {**{k: FIGURES[k] for k in "AEHKNTXYZ"}, **_UNIT}
+_O = [("arc", (0.375, 0.5), 0.375, 90.0, 360.0)]
+CURVED_GLYPHS: dict[str, list] = {  # ("line", a, b) / ("arc", centre, radius, start_deg, sweep_deg), height units
+    "O": _O,
+    "0": _O,
+    "C": [("arc", (0.375, 0.5), 0.375, 45.0, 270.0)],
+    "D": [("line", (0.0, 0.0), (0.0, 1.0)), ("arc", (0.0, 0.5), 0.5, 90.0, -180.0)],
+    "U": [("line", (0.0, 1.0), (0.0, 0.375)), ("arc", (0.375, 0.375), 0.375, 180.0, 180.0),
+          ("line", (0.75, 0.375), (0.75, 1.0))],
+    "J": [("line", (0.75, 1.0), (0.75, 0.3)), ("arc", (0.45, 0.3), 0.3, 0.0, -180.0)],
+    "S": [("arc", (0.375, 0.75), 0.25, 20.0, 250.0), ("arc", (0.375, 0.25), 0.25, 90.0, -250.0)],
+    "P": [("line", (0.0, 0.0), (0.0, 1.0)), ("line", (0.0, 1.0), (0.35, 1.0)),
+          ("arc", (0.35, 0.75), 0.25, 90.0, -180.0), ("line", (0.35, 0.5), (0.0, 0.5))],
+    "R": [("line", (0.0, 0.0), (0.0, 1.0)), ("line", (0.0, 1.0), (0.35, 1.0)),
+          ("arc", (0.35, 0.75), 0.25, 90.0, -180.0), ("line", (0.35, 0.5), (0.0, 0.5)),
+          ("line", (0.25, 0.5), (0.75, 0.0))],
+    "8": [("arc", (0.375, 0.75), 0.25, 270.0, 360.0), ("arc", (0.375, 0.25), 0.25, 90.0, 360.0)],
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -44,17 +62,50 @@ def text_width_mm(text: str, height_mm: float, layout: TextLayout = TextLayout()
     return len(text) * glyph + max(0, len(text) - 1) * gap
 
 
-def text_lines(text: str, sheet_mm, layout: TextLayout = TextLayout(), fit: bool = False) -> np.ndarray:
-    """Lines (n, 2, 2) in sheet mm of `text` written in one line, centred on the sheet.
+def text_primitives(text: str, sheet_mm, layout: TextLayout = TextLayout(), fit: bool = False) -> list:
+    """Lines and arcs (perception.Line / Arc, sheet mm) of `text` written in one line, centred on the sheet.
 
     ValueError (CpgdrawError) for glyphs that are not built in, for an empty text, and for a text too wide
     for the sheet; with fit=True a too-wide text is written smaller, down to `layout.min_height_mm`.
     """
+    from perception.primitives import Arc, make_line
+
+    text, height = _layout(text, sheet_mm, layout, fit)
+    w, h = (float(v) for v in sheet_mm)
+    glyph_w, gap = GLYPH_WIDTH * height, layout.spacing * height
+    x = (w - text_width_mm(text, height, layout)) / 2
+    y0 = (h - height) / 2
+    out = []
+    for c in text:
+        for (ax, ay), (bx, by) in GLYPHS.get(c, []):
+            out.append(make_line((x + ax * glyph_w, y0 + ay * height), (x + bx * glyph_w, y0 + by * height)))
+        for kind, *g in CURVED_GLYPHS.get(c, []):
+            if kind == "line":
+                (ax, ay), (bx, by) = g
+                out.append(make_line((x + ax * height, y0 + ay * height), (x + bx * height, y0 + by * height)))
+            else:
+                (cx, cy), r, start, sweep = g
+                out.append(Arc((x + cx * height, y0 + cy * height), r * height, start, sweep))
+        x += glyph_w + gap
+    return out
+
+
+def text_lines(text: str, sheet_mm, layout: TextLayout = TextLayout(), fit: bool = False) -> np.ndarray:
+    """Lines (n, 2, 2) in sheet mm of a text of straight glyphs (`text_primitives` for any)."""
+    curved = sorted({c for c in str(text).upper() if c in CURVED_GLYPHS})
+    if curved:
+        raise CpgdrawError(f"{' '.join(repr(c) for c in curved)} have arcs: use text_primitives")
+    return np.array([[p.start_mm, p.end_mm] for p in text_primitives(text, sheet_mm, layout, fit)], dtype=float)
+
+
+def _layout(text: str, sheet_mm, layout: TextLayout, fit: bool) -> tuple[str, float]:
+    """The text in capitals and its glyph height (mm), or CpgdrawError."""
     text = str(text).upper()
-    unknown = sorted({c for c in text if c != " " and c not in GLYPHS})
+    unknown = sorted({c for c in text if c != " " and c not in GLYPHS and c not in CURVED_GLYPHS})
     if unknown:
         raise CpgdrawError(
-            f"no straight-line glyph for {' '.join(repr(c) for c in unknown)}; built in: {''.join(GLYPHS)} and space"
+            f"no glyph for {' '.join(repr(c) for c in unknown)}; built in: {''.join(GLYPHS)}"
+            f"{''.join(CURVED_GLYPHS)} and space"
         )
     if not text.strip():
         raise CpgdrawError("the text is empty")
@@ -73,12 +124,4 @@ def text_lines(text: str, sheet_mm, layout: TextLayout = TextLayout(), fit: bool
             raise CpgdrawError(
                 f"{text!r} would be {height:.1f} mm high to fit; the smallest is {layout.min_height_mm:g} mm"
             )
-    glyph_w, gap = GLYPH_WIDTH * height, layout.spacing * height
-    x = (w - text_width_mm(text, height, layout)) / 2
-    y0 = (h - height) / 2
-    lines = []
-    for c in text:
-        for (ax, ay), (bx, by) in GLYPHS.get(c, []):
-            lines.append([[x + ax * glyph_w, y0 + ay * height], [x + bx * glyph_w, y0 + by * height]])
-        x += glyph_w + gap
-    return np.array(lines, dtype=float)
+    return text, height

@@ -1,7 +1,8 @@
-"""`cpgdraw write "TEXT"`: a word in the built-in straight-line font, laid out on the (wide) sheet and drawn.
+"""`cpgdraw write "TEXT"`: a word in the built-in font of lines and arcs, laid out on the (wide) sheet and drawn.
 
-The text's lines (perception.text) are printed on the simulated sheet as a pattern; the robot perceives them
-with its camera and draws them as `cpgdraw draw` does (one CPG action per line), with the same files.
+The text's lines and arcs (perception.text) are printed on the simulated sheet as a pattern; the robot
+perceives them with its camera and draws them as `cpgdraw draw` does (one CPG action per line or arc), with
+the same files.
 """
 
 from __future__ import annotations
@@ -10,26 +11,31 @@ import argparse
 
 from drawing import FilmConfig, draw_figure
 from drawing.shipped import default_calibration
-from perception.patterns import render_pattern
-from perception.text import TextLayout, text_lines
+from perception import primitive_segments
+from perception.patterns import render_primitives
+from perception.primitives import Arc
+from perception.text import TextLayout, text_primitives
 from scripts.draw import VIDEO_FPS, load_map, save_drawing
 
 
 def run_write(args: argparse.Namespace) -> int:
     sheet_mm = tuple(args.sheet_mm)
-    lines = text_lines(args.text, sheet_mm, TextLayout(height_mm=args.height_mm), fit=args.fit)
+    prims = text_primitives(args.text, sheet_mm, TextLayout(height_mm=args.height_mm), fit=args.fit)
     cmap = load_map(args.map, args.method, sheet_mm)
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
-    pattern = render_pattern(lines, sheet_mm)
+    pattern = render_primitives(prims, sheet_mm)
+    truth = primitive_segments(prims)
     drawing = draw_figure(
-        pattern, sheet_mm, cmap=cmap, calibration=default_calibration(sheet_mm), figure_lines=lines, record=film
+        pattern, sheet_mm, cmap=cmap, calibration=default_calibration(sheet_mm), figure_lines=truth, record=film
     )
+    n_arcs = sum(isinstance(p, Arc) for p in prims)
     for w in drawing.warnings:
         print(f"warning: {w}")
     save_drawing(args.out, drawing, pattern, args.text)
     m = drawing.metrics_vs_figure
     print(
-        f"wrote {args.text!r} in {len(lines)} lines, {len(drawing.strokes)} strokes: coverage "
+        f"wrote {args.text!r} in {len(prims) - n_arcs} lines and {n_arcs} arcs, {len(drawing.strokes)} strokes: "
+        f"coverage "
         f"{100 * m['coverage']:.1f}%, precision {100 * m['precision']:.1f}% (within 2 mm), chamfer "
         f"{m['chamfer_mm']:.2f} mm; {drawing.timing_s['total']:.1f} s -> {args.out}"
     )

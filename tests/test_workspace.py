@@ -8,7 +8,7 @@ import pytest
 from drawing.shipped import WIDE_SHEET_MM, default_calibration, default_map, shipped_sheet
 from envs.scene import make_sheet
 from perception.markers import order_corners
-from perception.text import GLYPHS, text_lines
+from perception.text import GLYPHS, text_lines, text_primitives
 from scripts.plots import learning_figures
 from tests.test_cli import cpgdraw
 from transfer.acquisition import GAConfig, default_starts, termination
@@ -42,8 +42,12 @@ def test_text_layout_known_answer_and_bad_input():
     # 20 mm high, glyphs 15 mm wide, 7 mm apart, centred: H from x = 70 - 18.5 = 51.5; I at its box middle, 81
     assert lines[:, :, 1].min() == pytest.approx(10.0) and lines[:, :, 1].max() == pytest.approx(30.0)
     assert lines[:, :, 0].min() == pytest.approx(51.5) and lines[:, :, 0].max() == pytest.approx(81.0)
-    with pytest.raises(ValueError, match="no straight-line glyph for 'O'"):
+    with pytest.raises(ValueError, match="'O' have arcs"):
         text_lines("HOT", (140, 40))
+    with pytest.raises(ValueError, match="no glyph for '&'"):
+        text_primitives("H&T", (140, 40))
+    o = text_primitives("O", (140, 40))[0]  # a circle of the glyph's width, centred in its box
+    assert o.radius_mm == pytest.approx(7.5) and np.allclose(o.centre_mm, (70.0, 20.0))
     with pytest.raises(ValueError, match="--fit"):
         text_lines("MAZE MAZE", (140, 40))
     small = text_lines("MAZE MAZE", (140, 40), fit=True)
@@ -74,8 +78,8 @@ def test_write_cli_tiny(tmp_path):
     assert res["sheet_mm"] == list(WIDE_SHEET_MM) and res["figure"] == "HI"
     assert res["metrics_vs_figure"]["coverage"] > 0.9 and res["metrics_vs_figure"]["chamfer_mm"] < 1.0
     assert (tmp_path / "w" / "drawing.mp4").exists()
-    r = cpgdraw("write", "HELLO", "--out", str(tmp_path / "bad"))
-    assert r.returncode == 2 and "no straight-line glyph for 'O'" in r.stderr and not (tmp_path / "bad").exists()
+    r = cpgdraw("write", "HELL?", "--out", str(tmp_path / "bad"))
+    assert r.returncode == 2 and "no glyph for '?'" in r.stderr and not (tmp_path / "bad").exists()
 
 
 def test_learn_and_acquire_on_the_wide_sheet_tiny(tmp_path):
