@@ -242,7 +242,7 @@ def _write(sub) -> None:
 
     p = sub.add_parser(
         "write",
-        help="write a word in a straight-line font across the wide sheet (A E F H I K L M N T V W X Y Z 1 4 7)",
+        help="write a word across the wide sheet (A C D E F H I J K L M N O P R S T U V W X Y Z 0 1 4 7 8)",
         epilog="A text wider than the sheet is refused unless --fit writes it smaller (down to 10 mm high).",
     )
     p.add_argument("text", help="the text (letters of the built-in font and spaces)")
