@@ -15,7 +15,7 @@ desired joint path (least squares on the CPG's own equations, no robot model).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -47,6 +47,14 @@ class ArcProgram:
     @property
     def onsets_s(self) -> np.ndarray:
         return self.first_onset_s + self.spacing_s * np.arange(self.n_bends)
+
+    def slowed(self, k: float) -> ArcProgram:
+        """The same program k times slower: every RG time scale, pulse onset and the stroke's duration."""
+        if not (np.isfinite(k) and k > 0):
+            raise CpgdrawError(f"a program's slow-down must be > 0, got {k}")
+        return replace(self, first_onset_s=self.first_onset_s * k, spacing_s=self.spacing_s * k,
+                       bend_scale=self.bend_scale * k, plateau_scale=self.plateau_scale * k,
+                       duration_s=self.duration_s * k)  # fmt: skip
 
 
 def chain_offsets(alpha: np.ndarray, times: np.ndarray, program: ArcProgram = ArcProgram()) -> np.ndarray:

@@ -61,8 +61,9 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing)
     q_start = joints_for(start)
     # the dynamics numbers where the map learned them (its own sheet's frame); the path on this sheet
     params = arc_map.params_at(to_frame(start, sheet_mm, arc_map.sheet_mm))
-    alphas = arc_map.plan(start, arc.target(), joints_for, params=params)
-    program = CPGArcAction(tuple(float(v) for v in alphas), arc_map.program)
+    arc_program = arc_map.program_for(arc.target())  # a long arc slower
+    alphas = arc_map.plan(start, arc.target(), joints_for, params=params, program=arc_program)
+    program = CPGArcAction(tuple(float(v) for v in alphas), arc_program)
     plan_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     robot.pen_up()

@@ -59,7 +59,7 @@ def main() -> None:
         gains = ", ".join(f"{g:.2f}" for g in spec.servo_gain_scale)
         print(f"robot {robot_seed} (servo gains x {gains}, latency {1000 * spec.latency_s:.0f} ms):")
         for name, m, params in (("nominal", shipped, NOMINAL), ("shipped", shipped, None), ("learned", learned, None)):
-            r = evaluate(m, starts, targets, joints_for, sim, params)
+            r = evaluate(m, starts, targets, joints_for, spec, params)
             c = r["chamfer"]
             print(f"  {name:8s} {np.median(c):.3f} / {np.percentile(c, 95):.3f} / {c.max():.3f}   "
                   f"{r['radius'].mean():.3f}")  # fmt: skip

@@ -30,6 +30,11 @@ DT_S = 0.002  # the physics step the strokes' traces are sampled at
 SMOOTH_STEPS = 5  # Gaussian sigma, in samples, of the smoothed jerk (10 ms)
 
 
+def _smoothed_jerk(stroke: dict) -> float:
+    trace = gaussian_filter1d(np.asarray(stroke["trace_mm"], float), SMOOTH_STEPS, axis=0)
+    return mean_squared_jerk(trace, DT_S)
+
+
 def measure(name: str, curves: str) -> dict:
     drawing = figure_drawing(name, config=DrawConfig(curves=curves))
     _, true = figure_pattern(name)
@@ -41,8 +46,12 @@ def measure(name: str, curves: str) -> dict:
     pen_down_s = sum(len(s["trace_mm"]) * DT_S for s in drawing.strokes)
     # the same, of the trace smoothed over 10 ms: the pen's contact chatter (2 ms hops of the sliding tip)
     # dominates the raw figure; smoothed, what is left is the motion's own jerk
-    smooth = [mean_squared_jerk(gaussian_filter1d(np.asarray(s["trace_mm"], float), SMOOTH_STEPS, axis=0), DT_S)
-              for s in measured if len(s["trace_mm"]) > 4 * SMOOTH_STEPS]  # fmt: skip
+    smooth = [_smoothed_jerk(s) for s in measured if len(s["trace_mm"]) > 4 * SMOOTH_STEPS]
+    # the strokes that draw the curves: the arc strokes, or the chords in their place (after the figure's lines)
+    n_lines = len(drawing.lines)
+    curve = [
+        _smoothed_jerk(s) for s in measured if s.get("kind") == "arc" or (curves == "lines" and s["line"] >= n_lines)
+    ]
     robot = drawing.robot
     out = {
         "figure": name, "curves": curves, "strokes": len(drawing.strokes),
@@ -52,6 +61,7 @@ def measure(name: str, curves: str) -> dict:
         "jerk_integral": float(jerk_total),
         "pen_down_s": float(pen_down_s),
         "jerk_mean_smoothed": float(np.mean(smooth)) if smooth else float("nan"),
+        "curve_jerk_smoothed": float(np.mean(curve)) if curve else float("nan"),
         "warnings": drawing.warnings,
     }  # fmt: skip
     out["_scan"] = robot.sheet_scan(with_figure=True) if robot is not None else None
@@ -91,8 +101,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("runs/bench_curves"))
     args = ap.parse_args()
     t0, rows = time.perf_counter(), []
-    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking", "msj 10ms")
-    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s} {:>8s}".format(*head))
+    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking", "msj 10ms", "curves")
+    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s} {:>8s} {:>7s}".format(*head))
     for name in args.figures:
         for curves in ("arcs", "lines"):
             r = measure(name, curves)
@@ -106,7 +116,7 @@ def main() -> None:
             print(
                 f"{name:7s} {curves:6s} {r['strokes']:7d} {100 * r['coverage']:5.1f}% {100 * r['precision']:5.1f}% "
                 f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s "
-                f"{r['jerk_mean_smoothed']:8.1f}",
+                f"{r['jerk_mean_smoothed']:8.1f} {r['curve_jerk_smoothed']:7.1f}",
                 flush=True,
             )
     assets.write_json(args.out / "curves.json", {"tolerance_mm": TOL_MM, "rows": rows})

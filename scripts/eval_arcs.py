@@ -36,17 +36,23 @@ def random_arcs(rng: np.random.Generator, n: int, radii, sheet_mm) -> tuple[np.n
     return np.array(starts), np.array(targets)
 
 
-def evaluate(arc_map: ArcMap, starts, targets, joints_for, sim, params=None) -> dict:
+def evaluate(arc_map: ArcMap, starts, targets, joints_for, robot=None, params=None, slow: bool = True) -> dict:
+    """Plan, draw (one rollout per stroke duration) and measure; slow=False: every arc at the map's own speed."""
     q0 = np.array([joints_for(s[None])[0] for s in starts])
-    actions = np.array([arc_map.plan(s, t, joints_for, params) for s, t in zip(starts, targets)])
-    tip, inked = draw_arcs(sim, sim.settle(q0), q0, actions, arc_map.program)
-    m = measure_arcs(tip, inked, tip[:, 0], targets)
-    return {
-        "chamfer": m.chamfer_mm,
-        "max_dev": m.max_deviation_mm,
-        "radius": np.abs(m.radius_mm - targets[:, 1]),
-        "sweep": np.abs(np.abs(m.sweep_deg) - np.abs(targets[:, 2])),
-    }
+    programs = [arc_map.program_for(t) if slow else arc_map.program for t in targets]
+    out = {k: np.zeros(len(targets)) for k in ("chamfer", "max_dev", "radius", "sweep")}
+    for duration in sorted({p.duration_s for p in programs}):
+        idx = [i for i, p in enumerate(programs) if p.duration_s == duration]
+        program = programs[idx[0]]
+        sim = StrokeSimulator(make_sheet(arc_map.sheet_mm), StrokeConfig(duration_s=duration), robot=robot)
+        actions = np.array([arc_map.plan(starts[i], targets[i], joints_for, params, program=program) for i in idx])
+        tip, inked = draw_arcs(sim, sim.settle(q0[idx]), q0[idx], actions, program)
+        sim.close()
+        m = measure_arcs(tip, inked, tip[:, 0], targets[idx])
+        out["chamfer"][idx], out["max_dev"][idx] = m.chamfer_mm, m.max_deviation_mm
+        out["radius"][idx] = np.abs(m.radius_mm - targets[idx, 1])
+        out["sweep"][idx] = np.abs(np.abs(m.sweep_deg) - np.abs(targets[idx, 2]))
+    return out
 
 
 def main() -> None:
@@ -63,21 +69,20 @@ def main() -> None:
     def joints_for(p):
         return cal.joints_for(p, extrapolate=True)
 
-    sim = StrokeSimulator(make_sheet(base.sheet_mm), StrokeConfig(duration_s=base.program.duration_s))
     starts, targets = random_arcs(np.random.default_rng(args.seed), args.arcs, args.radii, base.sheet_mm)
     print(f"{args.arcs} random arcs, radius {args.radii[0]:g}-{args.radii[1]:g} mm, sweep 60-360 deg, seed {args.seed}")
     two = ArcMap(base.nodes_mm[:2], base.params[:2], base.sheet_mm, base.program, base.move_s)
-    rows = [("nominal (no learning)", base, NOMINAL), ("the two GA starts only", two, None)]
-    rows += [(name, m, None) for name, m in maps]
-    for name, m, params in rows:
-        r = evaluate(m, starts, targets, joints_for, sim, params)
+    rows = [("nominal (no learning)", base, NOMINAL, True), ("the two GA starts only", two, None, True)]
+    rows += [(f"{name}, all at 1.6 s", m, None, False) for name, m in maps[:1]]
+    rows += [(name, m, None, True) for name, m in maps]
+    for name, m, params, slow in rows:
+        r = evaluate(m, starts, targets, joints_for, None, params, slow)
         c, d = r["chamfer"], r["max_dev"]
         print(
-            f"{name:26s} chamfer median {np.median(c):.3f} p95 {np.percentile(c, 95):.3f} max {c.max():.3f} mm; "
+            f"{name:30s} chamfer median {np.median(c):.3f} p95 {np.percentile(c, 95):.3f} max {c.max():.3f} mm; "
             f"farthest ink p95 {np.percentile(d, 95):.2f} mm; |radius error| mean {r['radius'].mean():.3f} mm; "
             f"|sweep error| mean {r['sweep'].mean():.2f} deg"
         )
-    sim.close()
 
 
 if __name__ == "__main__":

@@ -75,7 +75,11 @@ class ArcDrawer:
         """(k, 2): f1 (mean RMS ink-to-target, mm) and f2 (mean end gap, mm) for k parameter rows."""
         params = np.atleast_2d(params)
         k, n = len(params), len(self.targets)
-        actions = np.array([self.map.plan(self.start_mm, t, self.joints_for, p) for p in params for t in self.targets])
+        # learned at the program's own speed (the numbers are physical: a slowed long arc uses them as they are)
+        plan = self.map.plan
+        actions = np.array(
+            [plan(self.start_mm, t, self.joints_for, p, program=self.map.program) for p in params for t in self.targets]
+        )
         states, q0 = np.repeat(self.state[None], k * n, 0), np.repeat(self.q0[None], k * n, 0)
         r = arc_residual(*draw_arcs(self.sim, states, q0, actions, self.map.program), np.tile(self.targets, (k, 1)))
         d = np.linalg.norm(r.reshape(k * n, -1, 2), axis=2)  # (k n, samples) mm

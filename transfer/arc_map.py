@@ -15,7 +15,7 @@ need thousands of learned arcs. It is planned instead from what the robot has le
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +31,7 @@ FORMAT, VERSION = "cpgdraw.arc_map", 1
 DEFAULT_ARC_MAP = "arc_map.json"
 NOMINAL = np.array([1.0, 1.0, 0.0, 0.0])  # gain SR, ER; accel SR, ER (s^2): the target is the path itself
 PARAM_NAMES = ("gain_sr", "gain_er", "accel_sr_s2", "accel_er_s2")
+SLOW_STEP, MAX_SLOW = 0.25, 2.0
 
 
 def minimum_jerk(x: np.ndarray) -> np.ndarray:
@@ -60,6 +61,9 @@ class ArcMap:
     program: ArcProgram = field(default_factory=ArcProgram)
     move_s: float = 1.4
     meta: dict = field(default_factory=dict)
+    # a long arc is drawn slower, so that the pen's mean speed stays under this (its jerk falls as speed^5);
+    # the slow-down goes in steps of SLOW_STEP up to MAX_SLOW, so that few stroke durations occur
+    max_speed_mm_s: float = 25.0
 
     def __post_init__(self):
         self.nodes_mm = np.atleast_2d(np.asarray(self.nodes_mm, dtype=float))
@@ -75,16 +79,27 @@ class ArcMap:
         nearest = np.argsort(np.linalg.norm(self.nodes_mm - p, axis=1))[:3]
         return idw(self.nodes_mm[nearest], self.params[nearest], p)
 
-    def times(self, dt: float = 0.002) -> np.ndarray:
-        return np.arange(int(round(self.program.duration_s / dt))) * dt
+    def slow_down(self, target) -> float:
+        """How many times slower than `program` the arc target (heading, radius, sweep) is drawn (>= 1)."""
+        length = np.radians(abs(target[2])) * target[1]
+        k = length / (self.max_speed_mm_s * self.move_s)
+        return float(np.clip(np.ceil(k / SLOW_STEP - 1e-9) * SLOW_STEP, 1.0, MAX_SLOW))
 
-    def plan(self, start_mm, target, joints_for, params=None, dt: float = 0.002) -> np.ndarray:
-        """The action (2 n_chains,) for arc target (heading_deg, radius_mm, sweep_deg) from start_mm."""
+    def program_for(self, target) -> ArcProgram:
+        """The program an arc target is drawn with: `program`, slowed for a long arc."""
+        k = self.slow_down(validate_arc(target))
+        return self.program if k == 1.0 else self.program.slowed(k)
+
+    def plan(self, start_mm, target, joints_for, params=None, dt: float = 0.002, program=None) -> np.ndarray:
+        """The action (2 n_chains,) for arc target (heading_deg, radius_mm, sweep_deg) from start_mm, for
+        `program` (default: `program_for(target)`; its duration sets the motion's: move_s scaled alike)."""
         target = validate_arc(target)
-        times = self.times(dt)
+        program = self.program_for(target) if program is None else program
+        times = np.arange(int(round(program.duration_s / dt))) * dt
         p = self.params_at(start_mm) if params is None else np.asarray(params, float)
-        offsets, _ = arc_joint_offsets(start_mm, target, joints_for, times, p, self.move_s)
-        return fit_arc_action(offsets, times, self.program)
+        move_s = self.move_s * program.duration_s / self.program.duration_s
+        offsets, _ = arc_joint_offsets(start_mm, target, joints_for, times, p, move_s)
+        return fit_arc_action(offsets, times, program)
 
     # -- files -----------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -98,13 +113,8 @@ class ArcMap:
             "nodes_mm": self.nodes_mm.tolist(),
             "params": self.params.tolist(),
             "move_s": self.move_s,
-            "program": {
-                "n_bends": pr.n_bends,
-                "first_onset_s": pr.first_onset_s,
-                "spacing_s": pr.spacing_s,
-                "plateau_scale": pr.plateau_scale,
-                "duration_s": pr.duration_s,
-            },  # fmt: skip
+            "max_speed_mm_s": self.max_speed_mm_s,
+            "program": {k: v for k, v in asdict(pr).items() if k != "cpg"},  # the CPG's constants are the code's
             "meta": self.meta,
         }
 
@@ -122,6 +132,7 @@ class ArcMap:
                 program=ArcProgram(**d["program"]),
                 move_s=float(d["move_s"]),
                 meta=dict(d.get("meta", {})),
+                max_speed_mm_s=float(d.get("max_speed_mm_s", 40.0)),
             )
         except (KeyError, TypeError, ValueError) as e:
             raise CpgdrawError(f"corrupt arc map {path}: {e}") from None
