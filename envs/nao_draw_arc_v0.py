@@ -76,7 +76,9 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
 
     ## Arguments
     `gym.make("NaoDrawArc-v0", render_mode=None, sheet_mm=(60, 60), camera="overview", width=480,
-    height=360, robot=None)`.
+    height=360, robot=None, slow_down=1.0)`. slow_down in [1, 3] runs the same program that many times slower
+    (every RG time scale, pulse onset and the stroke's duration: `ArcProgram.slowed`); `cpgdraw draw` slows
+    arcs longer than 35 mm so that the pen's mean speed stays under 25 mm/s (`ArcMap.program_for`).
 
     ## Version History
     * v0: plateau + 10 quiescent chains per joint, 1.6 s strokes.
@@ -93,11 +95,15 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
         width: int = 480,
         height: int = 360,
         robot=None,
+        slow_down: float = 1.0,
     ):
-        super().__init__(render_mode=render_mode, sheet_mm=sheet_mm, duration_s=self.PROGRAM.duration_s,
+        if not (np.isfinite(slow_down) and 1.0 <= slow_down <= 3.0):
+            raise CpgdrawError(f"slow_down must be in [1, 3], got {slow_down}")
+        self.program = self.PROGRAM if slow_down == 1.0 else self.PROGRAM.slowed(slow_down)
+        super().__init__(render_mode=render_mode, sheet_mm=sheet_mm, duration_s=self.program.duration_s,
                          camera=camera, width=width, height=height, robot=robot)  # fmt: skip
         self._init_kwargs = dict(render_mode=render_mode, sheet_mm=sheet_mm, camera=camera, width=width,
-                                 height=height, robot=robot)  # fmt: skip
+                                 height=height, robot=robot, slow_down=slow_down)  # fmt: skip
         self._target = np.array([0.0, RADIUS_RANGE_MM[0], 90.0])
         self._start_mm = self.sheet.centre_mm
 
@@ -151,7 +157,7 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
         if act.shape != (self.ACTION_DIM,) or not np.all(np.isfinite(act)):
             raise CpgdrawError(f"an arc action is {self.ACTION_DIM} finite alphas, got shape {act.shape}")
         clipped = np.clip(act, self.action_space.low, self.action_space.high)
-        targets = arc_targets(clipped[None], self._q_start[None], self.sim.times, self.PROGRAM)
+        targets = arc_targets(clipped[None], self._q_start[None], self.sim.times, self.program)
         batch = self.sim.run_targets(self._state[None], targets, record=True)
         info = self._arc_info(batch)
         self._finish(batch)

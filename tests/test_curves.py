@@ -123,6 +123,11 @@ def test_arc_env_draws_a_planned_circle_and_refuses_bad_options():
     with pytest.raises(ValueError, match="22 finite alphas"):
         env.step(np.zeros(4))
     env.close()
+    with pytest.raises(ValueError, match="slow_down"):
+        gym.make("NaoDrawArc-v0", slow_down=0.5)
+    m = ArcMap(np.zeros((1, 2)), NOMINAL[None], (60, 60))
+    assert m.slow_down((0, 14, 360)) == 2.0 and m.slow_down((0, 5, 90)) == 1.0  # 88 mm: at the 2x cap
+    assert m.program_for((0, 10, 270)).duration_s == pytest.approx(1.6 * 1.5)  # 47 mm at <= 25 mm/s
 
 
 def test_arc_map_roundtrip_idw_and_measure(tmp_path):
