@@ -75,10 +75,19 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
     (the reward's terms); `trace_mm` (the ink), `joint_limit_hit`, `action_clipped`, `alphas`.
 
     ## Arguments
-    `gym.make("NaoDrawArc-v0", render_mode=None, sheet_mm=(60, 60), camera="overview", width=480,
-    height=360, robot=None, slow_down=1.0)`. slow_down in [1, 3] runs the same program that many times slower
-    (every RG time scale, pulse onset and the stroke's duration: `ArcProgram.slowed`); `cpgdraw draw` slows
-    arcs longer than 35 mm so that the pen's mean speed stays under 25 mm/s (`ArcMap.program_for`).
+    | argument      | default        | meaning                                              |
+    |---------------|----------------|------------------------------------------------------|
+    | `render_mode` | None           | "rgb_array" or "rgb_array_list" (frames across the stroke) |
+    | `sheet_mm`    | (60.0, 60.0)   | sheet size, centred on the board, must be reachable  |
+    | `camera`      | "overview"     | "overview", "nao_bottom" or "top"                    |
+    | `width`       | 480            | render width in pixels                               |
+    | `height`      | 360            | render height in pixels                              |
+    | `robot`       | None           | an `envs.RobotSpec` variant (None: the nominal NAO) |
+    | `slow_down`   | 1.0            | in [1, 3]: the program that many times slower        |
+
+    slow_down runs the same program k times slower (every RG time scale, pulse onset and the stroke's
+    duration: `ArcProgram.slowed`); `cpgdraw draw` slows arcs longer than 35 mm so that the pen's mean speed
+    stays under 25 mm/s (`ArcMap.program_for`).
 
     ## Version History
     * v0: plateau + 10 quiescent chains per joint, 1.6 s strokes.

@@ -196,3 +196,18 @@ def test_svg_bezier_is_split_into_arcs_within_the_stated_tolerance(tmp_path):
     tol = max(ArcConfig().arc_tol_mm, ArcConfig().line_tol_mm)
     assert cKDTree(curve).query(ours)[0].max() <= tol + 0.05  # every primitive within the tolerance of the curve
     assert cKDTree(ours).query(curve)[0].max() <= tol + 0.05  # and the whole curve covered
+
+
+def test_tour_draws_an_arc_from_its_nearer_end():
+    from drawing.arcs import oriented
+    from drawing.figure import order_strokes
+    from perception.lines import make_line
+
+    arc = Arc((30.0, 30.0), 10.0, 0.0, 180.0)  # from (40, 30) over the top to (20, 30)
+    line = make_line((45.0, 30.0), (55.0, 30.0))
+    order = order_strokes([arc, line], start_mm=(19.0, 30.0))  # the pen starts beside the arc's end
+    assert [i for i, _, _ in order] == [0, 1]
+    first = oriented(arc, order[0][1])
+    assert np.allclose(first.start_mm, (20.0, 30.0)) and first.sweep_deg == -180.0  # drawn reversed
+    assert np.allclose(first.point_at(0.5), arc.point_at(0.5))  # the same arc
+    assert np.allclose(order[1][1], (45.0, 30.0))  # then the line, from its end nearer the pen

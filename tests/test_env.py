@@ -147,13 +147,16 @@ def test_vector_env_reset_options_as_arrays():
 
 
 def test_documented_defaults_equal_the_signature():
-    doc = inspect.getdoc(NaoDrawLineEnv)
-    table = doc.split("## Arguments")[1].split("##")[0]
-    rows = re.findall(r"\|\s*`(\w+)`\s*\|\s*([^|]+?)\s*\|", table)
-    params = inspect.signature(NaoDrawLineEnv.__init__).parameters
-    assert len(rows) == len(params) - 1
-    for name, documented in rows:
-        assert ast.literal_eval(documented) == params[name].default, name
+    from envs.nao_draw_arc_v0 import NaoDrawArcEnv
+
+    for env_class in (NaoDrawLineEnv, NaoDrawArcEnv):
+        doc = inspect.getdoc(env_class)
+        table = doc.split("## Arguments")[1].split("##")[0]
+        rows = re.findall(r"\|\s*`(\w+)`\s*\|\s*([^|]+?)\s*\|", table)
+        params = inspect.signature(env_class.__init__).parameters
+        assert len(rows) == len(params) - 1, env_class.__name__
+        for name, documented in rows:
+            assert ast.literal_eval(documented) == params[name].default, (env_class.__name__, name)
 
 
 def test_rgb_array_shows_ink():
