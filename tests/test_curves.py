@@ -211,3 +211,22 @@ def test_tour_draws_an_arc_from_its_nearer_end():
     assert np.allclose(first.start_mm, (20.0, 30.0)) and first.sweep_deg == -180.0  # drawn reversed
     assert np.allclose(first.point_at(0.5), arc.point_at(0.5))  # the same arc
     assert np.allclose(order[1][1], (45.0, 30.0))  # then the line, from its end nearer the pen
+
+
+def test_refining_an_arc_on_its_ink_lowers_its_error():
+    from envs.scene import make_sheet
+    from envs.simulator import StrokeConfig, StrokeSimulator
+    from transfer.arc_refine import ArcRefineConfig, refine_arcs
+
+    sheet = make_sheet()
+    program = ArcProgram()
+    sim = StrokeSimulator(sheet, StrokeConfig(duration_s=program.duration_s))
+    targets = np.array([[0.0, 10.0, 360.0], [90.0, 12.0, -180.0]])
+    starts = np.array([[30.0, 20.0], [25.0, 30.0]])
+    m = ArcMap(np.zeros((1, 2)), NOMINAL[None], (60, 60))
+    actions = np.array([m.plan(s, t, sheet.joints_for, program=program) for s, t in zip(starts, targets)])
+    q0 = sheet.joints_for(starts)
+    out = refine_arcs(sim, q0, targets, actions, program, ArcRefineConfig(max_trials=4, tol_mm=0.0))
+    sim.close()
+    assert np.all(out.rms_mm < out.initial_rms_mm) and np.all(out.trials == 1 + program.action_dim + 4)
+    assert np.all(out.measure.chamfer_mm < 0.3)
