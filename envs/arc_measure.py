@@ -34,12 +34,6 @@ def validate_arc(target) -> np.ndarray:
     return t
 
 
-def arc_centre(start_mm, heading_deg: float, radius_mm: float, sweep_deg: float) -> np.ndarray:
-    e = np.radians(heading_deg)
-    normal = np.sign(sweep_deg) * np.array([-np.sin(e), np.cos(e)])
-    return np.asarray(start_mm, dtype=float) + radius_mm * normal
-
-
 def arc_points(start_mm, heading_deg: float, radius_mm: float, sweep_deg: float, s) -> np.ndarray:
     """Points (len(s), 2) at fractions s in [0, 1] of the arc."""
     s = np.asarray(s, dtype=float)

@@ -177,13 +177,6 @@ def _path_len(pts: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
 
 
-def _orient(p: Primitive, at: np.ndarray) -> Primitive:
-    """p running from its end nearest `at`."""
-    if isinstance(p, Arc):
-        return p if np.linalg.norm(p.start_mm - at) <= np.linalg.norm(p.end_mm - at) else p.reversed()
-    return p
-
-
 def _join_arcs(prims: list[Primitive], cfg: ArcConfig, pts_of) -> list[Primitive]:
     """Consecutive arcs of one circle (a split inside a steady curvature) become one arc."""
     out: list[Primitive] = []
