@@ -1,7 +1,8 @@
-"""draw_figure: show a robot a figure; it perceives the lines and draws each with one CPG stroke.
+"""draw_figure: show a robot a figure; it perceives the lines and arcs and draws each with one CPG stroke.
 
-image -> lines (perception) -> plan (CoordinationMap, Calibration) -> motor program -> robot -> ink ->
-measurement. Between lines the pen lifts and the arm moves to the next line's start, in a greedy tour.
+image -> lines and arcs (perception; or an SVG's paths) -> plan (CoordinationMap and ArcMap, Calibration) ->
+motor program -> robot -> ink -> measurement. Between strokes the pen lifts and the arm moves to the next
+one's start, in a greedy tour.
 """
 
 from __future__ import annotations
@@ -160,7 +161,8 @@ def draw_figure(
     primitives: list | None = None,
     config: DrawConfig = DrawConfig(),
 ) -> Drawing:
-    """Copy a figure made of straight lines, one CPG action per line (controller "ik": the IK baseline).
+    """Copy a figure of lines and arcs, one CPG action per line or arc (controller "ik": the IK baseline,
+    arcs as polylines).
 
     image: a picture (h, w, 3 uint8) that covers the sheet (a flat PNG), or with photo=True a camera photo
     of a sheet with its 4 blue corner markers; None: the robot looks at what is on its sheet.
@@ -209,10 +211,10 @@ def draw_figure(
         if as_arcs and seen.arcs:
             arc_map = arc_map or ArcMap.load_default()
         chords = [] if as_arcs else [c for arc in seen.arcs for c in arc_as_chords(arc, config.chord_mm)]
-        primitives = [*seen.lines, *chords, *(seen.arcs if as_arcs else [])]
-        for i, a, b in order_strokes(primitives, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
-            if isinstance(primitives[i], Arc):
-                arc = oriented(primitives[i], a)
+        to_draw = [*seen.lines, *chords, *(seen.arcs if as_arcs else [])]
+        for i, a, b in order_strokes(to_draw, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
+            if isinstance(to_draw[i], Arc):
+                arc = oriented(to_draw[i], a)
                 stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing)
                 strokes.append({"line": i, **stroke})
                 continue
