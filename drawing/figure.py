@@ -22,7 +22,7 @@ from drawing.sim_robot import SimRobot
 from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
 from envs.measure import wrap_deg
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
-from perception import Arc, Line, Perception, check_lines, perceive, perceive_pattern, primitive_segments
+from perception import Arc, ArcConfig, Line, Perception, check_lines, perceive, perceive_pattern, primitive_segments
 from perception.calibration import Calibration
 from perception.evaluate import drawing_metrics
 from perception.images import check_aspect
@@ -32,6 +32,7 @@ from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
 
 CONTROLLERS = ("cpg", "ik")
+CURVES = ("arcs", "lines", "none")
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,8 @@ class DrawConfig:
     # drawn as this many equal strokes, each straight in one action; 1: drawn in one, bent
     pieces_if_not_straight: int = 2
     # "arcs": each perceived arc is one NaoDrawArc-v0 stroke; "lines": arcs drawn as polylines of straight
-    # CPG strokes of about chord_mm each (the comparison; what cpgdraw did before arcs)
+    # CPG strokes of about chord_mm each (the comparison); "none": no arcs perceived, curves cut into the
+    # line pipeline's straight pieces and those under min_stroke_mm skipped (cpgdraw before arcs, the paper)
     curves: str = "arcs"
     chord_mm: float = 6.0
 
@@ -125,23 +127,23 @@ def order_strokes(lines: list, start_mm) -> list[tuple[int, np.ndarray, np.ndarr
     return order
 
 
-def _see(robot: Robot, image, photo: bool, sheet_mm) -> tuple[np.ndarray, Perception]:
-    """What the robot sees of the figure and the perception of it."""
+def _see(robot: Robot, image, photo: bool, sheet_mm, arcs: ArcConfig | None) -> tuple[np.ndarray, Perception]:
+    """What the robot sees of the figure and the perception of it (arcs=None: lines only, as the paper)."""
     if photo:
         if image is None:
             raise CpgdrawError("photo=True needs the photo")
         camera = np.asarray(image)
-        return camera, perceive(camera, sheet_mm)
+        return camera, perceive(camera, sheet_mm, arcs=arcs)
     if image is not None:
         check_aspect(image, sheet_mm)  # a picture covers the sheet: it is never stretched onto it
     if image is not None and not hasattr(robot, "place_figure"):
         # a robot nobody can hand a picture: perceive the flat picture itself (a page with its markers)
-        p = perceive_pattern(np.asarray(image), sheet_mm)
+        p = perceive_pattern(np.asarray(image), sheet_mm, arcs)
         return p.sheet_rgb, p
     if image is not None:
         robot.place_figure(np.asarray(image))
     camera = look(robot)
-    return camera, perceive(camera, sheet_mm)
+    return camera, perceive(camera, sheet_mm, arcs=arcs)
 
 
 def draw_figure(
@@ -176,8 +178,8 @@ def draw_figure(
     primitives: lines and arcs in sheet mm given directly (an SVG's): no perception; image must be None
     (the figure is rendered onto the sheet for the film).
     """
-    if config.curves not in ("arcs", "lines"):
-        raise CpgdrawError(f"curves must be 'arcs' or 'lines', got {config.curves!r}")
+    if config.curves not in CURVES:
+        raise CpgdrawError(f"curves must be one of {', '.join(CURVES)}, got {config.curves!r}")
     if controller not in CONTROLLERS:
         raise CpgdrawError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
     timing, warnings, t_all = {}, [], time.perf_counter()
@@ -199,7 +201,7 @@ def draw_figure(
         if primitives is not None:
             camera, seen = given_primitives(robot, primitives, sheet_mm)
         else:
-            camera, seen = _see(robot, image, photo, sheet_mm)
+            camera, seen = _see(robot, image, photo, sheet_mm, None if config.curves == "none" else ArcConfig())
         check_lines(seen, sheet_mm)
         meter = _camera_meter(robot, camera, image is None and not photo and primitives is None)
         timing["perceive"] = time.perf_counter() - t0

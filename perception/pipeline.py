@@ -105,12 +105,12 @@ def _curved_segments(segs: list, rect: Rectifier, arcs: ArcConfig | None) -> tup
     return straight, found_arcs, curve_lines
 
 
-def perceive_pattern(pattern_rgb, sheet_mm=(60.0, 60.0)) -> Perception:
+def perceive_pattern(pattern_rgb, sheet_mm=(60.0, 60.0), arcs: ArcConfig | None = ArcConfig()) -> Perception:
     """Perceive a flat picture that covers the sheet (no camera): put it on a page with its 4 markers."""
     from perception.patterns import with_markers
 
     page, _ = with_markers(check_image(pattern_rgb), sheet_mm)
-    return perceive(page, sheet_mm)
+    return perceive(page, sheet_mm, arcs=arcs)
 
 
 EDGE_MM = 1.0  # a perceived end this close to the edge: the ink runs on past the sheet

@@ -3,8 +3,9 @@
     python scripts/bench_curves.py [--figures O C S U D 8 smiley] [--out runs/bench_curves]
 
 Each built-in curved figure is rendered on the 60 x 60 mm sheet, seen by the simulated camera, perceived
-(lines and arcs) and drawn twice with the shipped maps: arcs as arcs, then every arc as a polyline of
-straight strokes of about 6 mm (the straight v1 map). The ink is measured against the true figure:
+and drawn three times with the shipped maps: arcs as arcs ("arcs"); every perceived arc as a polyline of
+straight strokes of about 6 mm ("lines", the straight v1 map); no arcs perceived, the paper's line pipeline
+("none"). The ink is measured against the true figure:
 coverage and precision within 1.5 mm, chamfer, strokes, and the pen tip's mean squared jerk.
 Writes DIR/curves.json and DIR/<figure>_<mode>.png (figure | ink | both).
 """
@@ -71,16 +72,17 @@ def measure(name: str, curves: str) -> dict:
 
 
 def _sheet(out: Path, figures: list[str]) -> None:
-    """DIR/curves.png: every figure's board (figure in grey, ink in black), arcs above, polylines below."""
+    """DIR/curves.png: every figure's board (the figure under the ink): arcs, the line pipeline, 6 mm chords."""
     import imageio.v2 as imageio
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, len(figures), figsize=(2.2 * len(figures), 4.6), squeeze=False)
+    modes = {"arcs": "one action per arc", "none": "line pipeline", "lines": "6 mm chords"}
+    fig, axes = plt.subplots(len(modes), len(figures), figsize=(2.2 * len(figures), 6.8), squeeze=False)
     for j, name in enumerate(figures):
-        for i, mode in enumerate(("arcs", "lines")):
+        for i, mode in enumerate(modes):
             path = out / f"{name}_{mode}.png"
             ax = axes[i, j]
             if path.exists():
@@ -88,8 +90,8 @@ def _sheet(out: Path, figures: list[str]) -> None:
             ax.set_xticks([]), ax.set_yticks([])
             if i == 0:
                 ax.set_title(name)
-        axes[0, 0].set_ylabel("one action per arc")
-        axes[1, 0].set_ylabel("straight polylines")
+    for i, label in enumerate(modes.values()):
+        axes[i, 0].set_ylabel(label)
     fig.tight_layout()
     fig.savefig(out / "curves.png", dpi=90)
     plt.close(fig)
@@ -104,7 +106,7 @@ def main() -> None:
     head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking", "msj 10ms", "curves")
     print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s} {:>8s} {:>7s}".format(*head))
     for name in args.figures:
-        for curves in ("arcs", "lines"):
+        for curves in ("arcs", "lines", "none"):
             r = measure(name, curves)
             scan = r.pop("_scan")
             if scan is not None:

@@ -208,8 +208,9 @@ def _draw(sub) -> None:
         "--figure", default=None, help="a built-in figure instead (A, X, Y, Z, ...; with curves: O C S U D 8 smiley)"
     )
     p.add_argument(
-        "--curves", choices=["arcs", "lines"], default="arcs",
-        help="an arc is one NaoDrawArc-v0 stroke, or a polyline of straight strokes (the comparison)",
+        "--curves", choices=["arcs", "lines", "none"], default="arcs",
+        help="an arc is one NaoDrawArc-v0 stroke, a polyline of straight strokes (the comparison), or none: "
+        "no arcs perceived (the paper's line pipeline; curves come out as its straight pieces)",
     )
     p.add_argument("--photo", type=Path, default=None, help="a camera photo of a sheet with its 4 blue markers")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))

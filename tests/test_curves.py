@@ -176,6 +176,8 @@ def test_draw_curved_figures_arcs_against_polylines():
     for d in (arcs, lines):
         m = d.metrics_vs_figure
         assert m["coverage"] > 0.9 and m["precision"] > 0.9 and m["chamfer_mm"] < 0.8, m
+    with pytest.raises(ValueError, match="curves must be one of"):
+        figure_drawing("C", config=DrawConfig(curves="bezier"))
 
 
 def test_svg_bezier_is_split_into_arcs_within_the_stated_tolerance(tmp_path):
