@@ -29,8 +29,9 @@ from scipy.ndimage import gaussian_filter1d
 from cpg.arc import ArcProgram, fit_arc_action
 from drawing.arcs import mean_squared_jerk
 from envs.arc_measure import arc_points
-from envs.scene import MARGIN_MM, make_sheet
+from envs.scene import make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
+from scripts.eval_arcs import random_arcs
 from transfer.arc_map import minimum_jerk
 from transfer.arc_refine import ArcRefineConfig, draw_arcs, refine_arcs
 
@@ -48,25 +49,15 @@ FAMILIES = {
 }
 
 
-def random_arcs(rng: np.random.Generator, n: int, sheet) -> tuple[np.ndarray, np.ndarray]:
-    starts, targets = [], []
-    size = np.array([sheet.width_mm, sheet.height_mm])
-    while len(starts) < n:
-        s = rng.uniform(MARGIN_MM, size - MARGIN_MM)
-        t = np.array([rng.uniform(-180, 180), rng.uniform(5, 20), rng.choice([-1, 1]) * rng.uniform(60, 360)])
-        pts = arc_points(s, *t, np.linspace(0, 1, 80))
-        if np.all((pts > 3) & (pts < size - 3)) and not np.any(np.isnan(sheet.joints_for(pts))):
-            starts.append(s), targets.append(t)
-    return np.array(starts), np.array(targets)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--arcs", type=int, default=16)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     sheet = make_sheet()
-    starts, targets = random_arcs(np.random.default_rng(args.seed), args.arcs, sheet)
+    reachable = lambda pts: not np.any(np.isnan(sheet.joints_for(pts)))  # noqa: E731
+    size = (sheet.width_mm, sheet.height_mm)
+    starts, targets = random_arcs(np.random.default_rng(args.seed), args.arcs, (5.0, 20.0), size, reachable)
     print(f"{'family':28s} {'dim':>3s} | chamfer fitted: median  p90 | refined: median  p90  max (mm) | jerk")
     for name, program in FAMILIES.items():
         sim = StrokeSimulator(sheet, StrokeConfig(duration_s=program.duration_s))

@@ -24,14 +24,15 @@ from transfer.arc_map import NOMINAL, ArcMap
 from transfer.arc_refine import draw_arcs
 
 
-def random_arcs(rng: np.random.Generator, n: int, radii, sheet_mm) -> tuple[np.ndarray, np.ndarray]:
+def random_arcs(rng: np.random.Generator, n: int, radii, sheet_mm, keep=None) -> tuple[np.ndarray, np.ndarray]:
+    """n (start, target) pairs wholly 3 mm inside the sheet; keep(points) -> bool: a further condition."""
     size = np.asarray(sheet_mm, float)
     starts, targets = [], []
     while len(starts) < n:
         s = rng.uniform(MARGIN_MM, size - MARGIN_MM)
         t = np.array([rng.uniform(-180, 180), rng.uniform(*radii), rng.choice([-1, 1]) * rng.uniform(60, 360)])
         pts = arc_points(s, *t, np.linspace(0, 1, 80))
-        if np.all((pts > 3) & (pts < size - 3)):
+        if np.all((pts > 3) & (pts < size - 3)) and (keep is None or keep(pts)):
             starts.append(s), targets.append(t)
     return np.array(starts), np.array(targets)
 

@@ -20,9 +20,10 @@ from pymoo.optimize import minimize as pymoo_minimize
 from scipy.optimize import minimize
 from tqdm import tqdm
 
+from cpg.arc import fit_arc_action
 from envs.arc_measure import arc_points
 from envs.scene import MARGIN_MM
-from transfer.arc_map import NOMINAL, ArcMap
+from transfer.arc_map import NOMINAL, ArcMap, arc_joint_path, compensated_offsets
 from transfer.arc_refine import arc_residual, draw_arcs
 
 PARAM_LOW = np.array([0.9, 0.9, -0.001, -0.001])  # gain SR, ER; accel SR, ER (s^2)
@@ -70,15 +71,23 @@ class ArcDrawer:
         self.q0 = np.asarray(joints_for(self.start_mm[None]), float)[0]
         self.state = sim.settle(self.q0[None])[0]
         self.evaluations = 0
+        # learned at the program's own speed (the numbers are physical: a slowed long arc uses them as they are);
+        # the arcs' joint paths do not depend on the numbers: looked up in the calibration once
+        self.times = arc_map.times(arc_map.program)
+        move_s = arc_map.move_s_for(arc_map.program)
+        self.paths = [arc_joint_path(self.start_mm, t, joints_for, self.times, move_s) for t in self.targets]
 
     def scores(self, params: np.ndarray) -> np.ndarray:
         """(k, 2): f1 (mean RMS ink-to-target, mm) and f2 (mean end gap, mm) for k parameter rows."""
         params = np.atleast_2d(params)
         k, n = len(params), len(self.targets)
-        # learned at the program's own speed (the numbers are physical: a slowed long arc uses them as they are)
-        plan = self.map.plan
+        program = self.map.program
         actions = np.array(
-            [plan(self.start_mm, t, self.joints_for, p, program=self.map.program) for p in params for t in self.targets]
+            [
+                fit_arc_action(compensated_offsets(q, self.times, p), self.times, program)
+                for p in params
+                for q in self.paths
+            ]
         )
         states, q0 = np.repeat(self.state[None], k * n, 0), np.repeat(self.q0[None], k * n, 0)
         r = arc_residual(*draw_arcs(self.sim, states, q0, actions, self.map.program), np.tile(self.targets, (k, 1)))

@@ -40,15 +40,19 @@ def minimum_jerk(x: np.ndarray) -> np.ndarray:
     return x**3 * (10 - 15 * x + 6 * x**2)
 
 
-def arc_joint_offsets(start_mm, target, joints_for, times, params, move_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """The compensated joint target offsets (T, 2) rad of an arc, and its start joints (2,).
+def arc_joint_path(start_mm, target, joints_for, times, move_s: float) -> np.ndarray:
+    """The arc's joint path (T, 2) rad at `times`, timed by a minimum-jerk law over move_s.
 
     joints_for: sheet mm (n, 2) -> joint angles (n, 2), e.g. `Calibration.joints_for` (the learned one)."""
     pts = arc_points(start_mm, *target, minimum_jerk(np.asarray(times) / move_s))
-    q = np.asarray(joints_for(pts), dtype=float)
+    return np.asarray(joints_for(pts), dtype=float)
+
+
+def compensated_offsets(q: np.ndarray, times, params) -> np.ndarray:
+    """Joint target offsets (T, 2) rad for path q: gain (q - q0) - accel d2q/dt2, per joint."""
     gain, accel = np.asarray(params[:2]), np.asarray(params[2:])
     ddq = np.gradient(np.gradient(q, times, axis=0), times, axis=0)
-    return gain * (q - q[0]) - accel * ddq, q[0]
+    return gain * (q - q[0]) - accel * ddq
 
 
 @dataclass
@@ -95,11 +99,17 @@ class ArcMap:
         `program` (default: `program_for(target)`; its duration sets the motion's: move_s scaled alike)."""
         target = validate_arc(target)
         program = self.program_for(target) if program is None else program
-        times = np.arange(int(round(program.duration_s / dt))) * dt
+        times = self.times(program, dt)
         p = self.params_at(start_mm) if params is None else np.asarray(params, float)
-        move_s = self.move_s * program.duration_s / self.program.duration_s
-        offsets, _ = arc_joint_offsets(start_mm, target, joints_for, times, p, move_s)
-        return fit_arc_action(offsets, times, program)
+        q = arc_joint_path(start_mm, target, joints_for, times, self.move_s_for(program))
+        return fit_arc_action(compensated_offsets(q, times, p), times, program)
+
+    def times(self, program: ArcProgram, dt: float = 0.002) -> np.ndarray:
+        return np.arange(int(round(program.duration_s / dt))) * dt
+
+    def move_s_for(self, program: ArcProgram) -> float:
+        """The motion's length in a (slowed) program: move_s scaled as its duration."""
+        return self.move_s * program.duration_s / self.program.duration_s
 
     # -- files -----------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
