@@ -1,101 +1,155 @@
-"""Why the coordination is learned: four drawers on robots whose model nobody knows.
+"""What a NAO owner can choose, on robots whose model nobody knows: six drawers per variant.
 
-For one robot variant (envs.RobotSpec, seen only by the simulator):
-(a) ik_nominal: IK point-to-point with the nominal kinematic model (the datasheet NAO);
-(b) cpg_nominal: the shipped CPG map and calibration, learned on the nominal robot, unchanged;
-(c) cpg_learned: the CPG pipeline learned on the variant, model-free: calibration (paper 5.3) from camera
-    images and encoders, the first start's lines by the secant acquisition, the SOM + IDW transfer, every
-    line measured by the camera, every stroke counted;
-(d) ik_identified: IK with a planar kinematic model identified on the variant by least squares from the
-    calibration's own observations (what a roboticist would do).
-Each draws the same letters; accuracy is measured from the ink the simulated pen laid (physics truth).
+For one robot variant (envs.RobotSpec, seen only by the simulator), everything learned goes through the
+`Robot` protocol (a `CountingRobot` around a `SimRobot`), on a board that keeps its ink:
+- ik_nominal: IK point-to-point with the datasheet NAO's kinematics; it learns nothing;
+- paper_recipe: the paper's own real-robot recipe: the simulation's v1 map and arc map, the calibration
+  (paper 5.3, the 2-6-2 MLP) learned on the robot;
+- fine_tuned: paper_recipe, then the map fine-tuned on the robot (transfer.fine_tune: strokes measured by
+  the encoders through the arm model fitted to the calibration's observations, and by the camera);
+- scratch: the v1 map learned on the robot from nothing (secant acquisition, SOM + IDW transfer, every line
+  refined for straightness), curves as polylines (no arc map learned from nothing);
+- ik_identified: IK with the planar arm model fitted to the calibration's observations;
+- cpg_identified_starts: fine_tuned with its starts placed by that arm model (the ablation that splits the
+  start error from the map error).
+Accuracy is measured from the ink the simulated pen laid (physics truth), never from the learner's record.
 """
 
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 
+from drawing.arcs import mean_squared_jerk
 from drawing.calibrate import calibrate
-from drawing.figure import draw_figure
+from drawing.figure import DrawConfig, draw_figure
 from drawing.identify import ArmModel, identify_arm
-from drawing.model_free import CameraExecutor
+from drawing.robot_learning import BoardExecutor, BudgetSpent, CountingRobot, RobotCost
 from drawing.shipped import default_map
 from drawing.sim_robot import SimRobot
-from envs.measure import PAPER_ANGLES_DEG
 from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from perception.calibration import Calibration
-from perception.patterns import figure_lines, render_pattern
+from perception.evaluate import drawing_metrics, worst_places
+from perception.patterns import CURVED_FIGURES, curve_figure, figure_lines, render_pattern, render_primitives
+from perception.primitives import primitive_segments
 from transfer.acquisition import DEFAULT_STARTS_MM
 from transfer.coordination_map import CoordinationMap
+from transfer.fine_tune import FineTuneConfig, fine_tune
 from transfer.learning import LearnConfig, Learner
 from transfer.secant import acquire_secant
 
-CONTROLLERS = ("ik_nominal", "cpg_nominal", "cpg_learned", "ik_identified")
+CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts")
 
 
 @dataclass(frozen=True)
 class MismatchConfig:
-    samples: int = 40  # transfer samples (the first is the secant acquisition's start)
     calibration_postures: int = 120
-    lengths_mm: tuple[float, ...] = (15.0, 25.0, 40.0)  # as the shipped map: letters have lines of up to 40 mm
-    letters: str = "AXYZ"
+    fine_tune_strokes: int = 300
+    fine_tune_wipes: int = 5  # wipes the fine-tuning may ask for beyond the calibration's
+    scratch_strokes: int = 2000
+    scratch_wipes: int = 20
+    figures: str = "AXYZOS"
+
+
+class ArmCalibration:
+    """An identified arm model where a calibration is expected: starts placed by its inverse kinematics."""
+
+    def __init__(self, model: ArmModel, sheet_mm):
+        self.model, self.meta = model, {"sheet_mm": list(sheet_mm)}
+
+    def joints_for(self, p_mm, extrapolate: bool = False) -> np.ndarray:
+        return self.model.joints_for(np.asarray(p_mm, float))
 
 
 @dataclass
 class Learned:
-    cmap: CoordinationMap
     calibration: Calibration
     arm: ArmModel
-    strokes: dict  # the learning's cost, by stage
-    seconds: float
+    fine_map: CoordinationMap
+    scratch_map: CoordinationMap
+    cost: dict  # RobotCost per stage: calibration, fine_tune, scratch
+    fine_tune_log: dict
     identification: dict
-    acquisition: dict
+    seconds: float
 
 
-def learn_model_free(spec: RobotSpec, config: MismatchConfig = MismatchConfig(), seed: int = 0) -> Learned:
-    """Calibrate, acquire and transfer on a variant using only its encoders and camera."""
-    t0 = time.perf_counter()
-    robot = SimRobot(robot=spec)
-    try:
-        run = calibrate(robot, config.calibration_postures, seed, focus=True)
-    finally:
-        robot.close()
-    executor = CameraExecutor(StrokeSimulator(robot=spec), run.calibration)
+def learn_scratch(executor: BoardExecutor, max_strokes: int, seed: int) -> CoordinationMap:
+    """The v1 map learned from nothing through the executor (secant acquisition at the first start, then the
+    SOM + IDW transfer with straightness refinement), until max_strokes are spent (the acquisition always
+    finishes): a sample cut short is dropped, and if the first was, the map holds the secant's lines (timing
+    0) at the first start."""
+    learner = Learner(None, LearnConfig(method="straight", lengths_mm=(15.0, 25.0, 40.0)), seed=seed, executor=executor)
     first = np.array(DEFAULT_STARTS_MM[0])
-    learn = LearnConfig(method="angle+length", lengths_mm=config.lengths_mm)
-    learner = Learner(None, learn, seed=seed, executor=executor)
-    acquired = acquire_secant(executor, first, learner.targets)
-    acquisition_strokes = executor.strokes
-    learner.records.append(learner.refine(first, acquired.alpha_star, "secant"))
-    for index in range(1, config.samples):
-        learner.learn_sample(index)
-    executor.close()
-    arm, fit = identify_arm(run.positions_mm, run.joints_rad, make_sheet())
-    strokes = {
-        "calibration_postures": run.postures_tried,
-        "acquisition": acquisition_strokes,
-        "transfer": executor.strokes - acquisition_strokes,
-    }
-    strokes["total"] = sum(strokes.values())
-    return Learned(
-        cmap=learner.coordination_map({"robot_seed": spec.seed, "model_free": True}),
-        calibration=run.calibration,
-        arm=arm,
-        strokes=strokes,
-        seconds=time.perf_counter() - t0,
-        identification=fit,
-        acquisition={
-            "strokes": acquired.strokes,
-            "strokes_per_line_median": float(np.median(acquired.strokes_per_line)),
-            "converged": int(acquired.converged.sum()),
-            "lines": len(acquired.converged),
-        },
-    )
+    budget_end = executor.strokes + max_strokes
+    acquired = acquire_secant(executor, first, learner.targets).alpha_star  # finished whatever it costs
+    executor.max_strokes = budget_end
+    try:
+        learner.records.append(learner.refine(first, acquired, "secant"))
+        for index in range(1, 100_000):
+            learner.learn_sample(index)
+    except BudgetSpent:
+        if not learner.starts:  # the first start's refinement was cut short: its acquired lines, timing 0
+            learner.add_sample(first, np.column_stack([acquired, np.zeros((len(acquired), 2))]))
+    finally:
+        executor.max_strokes = None
+    return learner.coordination_map({"model_free": True, "scratch": True, "samples": len(learner.starts)})
+
+
+@contextmanager
+def variant_robot(spec: RobotSpec, via_naoqi: bool = False):
+    """(the Robot a learner or drawer drives, the simulated NAO behind it): a SimRobot itself, or with
+    via_naoqi a NaoqiRobot talking to it served as a real NAO would be (`serve-naoqi --no-truth`). The second
+    is simulator truth, for evaluation only."""
+    if not via_naoqi:
+        sim = SimRobot(robot=spec)
+        try:
+            yield sim, sim
+        finally:
+            sim.close()
+        return
+    from drawing.naoqi_robot import NaoqiRobot
+    from drawing.naoqi_server import serve
+
+    session, url, truth = serve(lambda: SimRobot(robot=spec), truth=False)
+    nao = NaoqiRobot(url, log=lambda *_: None)
+    try:
+        yield nao, truth
+    finally:
+        nao.close()
+        session.close()
+        truth.close()
+
+
+def learn_on_robot(
+    spec: RobotSpec, config: MismatchConfig = MismatchConfig(), seed: int = 0, via_naoqi: bool = False
+) -> Learned:
+    """Calibrate, fine-tune and learn from scratch on one variant, through the Robot protocol only."""
+    t0 = time.perf_counter()
+    costs = {}
+    with variant_robot(spec, via_naoqi) as (base, _):
+        robot = CountingRobot(base)
+        run = calibrate(robot, config.calibration_postures, seed, focus=True)
+        robot.request_wipe()  # the calibration's dots (one per posture) would hide the sheet's markers
+        costs["calibration"] = robot.cost
+        costs["calibration"].postures = run.postures_tried
+        arm, fit = identify_arm(run.positions_mm, run.joints_rad, make_sheet())
+        robot.cost = RobotCost()
+        executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.fine_tune_wipes)
+        fine_map, log = fine_tune(default_map(), executor, FineTuneConfig(max_strokes=config.fine_tune_strokes), seed)
+        costs["fine_tune"] = robot.cost
+        robot.cost = RobotCost()
+        scratch_map = learn_scratch(
+            BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.scratch_wipes),
+            config.scratch_strokes,
+            seed,
+        )
+        costs["scratch"] = robot.cost
+    return Learned(run.calibration, arm, fine_map, scratch_map, costs, log, fit, time.perf_counter() - t0)
 
 
 def fk_shift_mm(spec: RobotSpec, n: int = 25) -> float:
@@ -108,49 +162,85 @@ def fk_shift_mm(spec: RobotSpec, n: int = 25) -> float:
     return float(np.median(np.linalg.norm(tip - wanted, axis=1)))
 
 
-def draw_letters(spec: RobotSpec, controller: str, learned: Learned | None, letters: str) -> dict:
-    """The letters drawn on the variant by one of the four controllers; metrics against the true figures."""
+def figure_of(name: str):
+    """(picture, true segments (n, 2, 2)) of a built-in figure: lines, or a curved one sampled finely."""
+    if name in CURVED_FIGURES:
+        prims = curve_figure(name)
+        return render_primitives(prims), primitive_segments(prims)
+    true = figure_lines(name)
+    return render_pattern(true), true
+
+
+def drawer_options(controller: str, learned: Learned) -> dict:
+    sheet = (60.0, 60.0)
+    return {
+        "ik_nominal": {"controller": "ik", "ik_model": make_sheet()},
+        "paper_recipe": {"cmap": default_map(), "calibration": learned.calibration},
+        "fine_tuned": {"cmap": learned.fine_map, "calibration": learned.calibration},
+        "scratch": {"cmap": learned.scratch_map, "calibration": learned.calibration,
+                    "config": DrawConfig(curves="lines")},
+        "ik_identified": {"controller": "ik", "ik_model": learned.arm},
+        "cpg_identified_starts": {"cmap": learned.fine_map, "calibration": ArmCalibration(learned.arm, sheet)},
+    }[controller]  # fmt: skip
+
+
+def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: str, via_naoqi: bool = False) -> dict:
+    """The figures drawn on the variant by one drawer; metrics against the true figures from the ink the
+    simulated pen laid (every stroke's trace, physics truth), the same way whichever robot drove it."""
     rows = {}
-    for letter in letters:
-        true = figure_lines(letter)
-        options: dict = {"figure_lines": true, "robot": SimRobot(robot=spec)}
-        if controller == "ik_nominal":
-            options.update(controller="ik", ik_model=make_sheet())
-        elif controller == "ik_identified":
-            options.update(controller="ik", ik_model=learned.arm)
-        elif controller == "cpg_learned":
-            options.update(cmap=learned.cmap, calibration=learned.calibration)
-        else:  # cpg_nominal: the nominal NAO's map of the same method and env the variant learns (v0 angle+length)
-            options.update(cmap=default_map((60.0, 60.0), "angle+length"))
-        drawing = draw_figure(render_pattern(true), (60.0, 60.0), **options)
-        drawing.robot.close()
-        m = drawing.metrics_vs_figure
-        rows[letter] = {
-            "coverage": m["coverage"],
-            "precision": m["precision"],
-            "chamfer_mm": m["chamfer_mm"],
-            "jerk_m2_s6": float(np.nanmean([s["jerk_m2_s6"] for s in drawing.strokes])),
-            "ink_mm": drawing.ink_mm[::4].round(2).tolist(),
-        }
-    summary = {k: float(np.mean([r[k] for r in rows.values()])) for k in ("coverage", "precision", "chamfer_mm")}
-    summary["jerk_m2_s6"] = float(np.mean([r["jerk_m2_s6"] for r in rows.values()]))
+    for name in figures:
+        picture, true = figure_of(name)
+        with variant_robot(spec, via_naoqi) as (robot, truth):
+            drawing = draw_figure(picture, (60.0, 60.0), robot=robot, **drawer_options(controller, learned))
+            traces = [tip[inked] for tip, inked in truth._ink if len(inked) > 1]  # strokes, not landing dots
+            dt = truth.sim.model.opt.timestep
+        ink = np.concatenate(traces) if traces else np.zeros((0, 2))
+        m = drawing_metrics(ink, true)
+        jerk = [mean_squared_jerk(t, dt) for t in traces if len(t) >= 4]
+        rows[name] = {
+            "coverage": m["coverage"], "precision": m["precision"], "chamfer_mm": m["chamfer_mm"],
+            **worst_places(traces, true), "jerk": float(np.nanmean(jerk)) if jerk else float("nan"),
+            "commands": int(sum(s["commands"] for s in drawing.strokes)), "ink_mm": ink[::4].round(2).tolist(),
+        }  # fmt: skip
+    keys = ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm", "jerk")
+    summary = {k: float(np.mean([r[k] for r in rows.values()])) for k in keys}
+    summary["max_mm"] = float(max(r["max_mm"] for r in rows.values()))
     summary["coverage_min"] = float(min(r["coverage"] for r in rows.values()))
-    return {**summary, "letters": rows}
+    return {**summary, "figures": rows}
 
 
-def mismatch_robot(seed: int, config: MismatchConfig = MismatchConfig()) -> dict:
-    """One variant's record for mismatch.json."""
+COST_OF = {  # which learning stages each drawer needed on the robot
+    "ik_nominal": (),
+    "paper_recipe": ("calibration",),
+    "fine_tuned": ("calibration", "fine_tune"),
+    "scratch": ("calibration", "scratch"),
+    "ik_identified": ("calibration",),
+    "cpg_identified_starts": ("calibration", "fine_tune"),
+}
+
+
+def drawer_cost(controller: str, learned: Learned) -> dict:
+    total = RobotCost()
+    for stage in COST_OF[controller]:
+        total = total + learned.cost[stage]
+    d = total.to_dict()
+    keys = ("strokes", "postures", "wipes", "robot_minutes", "moves", "looks")
+    return {k: d[k] for k in keys}
+
+
+def mismatch_robot(seed: int, config: MismatchConfig = MismatchConfig(), via_naoqi: bool = False) -> dict:
+    """One variant's record for mismatch.json; via_naoqi: every robot call goes over NAOqi (LibQi)."""
     spec = RobotSpec.sample(seed)
-    learned = learn_model_free(spec, config, seed)
-    results = {c: draw_letters(spec, c, learned, config.letters) for c in CONTROLLERS}
+    learned = learn_on_robot(spec, config, seed, via_naoqi)
+    results = {}
+    for c in CONTROLLERS:
+        results[c] = {**draw_figures(spec, c, learned, config.figures, via_naoqi), "cost": drawer_cost(c, learned)}
     return {
         "seed": seed,
         "spec": spec.to_dict(),
         "fk_shift_mm": fk_shift_mm(spec),
         "results": results,
-        "learning_strokes": learned.strokes,
         "learning_seconds": learned.seconds,
         "identification": learned.identification,
-        "acquisition": learned.acquisition,
-        "angles_deg": list(PAPER_ANGLES_DEG),
+        "fine_tune": learned.fine_tune_log,
     }

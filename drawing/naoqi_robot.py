@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from assets.errors import CpgdrawError
-from drawing.robot import NAO_CAMERA_FOVY_DEG, MotorProgram, StrokeLog, check_joint_angles
+from drawing.robot import NAO_CAMERA_FOVY_DEG, REST_RAD, MotorProgram, StrokeLog, check_joint_angles
 
 ROLL = ["LShoulderRoll", "LElbowRoll"]
 PEN_JOINT = "LShoulderPitch"
@@ -26,8 +26,17 @@ BOTTOM_CAMERA, VGA, RGB = 1, 2, 11
 class NaoqiRobot:
     """A NAO over NAOqi. url: e.g. "tcp://nao.local:9559" or what `cpgdraw serve-naoqi` prints."""
 
-    def __init__(self, url: str, sheet_mm=(60.0, 60.0), *, dry_run: bool = False, log=print):
+    def __init__(
+        self, url: str, sheet_mm=(60.0, 60.0), *, dry_run: bool = False, log=print, wipe_confirm: str = "touch",
+        wipe_timeout_s: float = 600.0,
+    ):  # fmt: skip
+        """wipe_confirm: how the person says the board is wiped: "touch" (the head's front tactile sensor) or
+        "enter" (Enter on this terminal)."""
+        if wipe_confirm not in ("touch", "enter"):
+            raise CpgdrawError(f"wipe_confirm must be 'touch' or 'enter', got {wipe_confirm!r}")
         self.url, self.sheet_mm, self.dry_run, self.log = url, tuple(float(v) for v in sheet_mm), dry_run, log
+        self.wipe_confirm, self.wipe_timeout_s = wipe_confirm, float(wipe_timeout_s)
+        self.wipes = 0
         self.camera_fovy_deg = NAO_CAMERA_FOVY_DEG
         self.calls = 0
         self._q = np.array([0.35, -0.96])  # commanded roll angles (read back from the robot when connected)
@@ -47,6 +56,8 @@ class NaoqiRobot:
                 raise CpgdrawError(f"cannot connect to NAOqi at {url}: {e}") from None
             self.motion = self.session.service("ALMotion")
             self.video = self.session.service("ALVideoDevice")
+            self.tts = self.session.service("ALTextToSpeech")
+            self.memory = self.session.service("ALMemory")
         self._call("motion", "wakeUp")
         self._call("motion", "setStiffnesses", "LArm", 1.0)
         if not dry_run:
@@ -57,7 +68,8 @@ class NaoqiRobot:
         self.calls += 1
         if self.dry_run:
             shown = ", ".join(_short(a) for a in args)
-            self.log(f"AL{'Motion' if service == 'motion' else 'VideoDevice'}.{method}({shown})")
+            names = {"motion": "ALMotion", "video": "ALVideoDevice", "tts": "ALTextToSpeech", "memory": "ALMemory"}
+            self.log(f"{names[service]}.{method}({shown})")
             return None
         return getattr(getattr(self, service), method)(*args)
 
@@ -108,6 +120,26 @@ class NaoqiRobot:
         w, h, layers, space = (int(v) for v in image[:4])
         pixels = np.frombuffer(bytes(image[6]), np.uint8).reshape(h, w, layers)
         return np.ascontiguousarray(pixels[..., ::-1] if space == 13 else pixels)
+
+    def request_wipe(self) -> None:
+        """Ask aloud for the board to be wiped; wait for a touch on the head (or Enter), at most wipe_timeout_s."""
+        import time
+
+        self.pen_up()
+        self.move_to(REST_RAD)  # out of the person's way
+        how = "touch my head" if self.wipe_confirm == "touch" else "press Enter"
+        self._call("tts", "say", f"Please wipe the board, then {how}.")
+        self.wipes += 1
+        if self.dry_run:
+            return
+        if self.wipe_confirm == "enter":
+            input("wipe the board, then press Enter: ")
+            return
+        deadline = time.monotonic() + self.wipe_timeout_s
+        while float(self._call("memory", "getData", "FrontTactilTouched")) < 0.5:
+            if time.monotonic() > deadline:
+                raise CpgdrawError(f"nobody touched the head within {self.wipe_timeout_s:g} s after asking for a wipe")
+            time.sleep(0.05)
 
     # -- the paper's pen routine ----------------------------------------------------------------------
     def take_pen(self) -> None:

@@ -1,4 +1,4 @@
-"""The simulated NAO arm served as NAOqi services (ALMotion, ALVideoDevice) over LibQi, on loopback.
+"""The simulated NAO arm served as NAOqi services (ALMotion, ALVideoDevice, ALTextToSpeech, ALMemory) over LibQi.
 
 Names, signatures and semantics follow the NAOqi 2.x documentation for the calls cpgdraw (and a NAO
 drawing program) needs; the physics runs as the calls dictate (`drawing.SimRobot`). The arm is the
@@ -254,6 +254,32 @@ class ALVideoDevice:
         return [w, h, 3, space, int(now), int((now % 1) * 1e6), data, camera, -fov_h, -fov_v, fov_h, fov_v]
 
 
+class Operator:
+    """ALTextToSpeech and ALMemory as the person beside the simulated NAO answers them: asked to wipe the
+    board (a sentence with "wipe"), the operator wipes it and touches the head's front tactile sensor, which
+    ALMemory's "FrontTactilTouched" then reads 1.0 until it has been read once (a real touch lasts ~0.3 s)."""
+
+    def __init__(self, robot: SimRobot, lock: threading.Lock):
+        self.robot, self.lock = robot, lock
+        self.said: list[str] = []
+        self.memory = {"FrontTactilTouched": 0.0, "MiddleTactilTouched": 0.0, "RearTactilTouched": 0.0}
+
+    def say(self, text: str) -> None:
+        self.said.append(str(text))
+        if "wipe" in str(text).lower():
+            with self.lock:
+                self.robot.request_wipe()
+            self.memory["FrontTactilTouched"] = 1.0
+
+    def getData(self, key: str):
+        if key not in self.memory:
+            raise RuntimeError(f"ALMemory has no key {key!r} in this simulation (known: {', '.join(self.memory)})")
+        value = self.memory[key]
+        if key.endswith("TactilTouched"):
+            self.memory[key] = 0.0  # the touch is over
+        return value
+
+
 class CpgdrawSimulator:
     """Not NAOqi: what only a simulator knows, for tests and benchmarks (the ink the pen laid, sheet mm)."""
 
@@ -264,9 +290,10 @@ class CpgdrawSimulator:
         return [p for tip, inked in self.robot._ink for p in tip[inked].tolist()]
 
 
-def serve(make_robot, host: str = "127.0.0.1", port: int = 0, realtime: bool = False):
+def serve(make_robot, host: str = "127.0.0.1", port: int = 0, realtime: bool = False, truth: bool = True):
     """Build the robot (`make_robot()`, e.g. a SimRobot) on its own thread and register the services on a
-    standalone LibQi session listening on host:port; returns (session, url, robot proxy)."""
+    standalone LibQi session listening on host:port; returns (session, url, robot proxy). truth=False serves
+    only what a real NAO has (no CpgdrawSimulator service)."""
     import qi
 
     robot = OnOneThread(make_robot)
@@ -276,7 +303,11 @@ def serve(make_robot, host: str = "127.0.0.1", port: int = 0, realtime: bool = F
     video = ALVideoDevice(robot, motion.lock)
     session.registerService("ALMotion", _bound_motion(qi, motion))
     session.registerService("ALVideoDevice", _bound_video(qi, video))
-    session.registerService("CpgdrawSimulator", _bound(qi, CpgdrawSimulator(robot), {"ink": (qi.Dynamic, ())}))
+    operator = Operator(robot, motion.lock)
+    session.registerService("ALTextToSpeech", _bound(qi, operator, {"say": (qi.Void, (qi.String,))}))
+    session.registerService("ALMemory", _bound(qi, operator, {"getData": (qi.Dynamic, (qi.String,))}))
+    if truth:
+        session.registerService("CpgdrawSimulator", _bound(qi, CpgdrawSimulator(robot), {"ink": (qi.Dynamic, ())}))
     url = next(e for e in session.endpoints() if e.startswith("tcp://"))
     return session, url, robot
 

@@ -44,6 +44,8 @@ class CPGAction:
         b = np.asarray(self.timing if self.timing is not None else (0.0, 0.0), dtype=float)
         if b.shape != (2,) or not np.all(np.isfinite(b)):
             raise CpgdrawError(f"timing must be None or (rho, delta_s), two finite numbers, got {self.timing!r}")
+        if not (np.isfinite(self.duration_s) and self.duration_s > 0):
+            raise CpgdrawError(f"duration_s must be > 0 seconds, got {self.duration_s}")
 
     @classmethod
     def from_action(cls, action, **kwargs) -> CPGAction:
@@ -59,8 +61,6 @@ class CPGAction:
         """The env action: (2,) alphas, or (4,) alphas, rho and delta."""
         a = np.asarray(self.alpha_star, dtype=float)
         return a if self.timing is None else np.concatenate([a, np.asarray(self.timing, dtype=float)])
-        if not (np.isfinite(self.duration_s) and self.duration_s > 0):
-            raise CpgdrawError(f"duration_s must be > 0 seconds, got {self.duration_s}")
 
     @property
     def commands(self) -> int:
@@ -168,6 +168,12 @@ class Robot(Protocol):
 
     def camera_image(self) -> np.ndarray:
         """The bottom camera's current image."""
+
+    def request_wipe(self) -> None:
+        """Ask the person beside the robot to wipe the board clean, and wait until it is (ink stays otherwise)."""
+
+    def close(self) -> None:
+        """Let the robot go: the arm to a safe rest, the connection closed."""
 
 
 def check_joint_angles(q_roll) -> np.ndarray:

@@ -11,7 +11,7 @@ from assets.errors import CpgdrawError
 from drawing.film import Film, FilmConfig
 from drawing.robot import MotorProgram, StrokeLog, check_joint_angles
 from envs.episode import MAX_DURATION_S, batch_info, row_info
-from envs.render import SceneRenderer
+from envs.render import SceneRenderer, distort
 from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import FULL, StrokeConfig, StrokeSimulator
@@ -51,6 +51,7 @@ class SimRobot:
         self.film = Film(self.sim, FilmConfig() if film is True else film) if film else None
         self._q = self.sim.physics.home_roll  # commanded roll angles
         self._q_sensed = self._q.copy()
+        self._lag = np.zeros(2)  # gear play: where the links rest against their rotors after a move
         self._state: np.ndarray | None = None  # the settled physics state while the pen is down
         self._data = mujoco.MjData(model)
         self._ink: list[tuple[np.ndarray, np.ndarray]] = []  # every (tip_mm, inked) laid on the board
@@ -58,6 +59,7 @@ class SimRobot:
         self._camera: SceneRenderer | None = None
         self._camera_painted = 0
         self.last_stroke: dict | None = None
+        self.wipes = 0  # times the operator wiped the board
         self._other_sims: dict[float, StrokeSimulator] = {}
 
     # -- Robot ----------------------------------------------------------------------------------------
@@ -71,12 +73,14 @@ class SimRobot:
         q = check_joint_angles(q_roll)
         if self.film:
             self.film.transfer(self._q, q)
+        # with gear play the links trail their rotors by half the play, against the way the arm came
+        self._lag = -np.sign(q - self._q) * np.asarray(self.sim.robot.backlash_rad) / 2
         self._q, self._q_sensed = q, q.copy()
 
     def pen_down(self) -> None:
         if self.pen_is_down:
             return
-        states, tip, q = self.sim.settle(self._q[None], readout=True)
+        states, tip, q = self.sim.settle(self._q[None], readout=True, link_lag=self._lag[None])
         self._state, self._q_sensed = states[0], q[0]
         mujoco.mj_setState(self.sim.model, self._data, self._state, FULL)
         mujoco.mj_forward(self.sim.model, self._data)
@@ -121,7 +125,7 @@ class SimRobot:
         return self._other_sims[key]
 
     def joint_angles(self) -> np.ndarray:
-        return self._q_sensed.copy()
+        return self.sim.robot.quantise(self._q_sensed)  # the encoders count whole steps
 
     def camera_image(self) -> np.ndarray:
         camera = self._camera_renderer()
@@ -129,10 +133,19 @@ class SimRobot:
             image = camera.render_state(self._state, "nao_bottom")
         else:
             image = camera.render_pose(self._q, "nao_bottom", PEN_LIFT_MM)
+        spec = self.sim.robot
+        image = distort(image, spec.lens_k1, spec.lens_k2, self.camera_fovy_deg)
         if self._noise is None:
             return image
         noise = self._noise.normal(0.0, self.sim.robot.image_noise, image.shape)
         return np.clip(image + noise, 0, 255).astype(np.uint8)
+
+    def request_wipe(self) -> None:
+        """The operator wipes the board: the ink goes, the figure printed on the sheet stays."""
+        self._ink, self._camera_painted = [], 0
+        for r in self._renderers():
+            r.set_pattern(self._pattern)
+        self.wipes += 1
 
     # -- the world around the robot (what a person does) ----------------------------------------------
     def place_figure(self, picture: np.ndarray | None) -> None:

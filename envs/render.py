@@ -176,3 +176,27 @@ class SceneRenderer:
 
     def close(self) -> None:
         self.renderer.close()
+
+
+_LENS_MAPS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def distort(image: np.ndarray, k1: float, k2: float, fovy_deg: float) -> np.ndarray:
+    """What a lens with radial (Brown) distortion k1, k2 makes of an ideal pinhole render: each output pixel
+    at normalised radius r shows the ideal ray at r (1 + k1 r^2 + k2 r^4) inverted, so a pixel at
+    normalised x_d sees the scene point x_u with x_d = x_u (1 + k1 r_u^2 + k2 r_u^4). Square pixels, centred
+    principal point, focal length from the vertical field of view (as MuJoCo's camera)."""
+    if k1 == 0.0 and k2 == 0.0:
+        return image
+    h, w = image.shape[:2]
+    key = (h, w, round(k1, 9), round(k2, 9), round(fovy_deg, 6))
+    if key not in _LENS_MAPS:
+        f = 0.5 * h / np.tan(np.radians(fovy_deg) / 2)
+        K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+        v, u = np.mgrid[0:h, 0:w].astype(np.float32)
+        pts = np.stack([u.ravel(), v.ravel()], -1)[:, None]
+        ideal = cv2.undistortPoints(pts, K, np.array([k1, k2, 0.0, 0.0]), P=K).reshape(h, w, 2)
+        _LENS_MAPS.clear() if len(_LENS_MAPS) > 8 else None
+        _LENS_MAPS[key] = (ideal[..., 0].astype(np.float32), ideal[..., 1].astype(np.float32))
+    mx, my = _LENS_MAPS[key]
+    return cv2.remap(image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)

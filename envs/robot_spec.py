@@ -8,7 +8,9 @@ Only the simulator sees a spec (it builds the variant's MJCF with `mujoco.MjSpec
 | `joint_offset_rad` (LShoulderRoll, LElbowRoll) | +- 2 deg | magnetic rotary encoders are calibrated to about a degree; NAO joints drift with wear and re-assembly |
 | `servo_gain_scale` (kp and kv, per joint) | x (1 +- 30%) | motor temperature, battery voltage and firmware stiffness settings change the effective servo gain |
 | `armature_scale` (per joint) | x (1 +- 30%) | gear-train inertia and efficiency differ between units and with grease and wear |
-| `friction_nm` (per joint) | 0 .. 0.03 N m | dry friction of the gearbox (MuJoCo has no gear play: backlash is not modelled, friction stands in) |
+| `friction_nm` (per joint) | 0 .. 0.03 N m | dry friction of the gearbox, on the motor side of the gear play |
+| `backlash_rad` (per joint) | 0.05 .. 0.3 deg of play | the NAO's plastic spur-gear trains: the output turns a few tenths of a degree before the teeth meet (0.15-0.8 mm at the pen) |
+| `encoder_steps` | 4096 per turn | the NAO's 12-bit magnetic rotary encoders on the joint output: 0.088 deg, ~0.3 mm at the pen |
 | `latency_s` | 0 .. 20 ms | NAOqi's DCM runs at 10 ms cycles; a command reaches the motor board one or two cycles late |
 | `pen_length_mm` | +- 3 mm | where the hand grips the pen |
 | `pen_tilt_rad` (about x, y) | +- 3 deg | a pen held in a three-finger hand is not vertical |
@@ -16,6 +18,13 @@ Only the simulator sees a spec (it builds the variant's MJCF with `mujoco.MjSpec
 | `board_height_mm`, `board_tilt_rad` | +- 2 mm, +- 1 deg | a table is not level and the robot's stance sets its height |
 | `camera_shift_mm`, `camera_rot_rad` | +- 2 mm, +- 1 deg | the head's mechanical play and the camera's mounting |
 | `image_noise` | 0 .. 4 grey levels (std) | sensor noise of the NAO's small CMOS camera in room light |
+| `lens_k1`, `lens_k2` | -0.05 .. -0.01, 0 .. 0.02 | the bottom camera's barrel distortion (Brown model, normalised image coordinates); a wide small lens bends straight lines by a few pixels at the image's edges |
+
+Gear play is not a MuJoCo feature. `apply` builds it: each roll actuator drives a rotor (a hinge coaxial with
+the joint, carrying the gear train's reflected inertia and friction), and a fixed tendon `link - rotor` with
+range [-b/2, b/2] couples the two; inside that dead band the link turns freely, at its ends the stiff tendon
+limit transmits the torque. The encoder reads the link (the NAO's sensors sit on the joint's output).
+`nominal()` has none of the three: the paper's numbers stay those of the exact robot.
 """
 
 from __future__ import annotations
@@ -47,6 +56,10 @@ class RobotSpec:
     camera_shift_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
     camera_rot_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     image_noise: float = 0.0
+    backlash_rad: _PAIR = (0.0, 0.0)
+    encoder_steps: int = 0  # encoder counts per turn (0: exact readings)
+    lens_k1: float = 0.0
+    lens_k2: float = 0.0
     seed: int | None = None  # the seed it was sampled with (None: nominal or hand-made)
 
     def __post_init__(self):
@@ -56,6 +69,12 @@ class RobotSpec:
                 raise CpgdrawError(f"RobotSpec.{f.name} must be finite, got {v!r}")
         if min(self.link_scale) <= 0.5 or min(self.servo_gain_scale) <= 0 or min(self.armature_scale) <= 0:
             raise CpgdrawError("RobotSpec link, gain and armature scales must be > 0 (links > 0.5)")
+        if min(self.backlash_rad) < 0 or max(self.backlash_rad) > np.radians(3.0):
+            raise CpgdrawError(f"RobotSpec.backlash_rad must be in [0, 0.052] rad (3 deg), got {self.backlash_rad}")
+        if self.encoder_steps != 0 and not 256 <= self.encoder_steps <= 2**20:
+            raise CpgdrawError(f"RobotSpec.encoder_steps must be 0 (exact) or in [256, 2^20], got {self.encoder_steps}")
+        if not (abs(self.lens_k1) <= 0.5 and abs(self.lens_k2) <= 0.5):
+            raise CpgdrawError(f"RobotSpec lens_k1, lens_k2 must be in [-0.5, 0.5], got {self.lens_k1}, {self.lens_k2}")
         if not 0 <= self.latency_s <= 0.2:
             raise CpgdrawError(f"RobotSpec.latency_s must be in [0, 0.2] s, got {self.latency_s}")
 
@@ -93,8 +112,20 @@ class RobotSpec:
             camera_shift_mm=u(2.0, 3),
             camera_rot_rad=u(np.radians(1.0), 3),
             image_noise=float(rng.uniform(0, 4.0 * scale)),
+            # drawn after the older fields, so that a seed's older parameters stay what they were
+            backlash_rad=tuple(float(v) for v in np.radians(rng.uniform(0.05, 0.3, 2) * scale)),
+            encoder_steps=4096 if scale > 0 else 0,
+            lens_k1=float(rng.uniform(-0.05, -0.01) * scale),
+            lens_k2=float(rng.uniform(0.0, 0.02) * scale),
             seed=int(seed),
         )
+
+    def quantise(self, q: np.ndarray) -> np.ndarray:
+        """What the joint encoders read of the true angles q (rad): rounded to whole counts."""
+        if not self.encoder_steps:
+            return np.asarray(q, dtype=float)
+        step = 2 * np.pi / self.encoder_steps
+        return np.round(np.asarray(q, dtype=float) / step) * step
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -106,6 +137,11 @@ class RobotSpec:
         if unknown:
             raise CpgdrawError(f"unknown RobotSpec field(s) {sorted(unknown)}; known: {', '.join(sorted(names))}")
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+def rotor_name(joint: str) -> str:
+    """The motor-side joint of a roll joint with gear play (see the module docstring)."""
+    return f"{joint}_rotor"
 
 
 def _quat(axis: str, angle: float) -> np.ndarray:
@@ -156,3 +192,41 @@ def apply(spec, robot: RobotSpec) -> None:
     cam.pos = np.asarray(cam.pos) + np.asarray(robot.camera_shift_mm) / 1000.0
     for axis, angle in zip("xyz", robot.camera_rot_rad):
         cam.quat = _rotate(cam.quat, axis, angle)
+    if max(robot.backlash_rad) > 0:
+        _add_gear_play(spec, robot.backlash_rad)
+
+
+# the roll joints, the bodies they turn, and the stiffness of the gear teeth meeting (a tendon limit's solref)
+_ROLL_BODIES = (("LShoulderRoll", "LBicep"), ("LElbowRoll", "LForeArm"))
+_TEETH_SOLREF = (0.004, 1.0)
+
+
+def _add_gear_play(spec, backlash_rad) -> None:
+    """Gear play: each roll actuator drives a coaxial rotor that carries the gear train's inertia and
+    friction; a fixed tendon (link - rotor) limited to [-b/2, b/2] is the dead band between the teeth."""
+    import mujoco
+
+    home = spec.keys[0]
+    values = dict(zip(("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "pen_slide"),
+                      list(home.qpos)))  # fmt: skip
+    ctrl = list(home.ctrl)
+    for (joint_name, body_name), play in zip(_ROLL_BODIES, backlash_rad):
+        link, joint = spec.body(body_name), spec.joint(joint_name)
+        rotor = link.parent.add_body(name=f"{body_name}_rotor", pos=link.pos, quat=link.quat)
+        rotor.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.001, 0, 0], contype=0, conaffinity=0,
+                       group=4, density=0)  # fmt: skip
+        rotor.mass, rotor.inertia, rotor.explicitinertial = 1e-4, [1e-9, 1e-9, 1e-9], True
+        motor = rotor.add_joint(name=rotor_name(joint_name), type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
+                                range=joint.range, armature=joint.armature, frictionloss=joint.frictionloss,
+                                damping=joint.damping)  # fmt: skip
+        joint.armature, joint.frictionloss = 1e-4, 0.0  # the link keeps its own inertia and bearing damping
+        spec.actuator(joint_name).target = motor.name
+        teeth = spec.add_tendon(name=f"{joint_name}_play", limited=True, range=[-play / 2, play / 2],
+                                solref_limit=list(_TEETH_SOLREF))  # fmt: skip
+        teeth.wrap_joint(joint_name, 1.0)
+        teeth.wrap_joint(motor.name, -1.0)
+        values[motor.name] = values[joint_name]
+    spec.delete(home)
+    model = spec.compile()  # the joints' qpos order once the rotors are in the tree
+    qpos = [values[model.joint(j).name] for j in range(model.njnt)]
+    spec.add_key(name="home", qpos=qpos, ctrl=ctrl)

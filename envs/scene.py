@@ -113,6 +113,11 @@ class Physics:
     def __init__(self, model: mujoco.MjModel):
         self.model = model
         self.roll_qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in ROLL_JOINTS])
+        # a variant with gear play has a rotor per roll joint (envs.robot_spec); it rests where its link is
+        rotors = [i for i in range(model.njnt) if model.joint(i).name in {f"{j}_rotor" for j in ROLL_JOINTS}]
+        self.rotor_qpos = (
+            np.array([model.jnt_qposadr[model.joint(f"{j}_rotor").id] for j in ROLL_JOINTS]) if rotors else None
+        )
         self.pen_qpos = model.jnt_qposadr[model.joint("pen_slide").id]
         self.home_key = model.key("home").id
         self.sensor = {
@@ -127,11 +132,16 @@ class Physics:
         """(LShoulderRoll, LElbowRoll) of the `home` keyframe: the authors' start posture."""
         return self.model.key_qpos[self.home_key][self.roll_qpos].copy()
 
-    def pose(self, data: mujoco.MjData, q_roll, pen_lift_mm: float = 0.0, forward: bool = True) -> None:
+    def pose(self, data: mujoco.MjData, q_roll, pen_lift_mm: float = 0.0, forward: bool = True, link_lag=None) -> None:
         """Reset `data` to the home keyframe with the roll joints at q_roll and the pen slid up by
-        pen_lift_mm in the hand (0: the tip just touches the board); at rest, kinematics computed."""
+        pen_lift_mm in the hand (0: the tip just touches the board); at rest, kinematics computed.
+        link_lag (2,) rad: with gear play, the links rest this far from their rotors (which sit at q_roll)."""
         mujoco.mj_resetDataKeyframe(self.model, data, self.home_key)
         data.qpos[self.roll_qpos] = q_roll
+        if self.rotor_qpos is not None:
+            data.qpos[self.rotor_qpos] = q_roll
+            if link_lag is not None:
+                data.qpos[self.roll_qpos] = np.asarray(q_roll) + link_lag
         data.qpos[self.pen_qpos] = pen_lift_mm / 1000.0
         if forward:
             mujoco.mj_forward(self.model, data)

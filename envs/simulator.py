@@ -92,13 +92,14 @@ class StrokeSimulator:
         self._pool.close()
 
     # -- states -------------------------------------------------------------------------------------
-    def posed_states(self, q_start: np.ndarray) -> np.ndarray:
-        """Physics states at rest with the roll joints at q_start and the pen tip just touching the board."""
+    def posed_states(self, q_start: np.ndarray, link_lag: np.ndarray | None = None) -> np.ndarray:
+        """Physics states at rest with the roll joints at q_start and the pen tip just touching the board;
+        link_lag (n, 2): where gear play leaves each link relative to its rotor (None: centred)."""
         q_start = np.atleast_2d(q_start)
         out = np.empty((len(q_start), self.nstate))
         d = self._scratch
         for i, q in enumerate(q_start):
-            self.physics.pose(d, q, forward=False)
+            self.physics.pose(d, q, forward=False, link_lag=None if link_lag is None else link_lag[i])
             mujoco.mj_getState(self.model, d, out[i], FULL)
         return out
 
@@ -126,12 +127,13 @@ class StrokeSimulator:
             sensordata=sensordata,
         )
 
-    def settle(self, q_start: np.ndarray, readout: bool = False):
+    def settle(self, q_start: np.ndarray, readout: bool = False, link_lag: np.ndarray | None = None):
         """Pose the arm at q_start (n, 2) and let the pen settle on the board; returns states (n, nstate),
-        and with readout=True also the pen tip (n, 2) mm and roll joints (n, 2) rad its sensors last read."""
+        and with readout=True also the pen tip (n, 2) mm and roll joints (n, 2) rad its sensors last read.
+        link_lag: see `posed_states` (a robot with gear play lands differently by the way it came)."""
         q_start = np.atleast_2d(np.asarray(q_start, dtype=float))
         ctrl = np.repeat(q_start[:, None, :], self.settle_steps, axis=1)
-        state, sensordata = self._rollout(self.posed_states(q_start), ctrl)
+        state, sensordata = self._rollout(self.posed_states(q_start, link_lag), ctrl)
         final = state[:, -1].copy()
         final[:, 0] = 0.0  # the stroke's clock starts at the pulse onset
         if not readout:

@@ -78,3 +78,30 @@ def drawing_metrics(ink_mm: np.ndarray, lines_mm: np.ndarray, tol_mm: float = 2.
         "chamfer_mm": float(0.5 * (line_to_ink.mean() + ink_to_line.mean())),
         "tolerance_mm": tol_mm,
     }
+
+
+def resample_trace(trace_mm: np.ndarray, step_mm: float = 0.25) -> np.ndarray:
+    """A stroke's ink resampled every step_mm along its path, so that where the pen dwelt weighs no more."""
+    pts = np.asarray(trace_mm, dtype=float).reshape(-1, 2)
+    if len(pts) < 2:
+        return pts
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    if s[-1] <= 0:
+        return pts[:1]
+    at = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1] / step_mm)) + 1))
+    return np.column_stack([np.interp(at, s, pts[:, 0]), np.interp(at, s, pts[:, 1])])
+
+
+def worst_places(traces: list, lines_mm: np.ndarray, step_mm: float = 0.25) -> dict:
+    """p95 and max (mm) of both directions' distances, ink -> figure and figure -> ink, with the ink of each
+    stroke resampled every step_mm along its trace: what a person sees first, beside the chamfer's mean."""
+    from scipy.spatial import cKDTree
+
+    lines_mm = np.asarray(lines_mm, dtype=float).reshape(-1, 2, 2)
+    ink = [resample_trace(t, step_mm) for t in traces if len(t)]
+    if not ink or len(lines_mm) == 0:
+        return {"p95_mm": float("inf"), "max_mm": float("inf")}
+    ink = np.concatenate(ink)
+    line_to_ink, _ = cKDTree(ink).query(sample_lines(lines_mm, step_mm))
+    both = np.concatenate([_segment_distances(ink, lines_mm), line_to_ink])
+    return {"p95_mm": float(np.percentile(both, 95)), "max_mm": float(np.max(both))}

@@ -95,11 +95,14 @@ def _acquire(sub) -> None:
     p.add_argument("--lengths", type=float, nargs="+", default=list(LearnConfig().lengths_mm), help="line lengths, mm")
     p.add_argument("--seed", type=int, default=0, help="GA seed (same seed, same result)")
     p.add_argument(
-        "--max-generations", type=positive_int, default=None,
+        "--max-generations",
+        type=positive_int,
+        default=None,
         help=f"GA generations per line (default {ga.max_generations}; --paper {GAConfig.paper().max_generations})",
     )
     p.add_argument(
-        "--paper", action="store_true",
+        "--paper",
+        action="store_true",
         help="MATLAB gamultiobj's defaults as in the paper: random initial population, no IK bounds, up to 400 "
         "generations, stall 100, tolerance 1e-4, no stop at the goal",
     )
@@ -130,7 +133,11 @@ def _learn(sub) -> None:
     )
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument(
-        "--som-grid", type=positive_int, nargs=2, default=[cfg.som.rows, cfg.som.cols], metavar=("ROWS", "COLS"),
+        "--som-grid",
+        type=positive_int,
+        nargs=2,
+        default=[cfg.som.rows, cfg.som.cols],
+        metavar=("ROWS", "COLS"),
         help="SOM neurons (the paper's 5 x 8; a wide sheet wants fewer rows, e.g. 3 x 13)",
     )
     p.add_argument(
@@ -140,6 +147,12 @@ def _learn(sub) -> None:
     _run_folder(p, "learn")
     _variant(p)
     _model_free(p, "learn")
+    on_robot = "learn on this NAO (tcp://IP:9559) through NAOqi; with --robot-seed alone: on that variant"
+    p.add_argument("--robot", default=None, metavar="URL", help=on_robot)
+    start = "on a robot: fine-tune this map (default: the shipped one), or 'none': learn from nothing"
+    p.add_argument("--from", dest="from_map", default=None, metavar="MAP|none", help=start)
+    p.add_argument("--max-strokes", type=int, default=None, help="on a robot: strokes (default 300; from none 2000)")
+    p.add_argument("--max-wipes", type=int, default=5, help="on a robot: wipes it may ask for (then encoders alone)")
     p.set_defaults(func=command("scripts.learn", "run_learn"))
 
 
@@ -201,14 +214,19 @@ def _draw(sub) -> None:
         "by assets/arc_map.json (learned on the 60 x 60 mm sheet).",
     )
     p.add_argument(
-        "pattern", nargs="?", type=Path, default=None,
+        "pattern",
+        nargs="?",
+        type=Path,
+        default=None,
         help="PNG covering the sheet (the figure), or an SVG whose viewBox covers it (paths read directly)",
     )
     p.add_argument(
         "--figure", default=None, help="a built-in figure instead (A, X, Y, Z, ...; with curves: O C S U D 8 smiley)"
     )
     p.add_argument(
-        "--curves", choices=["arcs", "lines", "none"], default="arcs",
+        "--curves",
+        choices=["arcs", "lines", "none"],
+        default="arcs",
         help="an arc is one NaoDrawArc-v0 stroke, a polyline of straight strokes (the comparison), or none: "
         "no arcs perceived (the paper's line pipeline; curves come out as its straight pieces)",
     )
@@ -249,7 +267,9 @@ def _write(sub) -> None:
     p.add_argument("text", help="the text (letters of the built-in font and spaces)")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(WIDE_SHEET_MM), metavar=("W", "H"))
     p.add_argument(
-        "--height-mm", type=positive_float, default=20.0,
+        "--height-mm",
+        type=positive_float,
+        default=20.0,
         help="glyph height; 20 keeps every stroke's start where the map learned (10 mm inside the 40 mm sheet)",
     )
     p.add_argument("--fit", action="store_true", help="write a text too wide for the sheet smaller")
@@ -275,9 +295,7 @@ def _others(sub) -> None:
     p.set_defaults(func=command("scripts.figures", "run_figures"))
 
     p = sub.add_parser("demo", help="the main job: draw A, X, Y, Z, an S and a smiley with the shipped maps")
-    p.add_argument(
-        "--letters", nargs="+", default=["A", "X", "Y", "Z", "S", "smiley"], help="built-in figures to draw"
-    )
+    p.add_argument("--letters", nargs="+", default=["A", "X", "Y", "Z", "S", "smiley"], help="built-in figures to draw")
     p.add_argument(
         "--directions",
         action="store_true",
@@ -303,15 +321,18 @@ def _mismatch(sub) -> None:
     from drawing.mismatch import MismatchConfig
 
     cfg = MismatchConfig()
-    p = sub.add_parser(
-        "mismatch", help="IK and CPG drawers on NAO variants nobody has a model of; the CPG learned model-free"
-    )
+    p = sub.add_parser("mismatch", help="six drawers a NAO owner can choose, on NAO variants nobody has a model of")
     p.add_argument("--robots", type=positive_int, default=5, help="sampled variants (RobotSpec.sample)")
     p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
-    p.add_argument("--samples", type=positive_int, default=cfg.samples, help="transfer samples per robot")
     p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
-    p.add_argument("--letters", default=cfg.letters, help="built-in figures to draw, one character each")
-    p.add_argument("--lengths", type=float, nargs="+", default=list(cfg.lengths_mm), help="line lengths learned, mm")
+    p.add_argument("--fine-tune-strokes", type=positive_int, default=cfg.fine_tune_strokes,
+                   help="robot strokes of the fine-tuning")  # fmt: skip
+    p.add_argument("--fine-tune-wipes", type=int, default=cfg.fine_tune_wipes, help="wipes it may ask for")
+    p.add_argument("--scratch-strokes", type=positive_int, default=cfg.scratch_strokes,
+                   help="robot strokes of the learning from nothing")  # fmt: skip
+    p.add_argument("--figures", default=cfg.figures, help="built-in figures to draw, one character each (A X Y Z O S)")
+    p.add_argument("--via-naoqi", action="store_true",
+                   help="drive each variant over NAOqi, served as `serve-naoqi --no-truth` serves it")  # fmt: skip
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
@@ -340,6 +361,7 @@ def _naoqi(sub) -> None:
     p.add_argument("--host", default="127.0.0.1", help="listen address (default loopback: NAOqi has no auth)")
     p.add_argument("--url-file", type=Path, default=None, help="write tcp://HOST:PORT here once serving")
     p.add_argument("--realtime", action="store_true", help="motions take their wall-clock time")
+    p.add_argument("--no-truth", action="store_true", help="serve only what a real NAO has (no CpgdrawSimulator)")
     p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
     _variant(p)
     p.set_defaults(func=command("scripts.serve_naoqi", "run_serve_naoqi"))

@@ -45,6 +45,10 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
 
 
 def run_learn(args: argparse.Namespace) -> int:
+    if args.robot is not None or (args.robot_seed is not None and not args.model_free):
+        from scripts.robot_learn import run_robot_learn
+
+        return run_robot_learn(args)
     if args.model_free:
         from scripts.model_free import run_learn_model_free
 

@@ -1,4 +1,4 @@
-"""`cpgdraw mismatch`: four drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
+"""`cpgdraw mismatch`: six drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
 
 Resumable: robots already in DIR/mismatch.json are kept and skipped; each finished robot is written at once.
 """
@@ -19,8 +19,7 @@ from tqdm import tqdm
 
 import assets
 from assets.errors import CpgdrawError
-from drawing.mismatch import CONTROLLERS, MismatchConfig, mismatch_robot
-from perception.patterns import figure_lines
+from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot
 from scripts.runs import command_line, output_folder
 
 FORMAT = "cpgdraw.mismatch"
@@ -32,17 +31,20 @@ def run_mismatch(args: argparse.Namespace) -> int:
 
 
 def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
-    for letter in args.letters:
-        figure_lines(letter)  # an unknown figure fails before any work
+    for name in args.figures:
+        figure_of(name)  # an unknown figure fails before any work
+    if args.fine_tune_wipes < 0:
+        raise CpgdrawError(f"--fine-tune-wipes must be >= 0, got {args.fine_tune_wipes}")
     config = MismatchConfig(
-        samples=args.samples, calibration_postures=args.postures, lengths_mm=tuple(sorted(args.lengths)),
-        letters=args.letters,
+        calibration_postures=args.postures, fine_tune_strokes=args.fine_tune_strokes,
+        fine_tune_wipes=args.fine_tune_wipes, scratch_strokes=args.scratch_strokes, figures=args.figures,
     )  # fmt: skip
     path = work / "mismatch.json"
     settings = json.loads(json.dumps(dataclasses.asdict(config)))  # as it reads back from the file
-    doc = {"format": FORMAT, "version": 1, "command": command_line(args), "config": settings}
+    settings["via_naoqi"] = bool(args.via_naoqi)
+    doc = {"format": FORMAT, "version": 2, "command": command_line(args), "config": settings}
     if path.exists():
-        old = assets.load_format(path, FORMAT, (1,), "cpgdraw mismatch")
+        old = assets.load_format(path, FORMAT, (2,), "cpgdraw mismatch")
         if old.get("config") != doc["config"]:
             raise CpgdrawError(f"{path} was made with other settings {old.get('config')}; use another --out")
         doc["robots"] = old.get("robots", [])
@@ -51,7 +53,7 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     seeds = [args.seed + i for i in range(args.robots)]
     done = {r["seed"] for r in doc["robots"]}
     for seed in tqdm([s for s in seeds if s not in done], desc="mismatch robots", unit="robot", disable=args.quiet):
-        doc["robots"].append(mismatch_robot(seed, config))
+        doc["robots"].append(mismatch_robot(seed, config, args.via_naoqi))
         doc["robots"].sort(key=lambda r: r["seed"])
         assets.write_json(path, doc)  # an interrupted study resumes after the last finished robot
     robots = [r for r in doc["robots"] if r["seed"] in seeds]
@@ -64,15 +66,15 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
 
 
 def print_table(robots: list[dict]) -> None:
-    head = f"{'robot':>5} {'fk shift':>9} {'strokes':>8}  " + "  ".join(f"{c:>22}" for c in CONTROLLERS)
-    print(head + "\n" + " " * 26 + "  ".join(f"{'chamfer / cover / jerk':>22}" for _ in CONTROLLERS))
+    """Per robot and drawer: chamfer, p95, jerk, and the cost on the robot (strokes, wipes, robot-minutes)."""
+    print(f"{'robot':>5} {'drawer':>22} {'chamfer':>8} {'p95':>6} {'max':>6} {'cover':>6} {'jerk':>8} "
+          f"{'strokes':>7} {'wipes':>5} {'minutes':>7}")  # fmt: skip
     for r in robots:
-        cells = []
         for c in CONTROLLERS:
-            m = r["results"][c]
-            cells.append(f"{m['chamfer_mm']:6.2f} mm {100 * m['coverage']:5.1f}% {m['jerk_m2_s6']:6.0f}")
-        total = r["learning_strokes"]["total"]
-        print(f"{r['seed']:>5} {r['fk_shift_mm']:7.2f}mm {total:>8}  " + "  ".join(f"{x:>22}" for x in cells))
+            m, cost = r["results"][c], r["results"][c]["cost"]
+            print(f"{r['seed']:>5} {c:>22} {m['chamfer_mm']:6.2f}mm {m['p95_mm']:6.2f} {m['max_mm']:6.2f} "
+                  f"{100 * m['coverage']:5.1f}% {m['jerk']:8.0f} {cost['strokes']:>7} {cost['wipes']:>5} "
+                  f"{cost['robot_minutes']:7.1f}")  # fmt: skip
 
 
 def plot_drawings(robots: list[dict], path: Path) -> None:
@@ -82,12 +84,11 @@ def plot_drawings(robots: list[dict], path: Path) -> None:
     for row, r in zip(axes, robots):
         for ax, c in zip(row, CONTROLLERS):
             res = r["results"][c]
-            for k, (letter, lr) in enumerate(res["letters"].items()):
-                dx = 0.0  # the letters overlap on the sheet: draw each in its own colour
-                for a, b in figure_lines(letter):
-                    ax.plot([a[0] + dx, b[0] + dx], [a[1], b[1]], color="0.8", lw=3)
+            for k, (name, lr) in enumerate(res["figures"].items()):
+                for a, b in figure_of(name)[1]:  # the figures overlap on the sheet: each in its own colour
+                    ax.plot([a[0], b[0]], [a[1], b[1]], color="0.8", lw=3)
                 ink = np.array(lr["ink_mm"]).reshape(-1, 2)
-                ax.plot(ink[:, 0] + dx, ink[:, 1], ".", ms=0.6, color=f"C{k}")
+                ax.plot(ink[:, 0], ink[:, 1], ".", ms=0.6, color=f"C{k}")
             ax.set(xlim=(8, 52), ylim=(8, 52), aspect="equal", xticks=[], yticks=[])
             ax.set_title(f"robot {r['seed']}: {c}\nchamfer {res['chamfer_mm']:.2f} mm", fontsize=8)
     fig.tight_layout()
@@ -99,7 +100,7 @@ def plot_summary(robots: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 3.4))
     x = np.arange(len(robots))
     for k, c in enumerate(CONTROLLERS):
-        ax.bar(x + (k - 1.5) * 0.2, [r["results"][c]["chamfer_mm"] for r in robots], 0.2, label=c)
+        ax.bar(x + (k - 2.5) * 0.13, [r["results"][c]["chamfer_mm"] for r in robots], 0.13, label=c)
     ax.set(xticks=x, xticklabels=[f"robot {r['seed']}" for r in robots], ylabel="chamfer (mm)", yscale="log")
     ax.legend(fontsize=8)
     fig.tight_layout()

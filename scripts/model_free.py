@@ -1,4 +1,8 @@
-"""The model-free variants of `cpgdraw acquire` and `cpgdraw learn` (--model-free): encoders and camera only."""
+"""The model-free variants of `cpgdraw acquire` and `cpgdraw learn` (--model-free): encoders and camera only.
+
+The learner drives a simulated NAO through the `Robot` protocol only (drawing.robot_learning.BoardExecutor on
+a CountingRobot): starts from --calibration, strokes measured on a board that keeps its ink.
+"""
 
 from __future__ import annotations
 
@@ -11,18 +15,26 @@ from tqdm import tqdm
 
 import assets
 from assets.errors import CpgdrawError
-from drawing.model_free import CameraExecutor
-from envs.simulator import StrokeSimulator
+from drawing.robot_learning import BoardExecutor, CountingRobot
+from drawing.sim_robot import SimRobot
 from perception.calibration import Calibration
+from scripts.robot_learn import arm_model
 from scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec
 from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, load_acquisition
 from transfer.learning import LearnConfig, Learner
 from transfer.secant import acquire_secant
 
 
-def executor_for(args: argparse.Namespace) -> CameraExecutor:
+def executor_for(args: argparse.Namespace) -> BoardExecutor:
+    """The simulated robot (a variant with --robot-seed) behind the Robot protocol, with its calibration."""
+    if args.robot_seed is not None and args.calibration is None:
+        raise CpgdrawError(
+            f"a variant needs its own calibration: run `cpgdraw calibrate --robot-seed {args.robot_seed} --out "
+            f"runs/cal{args.robot_seed}` and pass --calibration runs/cal{args.robot_seed}/calibration.json"
+        )
     calibration = Calibration.load(args.calibration) if args.calibration else Calibration.load_default()
-    return CameraExecutor(StrokeSimulator(robot=robot_spec(args)), calibration)
+    arm = arm_model(args.calibration, (60.0, 60.0))[0] if args.calibration else None
+    return BoardExecutor(CountingRobot(SimRobot(robot=robot_spec(args))), calibration, arm=arm)
 
 
 def run_acquire_model_free(args: argparse.Namespace) -> int:
@@ -64,7 +76,7 @@ def acquire_into(args: argparse.Namespace, out: Path, work: Path) -> None:
         doc = {**meta, "complete": False, "strokes": executor.strokes, "entries": entries}
         assets.write_json(work / "acquisition.json", doc)
     assets.write_json(work / "acquisition.json", {**doc, "complete": True})
-    executor.close()
+    executor.robot.close()
     ok = sum(e["converged"] for e in entries)
     print(
         f"{ok}/{len(entries)} lines within 1 deg and 0.5 mm as the camera saw them; {executor.strokes} strokes in all "
@@ -119,12 +131,14 @@ def learn_model_free_into(args: argparse.Namespace, out: Path, work: Path) -> No
         "robot_seed": args.robot_seed,
         "samples": len(learner.records),
         "strokes": strokes,
+        "cost": learner.executor.robot.cost.to_dict(),
     }
     learner.coordination_map(meta).save(work / "map.json")
     assets.write_json(work / "learning.json", {**meta, "seconds": time.perf_counter() - t0, "records": learner.records})
-    learner.executor.close()
+    learner.executor.robot.close()
+    cost = learner.executor.robot.cost
     print(
-        f"{len(learner.records)} samples, {strokes} strokes "
-        f"(camera {1000 * learner.executor.camera_s / max(strokes, 1):.1f} ms per stroke); "
+        f"{len(learner.records)} samples, {strokes} strokes, {cost.wipes} wipes, {cost.robot_minutes:.1f} "
+        f"robot-minutes ({1000 * (time.perf_counter() - t0) / max(strokes, 1):.1f} ms per stroke here); "
         f"wrote {out / 'map.json'} and {out / 'learning.json'}"
     )

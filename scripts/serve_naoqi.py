@@ -16,13 +16,15 @@ def run_serve_naoqi(args: argparse.Namespace) -> int:
 
     spec = robot_spec(args)
     pattern = read_image(args.pattern) if args.pattern else None
-    session, url, robot = serve(lambda: SimRobot(robot=spec), args.host, args.port, args.realtime)
+    truth = not args.no_truth
+    session, url, robot = serve(lambda: SimRobot(robot=spec), args.host, args.port, args.realtime, truth)
     if pattern is not None:
         robot.place_figure(pattern)
     if args.host not in ("127.0.0.1", "localhost"):
         print(f"warning: listening on {args.host}: NAOqi has no authentication, anyone who can reach it drives the arm")
     which = f"variant {args.robot_seed}" if spec else "nominal"
-    print(f"serving the simulated NAO ({which}) at {url}", flush=True)
+    served = "" if truth else ", only what a real NAO serves"
+    print(f"serving the simulated NAO ({which}{served}) at {url}", flush=True)
     if args.url_file:
         assets.atomic_write(args.url_file, lambda p: p.write_text(url + "\n"))
     try:

@@ -261,34 +261,41 @@ def test_draw_a_perspective_photo(tmp_path):
 
 def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
     r = cpgdraw(
-        "acquire", "--model-free", "--robot-seed", "2", "--angles", "0", "90", "--lengths", "15",
+        "acquire", "--model-free", "--angles", "0", "90", "--lengths", "15",
         "--start-mm", "30", "30", "--quiet", "--out", str(tmp_path / "a"),
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
     acq = json.loads((tmp_path / "a" / "acquisition.json").read_text())
     assert acq["model_free"] and acq["strokes"] < 20 and all(e["converged"] for e in acq["entries"])
-    r = cpgdraw("learn", "--model-free", "--robot-seed", "2", "--samples", "2", "--lengths", "15", "--quiet",
-                "--out", str(tmp_path / "l"))
+    r = cpgdraw("learn", "--model-free", "--samples", "2", "--lengths", "15", "--quiet", "--out", str(tmp_path / "l"))
     assert r.returncode == 0, r.stderr
     learning = json.loads((tmp_path / "l" / "learning.json").read_text())
     assert learning["strokes"] > 8 and len(learning["records"]) == 2 and "ms per stroke" in r.stdout
-    r = cpgdraw("learn", "--robot-seed", "2", "--samples", "2", "--out", str(tmp_path / "x"))
-    assert r.returncode == 2 and "--model-free" in r.stderr
+    assert learning["cost"]["strokes"] == learning["strokes"] and learning["cost"]["robot_minutes"] > 0
+    for cmd in (("learn",), ("learn", "--model-free"), ("acquire", "--model-free")):  # a variant needs its own
+        r = cpgdraw(*cmd, "--robot-seed", "2", "--out", str(tmp_path / "x"))
+        assert r.returncode == 2 and "cpgdraw calibrate --robot-seed 2" in r.stderr, r.stderr
 
 
 def test_mismatch_tiny_run_and_resume(tmp_path):
-    args = ("mismatch", "--robots", "1", "--samples", "1", "--postures", "12", "--letters", "T", "--lengths", "15")
+    args = ("mismatch", "--robots", "1", "--postures", "12", "--fine-tune-strokes", "3", "--scratch-strokes", "20",
+            "--figures", "T")  # fmt: skip
     args += ("--quiet",)
     args += ("--out", str(tmp_path))
     r = cpgdraw(*args)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "mismatch.json").read_text())
     (robot,) = doc["robots"]
-    assert set(robot["results"]) == {"ik_nominal", "cpg_nominal", "cpg_learned", "ik_identified"}
+    assert set(robot["results"]) == {"ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified",
+                                     "cpg_identified_starts"}  # fmt: skip
     for result in robot["results"].values():
-        assert set(result) >= {"coverage", "precision", "chamfer_mm", "jerk_m2_s6"}
-    assert robot["learning_strokes"]["total"] > 20 and robot["fk_shift_mm"] > 0.5
-    assert (tmp_path / "mismatch_drawings.png").exists() and "cpg_learned" in r.stdout
+        assert set(result) >= {"coverage", "precision", "chamfer_mm", "p95_mm", "jerk", "cost"}
+        assert set(result["cost"]) >= {"strokes", "postures", "wipes", "robot_minutes"}
+    costs = {name: result["cost"] for name, result in robot["results"].items()}
+    assert costs["ik_nominal"]["strokes"] == 0 and costs["fine_tuned"]["strokes"] == 3
+    assert costs["scratch"]["strokes"] > 20 and costs["paper_recipe"]["postures"] >= 12
+    assert robot["fk_shift_mm"] > 0.5
+    assert (tmp_path / "mismatch_drawings.png").exists() and "fine_tuned" in r.stdout
     r = cpgdraw(*args)  # resumed: nothing left to do
     assert r.returncode == 0 and json.loads((tmp_path / "mismatch.json").read_text()) == doc
 

@@ -5,12 +5,9 @@ import pytest
 
 from assets.errors import CpgdrawError
 from drawing.identify import PlanarArm, identify_arm
-from drawing.model_free import CameraExecutor
-from envs import RobotSpec
 from envs.measure import PAPER_ANGLES_DEG
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
-from perception.calibration import Calibration
 from perception.homography import rectifier
 from perception.stroke_meter import line_of_mask
 from transfer.learning import SimulatorExecutor
@@ -26,7 +23,7 @@ class LinearRobot:
         self.A = np.array([[-300.0, 120.0], [200.0, 350.0]])
         self.strokes = 0
 
-    def execute(self, start, alphas):
+    def execute(self, start, alphas, aims=None):
         d = np.atleast_2d(alphas) @ self.A.T
         self.strokes += len(d)
         return np.degrees(np.arctan2(d[:, 1], d[:, 0])), np.linalg.norm(d, axis=1)
@@ -60,20 +57,6 @@ def test_line_of_a_mask_is_the_pen_path_not_its_outline():
     assert abs(seen.length_mm - 30.0) < 0.3 and abs(abs(seen.angle_deg) - 180.0) < 0.5
 
 
-def test_camera_measures_strokes_as_physics_does():
-    sim = StrokeSimulator()
-    executor = CameraExecutor(sim, Calibration.load_default())
-    alphas = np.random.default_rng(0).uniform(-0.02, 0.02, (6, 2))
-    angle, length = executor.execute(np.array([30.0, 30.0]), alphas)
-    q = np.repeat(executor.start_joints([30.0, 30.0])[None], 6, 0)
-    truth = sim.evaluate(q, alphas).measure
-    long = truth.length_mm > 5
-    assert np.all(np.abs(length - truth.length_mm)[long] < 0.6)
-    assert np.all(np.abs(angle - truth.angle_deg)[long] < 1.5)
-    assert executor.strokes == 6
-    executor.close()
-
-
 def test_identified_arm_recovers_a_known_arm():
     sheet = make_sheet()
     true_arm = PlanarArm(L1=0.108, L2=0.111, phi1=0.16, phi2=-0.09, shoulder=(0.001, 0.097))
@@ -84,14 +67,3 @@ def test_identified_arm_recovers_a_known_arm():
     p = np.array([25.0, 30.0])
     np.testing.assert_allclose(model.pen_mm(model.joints_for(p)), p, atol=1e-6)
     np.testing.assert_allclose(sheet.to_sheet(true_arm.fk(model.joints_for(p))), p, atol=0.2)
-
-
-def test_the_learner_never_sees_the_variant():
-    import inspect
-
-    import drawing.model_free as mf
-    import transfer.learning as tl
-
-    for module in (mf, tl):
-        assert "robot_spec" not in inspect.getsource(module) and "RobotSpec" not in inspect.getsource(module)
-    assert RobotSpec  # the simulator is the only one that gets one

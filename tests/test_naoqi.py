@@ -1,5 +1,6 @@
 """The NAOqi path over a real LibQi session on loopback: `serve-naoqi`'s services and `NaoqiRobot`."""
 
+import json
 import os
 import subprocess
 import sys
@@ -151,3 +152,65 @@ def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
     finally:
         server.terminate()
         server.wait(timeout=10)
+
+
+def _cli(*args, timeout=240):
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    return subprocess.run([sys.executable, "-m", "scripts.cli", *args], env=env, capture_output=True, text=True,
+                          timeout=timeout)  # fmt: skip
+
+
+@pytest.mark.slow
+def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
+    """The whole chain a NAO owner runs, against a served variant that serves only what a real NAO has."""
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    url_file = tmp_path / "url"
+    server = subprocess.Popen(
+        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file),
+         "--no-truth", "--robot-seed", "2"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        for _ in range(300):
+            if url_file.exists() or server.poll() is not None:
+                break
+            time.sleep(0.1)
+        url = url_file.read_text().strip()
+        client = qi.Session()
+        client.connect(url)
+        with pytest.raises(RuntimeError):
+            client.service("CpgdrawSimulator")  # a real NAO has no simulator truth
+        client.close()
+        cal = tmp_path / "cal"
+        r = _cli("calibrate", "--robot", url, "--samples", "14", "--out", str(cal))
+        assert r.returncode == 0, r.stderr
+        r = _cli("learn", "--robot", url, "--out", str(tmp_path / "l"))
+        assert r.returncode == 2 and "cpgdraw calibrate --robot" in r.stderr  # no calibration: refused, how to
+        r = _cli("learn", "--robot", url, "--calibration", str(cal / "calibration.json"), "--max-strokes", "4",
+                 "--max-wipes", "1", "--out", str(tmp_path / "l"))  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        doc = json.loads((tmp_path / "l" / "learning.json").read_text())
+        assert doc["cost"]["strokes"] == 4 and doc["cost"]["looks"] >= 5 and doc["cost"]["robot_minutes"] > 0
+        r = _cli("draw", "--robot", url, "--figure", "T", "--map", str(tmp_path / "l" / "map.json"),
+                 "--calibration", str(cal / "calibration.json"), "--out", str(tmp_path / "d"))  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        result = json.loads((tmp_path / "d" / "result.json").read_text())
+        assert len(result["strokes"]) >= 2 and all(len(s["trace_mm"]) > 0 for s in result["strokes"])
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+def test_a_wipe_is_asked_aloud_and_confirmed_by_a_touch(served):
+    url, client, robot, session = served
+    nao = NaoqiRobot(url)
+    try:
+        robot.place_figure(None)
+        nao.move_to((0.35, -0.96))
+        nao.pen_down()
+        nao.pen_up()
+        assert len(robot._ink) == 1
+        nao.request_wipe()
+        assert robot._ink == [] and nao.wipes == 1
+    finally:
+        nao.close()

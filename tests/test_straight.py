@@ -82,7 +82,7 @@ def test_straighten_makes_a_bowed_line_straight():
     targets = np.array([[45.0, 25.0], [135.0, 25.0]])
     first = np.array([np.concatenate([ik_guess(sim, q, start, a, L), [0, 0]]) for a, L in targets])
 
-    def measure(s, actions):
+    def measure(s, actions, aims=None):
         return sim.evaluate(np.repeat(q[None], len(actions), 0), actions).measure
 
     r = straighten(measure, start, targets, first, np.ones(2, bool), StraightenConfig(max_trials=12))

@@ -68,7 +68,10 @@ class StrokeExecutor(Protocol):
     sheet_mm: tuple[float, float]
     strokes: int  # every stroke executed so far: the learning's cost on a real robot
 
-    def execute(self, start_mm: np.ndarray, alphas: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+    def execute(self, start_mm: np.ndarray, alphas: np.ndarray, aims=None) -> tuple[np.ndarray, np.ndarray]:
+        """aims (n, 2): the lines the strokes are meant to draw (angle_deg, length_mm), for a robot that must
+        place them apart on its board; executors that need not may ignore them."""
+        ...
 
     def reachable(self, start_mm: np.ndarray, ends_mm: np.ndarray) -> np.ndarray: ...
 
@@ -82,11 +85,11 @@ class SimulatorExecutor:
         self.sheet_mm = (sim.sheet.width_mm, sim.sheet.height_mm)
         self.strokes = 0
 
-    def execute(self, start_mm: np.ndarray, alphas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def execute(self, start_mm: np.ndarray, alphas: np.ndarray, aims=None) -> tuple[np.ndarray, np.ndarray]:
         m = self.measure(start_mm, alphas)
         return m.angle_deg, m.length_mm
 
-    def measure(self, start_mm: np.ndarray, actions: np.ndarray) -> LineMeasure:
+    def measure(self, start_mm: np.ndarray, actions: np.ndarray, aims=None) -> LineMeasure:
         """The drawn lines in full (chord deviations included), for the straight-line refinement."""
         q = np.repeat(self.sim.sheet.joints_for(np.asarray(start_mm, dtype=float))[None], len(actions), 0)
         self.strokes += len(actions)
@@ -146,9 +149,10 @@ class Learner:
         self.som.update(start)
 
     # -- one sample -----------------------------------------------------------------------------------
-    def execute(self, start: np.ndarray, alphas: np.ndarray):
-        """Draw the given lines (n, 2 alphas) from start in one batch; returns (angle, length) drawn."""
-        return self.executor.execute(np.asarray(start, dtype=float), np.asarray(alphas, dtype=float))
+    def execute(self, start: np.ndarray, alphas: np.ndarray, aims: np.ndarray):
+        """Draw the given lines (n, 2 alphas), meant as aims (n, 2), from start in one batch; returns (angle,
+        length) drawn."""
+        return self.executor.execute(np.asarray(start, dtype=float), np.asarray(alphas, dtype=float), aims=aims)
 
     def learn_sample(self, index: int) -> dict:
         """Estimate at a new random start, refine every line, add it to the SOM; returns the log record."""
@@ -169,7 +173,7 @@ class Learner:
             return self.refine_straight(start, alphas, how)
         targets = self.targets
         alphas = np.array(alphas, dtype=float)
-        angle, length = self.execute(start, alphas)
+        angle, length = self.execute(start, alphas, targets)
         pool = Pool(targets[:, 1].copy(), angle.copy(), length.copy(), alphas.copy())
         initial_angle_err, initial_length_err = wrap_deg(angle - targets[:, 0]), length - targets[:, 1]
         trials = np.zeros(len(targets), dtype=int)
@@ -180,7 +184,7 @@ class Learner:
         while not done.all() and trials.max() < self.config.max_trials:
             todo = np.flatnonzero(~done)
             proposal = np.array([self._propose(i, pool, alphas[i], angle[i], length[i]) for i in todo])
-            a, ln = self.execute(start, proposal)
+            a, ln = self.execute(start, proposal, targets[todo])
             trials[todo] += 1
             for j, i in enumerate(todo):
                 trace_a[i].append(float(wrap_deg(a[j] - targets[i, 0])))

@@ -69,7 +69,7 @@ def acquire_secant(executor, start_mm, targets: np.ndarray, config: SecantConfig
     last_alpha, last_d = None, None
     todo = np.arange(n)
     for _ in range(config.max_iterations):
-        angle, length = executor.execute(start, alpha[todo])
+        angle, length = executor.execute(start, alpha[todo], aims=targets[todo])
         used += len(todo)
         per_line[todo] += 1
         d = displacement(angle, length)
@@ -89,7 +89,10 @@ def acquire_secant(executor, start_mm, targets: np.ndarray, config: SecantConfig
         keep = score > 1.0
         if not keep.any():
             break
-        todo, d, = todo[keep], d[keep]
+        (
+            todo,
+            d,
+        ) = todo[keep], d[keep]
         last_alpha, last_d = alpha[todo].copy(), d
         step = np.linalg.solve(J[todo], (want[todo] - d)[..., None])[..., 0]
         size = np.linalg.norm(step, axis=1, keepdims=True)

@@ -67,14 +67,15 @@ def straighten(
 ) -> Straightened:
     """Refine the actions (n, 4) of lines `targets` (n, 2) = (angle_deg, length_mm) from one start.
 
-    measure(start_mm, actions) -> LineMeasure: draws the strokes (an executor's `measure`). refine (n,)
+    measure(start_mm, actions, aims) -> LineMeasure: draws the strokes meant as lines aims (an executor's
+    `measure`). refine (n,)
     bool: lines to refine (others are drawn once and logged, e.g. those the arm cannot finish).
     """
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     actions = np.array(actions, dtype=float)
     bound = action_bounds(actions.shape[1])
     n = len(targets)
-    first = measure(start_mm, actions)
+    first = measure(start_mm, actions, targets)
     best, best_m = actions.copy(), first
     best_score = score(first, targets, config)
     trials = np.zeros(n, dtype=int)
@@ -89,7 +90,7 @@ def straighten(
         while len(lines) and trials[lines].max() < config.max_trials:
             step = _gauss_newton(J, r_now, current, config)
             proposal = np.clip(current + step, -bound, bound)
-            m = measure(start_mm, proposal)
+            m = measure(start_mm, proposal, targets[lines])
             trials[lines] += 1
             for j, i in enumerate(lines):
                 trace_a[i].append(float(wrap_deg(m.angle_deg[j] - targets[i, 0])))
@@ -114,7 +115,7 @@ def _probe_jacobians(measure, start_mm, targets, actions, first, todo, config, b
     h = config.probe_step * np.asarray(config.scale[:k])
     probes = np.repeat(actions[:, None, :], k, axis=1) + np.eye(k)[None] * h
     probes = np.clip(probes, -bound, bound).reshape(n * k, k)
-    m = measure(start_mm, probes)
+    m = measure(start_mm, probes, np.repeat(targets, k, axis=0))
     r0 = residual(_rows(first, todo), targets, config)
     r = residual(m, np.repeat(targets, k, axis=0), config).reshape(n, k, -1)
     step = (probes.reshape(n, k, k) - actions[:, None, :])[:, np.arange(k), np.arange(k)]  # (n, k), clip-aware

@@ -1,0 +1,375 @@
+"""Learning on a robot through the `Robot` protocol only: a real board, strokes seen by the camera, costs counted.
+
+`CountingRobot` wraps any `Robot` (a `SimRobot`, a `NaoqiRobot`) and counts what it is asked to do: strokes and
+their duration, lifted-pen moves, camera looks, wipes. `BoardExecutor` is the learners' executor
+(transfer.learning.StrokeExecutor) on such a robot: the start of each stroke comes from the robot's own
+calibration, each stroke is looked at with the bottom camera and measured from the ink it added to a board
+that is never wiped by magic. Strokes are placed so that they do not hide each other: a stroke's start is
+moved (at most `PlacementConfig.max_shift_mm`) until its path crosses no ink seen before; when no such
+place is left, the executor asks a person to wipe the board (`Robot.request_wipe`) and counts it.
+
+Robot time is `RobotCost.robot_minutes`: strokes x their duration, plus MOVE_S per lifted-pen move,
+LOOK_S per camera image and WIPE_S per wipe.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import cv2
+import numpy as np
+
+from assets.errors import CpgdrawError
+from drawing.robot import REST_RAD, MotorProgram, Robot, StrokeLog
+from envs.kinematics import ROLL_HIGH, ROLL_LOW
+from envs.measure import LineMeasure, wrap_deg
+from perception.calibration import Calibration
+from perception.stroke_meter import SeenStroke, StrokeMeter
+
+MOVE_S = 1.0  # one lifted-pen move between postures with ALMotion at a safe speed
+LOOK_S = 0.3  # one camera frame once the arm is still (a 30 fps buffer, a few frames to settle)
+WIPE_S = 30.0  # a person wipes the board
+DEVIATION_AT = (0.25, 0.5, 0.75)  # as envs.measure: where along the chord the deviation is read
+
+
+class BudgetSpent(Exception):
+    """The executor's stroke budget is spent: the learner stops where it is."""
+
+
+@dataclass
+class RobotCost:
+    """What a run asked of the robot (and of the person beside it)."""
+
+    strokes: int = 0
+    stroke_s: float = 0.0
+    moves: int = 0
+    looks: int = 0
+    wipes: int = 0
+    postures: int = 0  # calibration postures visited (each also counted in moves)
+
+    @property
+    def robot_minutes(self) -> float:
+        return (self.stroke_s + MOVE_S * self.moves + LOOK_S * self.looks + WIPE_S * self.wipes) / 60.0
+
+    def __add__(self, other: RobotCost) -> RobotCost:
+        return RobotCost(**{k: getattr(self, k) + getattr(other, k) for k in asdict(self)})
+
+    def to_dict(self) -> dict:
+        return {**asdict(self), "robot_minutes": self.robot_minutes}
+
+
+class CountingRobot:
+    """A `Robot` that counts every request (`cost`) and exposes the protocol only, no simulator truth."""
+
+    def __init__(self, robot: Robot):
+        self._robot = robot
+        self.sheet_mm = tuple(robot.sheet_mm)
+        self.camera_fovy_deg = robot.camera_fovy_deg
+        self.cost = RobotCost()
+
+    def move_to(self, q_roll) -> None:
+        self._robot.move_to(q_roll)
+        self.cost.moves += 1
+
+    def pen_down(self) -> None:
+        self._robot.pen_down()
+
+    def pen_up(self) -> None:
+        self._robot.pen_up()
+
+    def stroke(self, program: MotorProgram) -> StrokeLog:
+        log = self._robot.stroke(program)
+        self.cost.strokes += 1
+        self.cost.stroke_s += log.duration_s
+        return log
+
+    def joint_angles(self) -> np.ndarray:
+        return self._robot.joint_angles()
+
+    def camera_image(self) -> np.ndarray:
+        self.cost.looks += 1
+        return self._robot.camera_image()
+
+    def request_wipe(self) -> None:
+        self._robot.request_wipe()
+        self.cost.wipes += 1
+
+    def close(self) -> None:
+        self._robot.close()
+
+
+@dataclass(frozen=True)
+class PlacementConfig:
+    """Where a stroke may go so that the camera sees all of it: its start moved by at most max_shift_mm
+    (first outward along its aim, then across it, in steps of step_mm), its path at least clearance_mm from
+    any ink seen before over all but max_hidden of it, and wholly so at its ends and chord stations."""
+
+    step_mm: float = 1.8
+    max_shift_mm: float = 6.0
+    clearance_mm: float = 0.6
+    max_hidden: float = 0.15
+    board_margin_mm: float = 12.0  # the camera measures the sheet and this much board around it
+
+
+@dataclass
+class BoardExecutor:
+    """Strokes drawn on `robot` from starts its `calibration` gives, measured by its camera among old ink.
+
+    Implements transfer.learning.StrokeExecutor (`execute`, `measure`, `reachable`, `strokes`). `aims`
+    (n, 2) = (angle_deg, length_mm), where a learner knows them, let strokes be placed apart; without them a
+    stroke is aimed at 0 deg, 15 mm. `placed_mm` logs every stroke's start as drawn (shifted from the asked
+    start by at most max_shift_mm).
+    """
+
+    robot: Robot
+    calibration: Calibration
+    arm: object | None = None  # a kinematic model fitted to the calibration's observations (drawing.identify)
+    wipe_budget: int | None = None  # wipes this executor may ask for (None: as many as it needs)
+    max_strokes: int | None = None  # a stroke beyond this raises BudgetSpent (None: no limit)
+    placement: PlacementConfig = field(default_factory=PlacementConfig)
+    px_per_mm: float = 4.0
+
+    def __post_init__(self):
+        self.sheet_mm = tuple(float(v) for v in self.robot.sheet_mm)
+        self.strokes = 0
+        self.wipes = 0
+        self.unseen = 0  # strokes drawn where old ink could hide them: measured by the encoders alone
+        self._full = False  # the board has no room left and no wipe may be asked: stop searching for one
+        self.setup_wipes = 0  # a wipe before the first stroke (old ink hid the markers): not the learning's
+        self.placed_mm: list[list[float]] = []
+        self._fresh_board(wipe=False)
+
+    # -- the board ------------------------------------------------------------------------------------
+    def _look(self) -> np.ndarray:
+        self.robot.pen_up()
+        self.robot.move_to(REST_RAD)
+        return self.robot.camera_image()
+
+    @property
+    def may_wipe(self) -> bool:
+        return self.wipe_budget is None or self.wipes - self.setup_wipes < self.wipe_budget
+
+    def _fresh_board(self, wipe: bool) -> None:
+        if wipe:
+            self.robot.request_wipe()
+            self.wipes += 1
+            self._full = False
+        image = self._look()
+        try:
+            meter = StrokeMeter(image, self.sheet_mm, self.px_per_mm, margin_mm=self.placement.board_margin_mm)
+        except CpgdrawError:
+            if wipe:
+                raise
+            self.setup_wipes += 1
+            return self._fresh_board(wipe=True)  # old ink (a calibration's dots) hides the markers: wipe first
+        self.meter = meter
+        self._blank = meter.before.copy()
+
+    def _seen_ink(self) -> np.ndarray:
+        """Every pixel darkened since the board was last wiped, grown by the clearance (rectified board)."""
+        mask = ((self._blank - self.meter.before) > self.meter.darken).astype(np.uint8)
+        r = max(1, int(round(self.placement.clearance_mm * self.px_per_mm)))
+        return cv2.dilate(mask, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))) > 0
+
+    def _hidden(self, ink: np.ndarray, start: np.ndarray, aim) -> float:
+        """Share of a planned straight path (start, aim) that would run over ink seen before; 1 if the path
+        leaves the measured board or old ink would hide what the measure reads (its ends, the chord stations
+        at 1/4, 1/2, 3/4). Crossing an old stroke elsewhere only leaves a short gap in the new one's ink."""
+        angle, length = np.radians(aim[0]), max(float(aim[1]), 1.0)
+        t = np.linspace(0.0, length, max(3, int(length / 0.4)))
+        path = start + t[:, None] * np.array([np.cos(angle), np.sin(angle)])
+        m = self.placement.board_margin_mm
+        px = np.round((path + m) * self.px_per_mm).astype(int)
+        h, w = ink.shape
+        inside = (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+        if not inside.all():
+            return 1.0  # off the measured board
+        rows = np.clip(h - px[:, 1], 0, h - 1)  # rectified image rows grow downwards, sheet y upwards
+        hidden = ink[rows, px[:, 0]]
+        critical = (t <= 1.0) | (t >= length - 1.0)
+        for f in DEVIATION_AT:
+            critical |= np.abs(t - f * length) <= 0.5
+        return 1.0 if hidden[critical].any() else float(np.mean(hidden))
+
+    def _candidates(self, start: np.ndarray, aim) -> list[np.ndarray]:
+        c = self.placement
+        angle = np.radians(aim[0])
+        along, across = np.array([np.cos(angle), np.sin(angle)]), np.array([-np.sin(angle), np.cos(angle)])
+        out = [start, start + c.step_mm * along, start + 2 * c.step_mm * along]
+        for k in range(1, int(c.max_shift_mm / c.step_mm) + 1):
+            for sign in (1, -1):
+                out += [
+                    start + sign * k * c.step_mm * across,
+                    start + c.step_mm * along + sign * k * c.step_mm * across,
+                ]
+        return [p for p in out if np.linalg.norm(p - start) <= c.max_shift_mm + 1e-9]
+
+    def place(self, start_mm, aim) -> tuple[np.ndarray, bool]:
+        """Where to draw a stroke asked from start_mm so that the camera will see all of it (may wipe), and
+        whether it will: with no room left and no wipe allowed, it is drawn as asked, unseen."""
+        start = np.asarray(start_mm, float)
+        for attempt in range(0 if self._full else 2):
+            ink = self._seen_ink()
+            for p in self._candidates(start, aim):
+                if self._hidden(ink, p, aim) <= self.placement.max_hidden:
+                    return p, True
+            if attempt == 0 and self.may_wipe:
+                self._fresh_board(wipe=True)
+            else:
+                break
+        return start, False
+
+    def free_start(self, aim, rng: np.random.Generator, margin_mm: float = 10.0, tries: int = 1500) -> np.ndarray:
+        """A start >= margin_mm inside the sheet from which the line `aim` is reachable and crosses no ink
+        seen before (a learner that may draw its lines anywhere); asks for a wipe when there is none."""
+        low, high = np.full(2, margin_mm), np.asarray(self.sheet_mm) - margin_mm
+        angle = np.radians(aim[0])
+        reachable = None
+        for attempt in range(1 if self._full else 2):
+            ink = self._seen_ink()
+            for _ in range(tries):
+                p = rng.uniform(low, high)
+                end = p + aim[1] * np.array([np.cos(angle), np.sin(angle)])
+                if not self.reachable(p, end[None])[0]:
+                    continue
+                reachable = p if reachable is None else reachable
+                if self._full:
+                    return p
+                if self._hidden(ink, p, aim) <= self.placement.max_hidden:
+                    return p
+            if attempt == 0 and self.may_wipe and reachable is not None:
+                self._fresh_board(wipe=True)
+            elif reachable is not None:
+                self._full = True  # no room and no wipe left: from now on drawn among old ink, by the encoders
+                return reachable
+        raise CpgdrawError(
+            f"no start on the sheet reaches the line {aim} (angle deg, length mm) within the joint limits"
+        )
+
+    # -- strokes --------------------------------------------------------------------------------------
+    def start_joints(self, start_mm) -> np.ndarray:
+        return np.clip(self.calibration.joints_for(np.asarray(start_mm, float)), ROLL_LOW, ROLL_HIGH)
+
+    def draw(self, start_mm, program: MotorProgram, aim=(0.0, 15.0)) -> Stroke:
+        """One stroke placed, drawn and measured: its ends through the encoders (with `arm`) or the camera,
+        its chord deviations from the camera (NaN where old ink may hide it)."""
+        if self.max_strokes is not None and self.strokes >= self.max_strokes:
+            raise BudgetSpent(f"{self.strokes} strokes drawn, the budget")
+        p, visible = self.place(start_mm, aim)
+        self.placed_mm.append(p.tolist())
+        self.robot.pen_up()
+        self.robot.move_to(self.start_joints(p))
+        self.robot.pen_down()
+        q0 = self.robot.joint_angles()
+        self.robot.stroke(program)
+        q1 = self.robot.joint_angles()
+        self.strokes += 1
+        self.unseen += not visible
+        seen = self.meter.measure(self._look(), p, advance=True)
+        return stroke_of(seen, visible, None if self.arm is None else (self.arm.pen_mm(q0), self.arm.pen_mm(q1)))
+
+    def measure(self, start_mm, actions: np.ndarray, aims: np.ndarray | None = None, unseen=0.0) -> LineMeasure:
+        """Draw the CPG actions (n, 2 or 4) from one start, one after the other; the lines as measured.
+        A chord deviation the camera could not see reads `unseen` (0: as straight; NaN to tell)."""
+        from drawing.robot import CPGAction
+
+        actions = np.atleast_2d(np.asarray(actions, float))
+        aims = np.broadcast_to((0.0, 15.0), (len(actions), 2)) if aims is None else np.atleast_2d(aims)
+        m = seen_measure([self.draw(start_mm, CPGAction.from_action(a), aim) for a, aim in zip(actions, aims)])
+        if np.isnan(unseen):
+            return m
+        dev = np.where(np.isnan(m.deviation_mm), unseen, m.deviation_mm)
+        straight = np.where(np.isnan(m.straightness_mm), np.abs(unseen), m.straightness_mm)
+        return LineMeasure(**{**m.__dict__, "deviation_mm": dev, "straightness_mm": straight})
+
+    def execute(self, start_mm, alphas: np.ndarray, aims: np.ndarray | None = None):
+        m = self.measure(start_mm, alphas, aims)
+        return m.angle_deg, m.length_mm
+
+    def reachable(self, start_mm, ends_mm: np.ndarray, margin_rad: float = 0.08) -> np.ndarray:
+        """A line can be learned if its end is on the board the camera measures and, by the calibration's
+        (extrapolated) joints, within the joint limits with margin_rad to spare: no kinematic model."""
+        ends = np.atleast_2d(ends_mm)
+        m = self.placement.board_margin_mm - 2.0
+        seen = np.all((ends >= -m) & (ends <= np.array(self.sheet_mm) + m), axis=1)
+        q = self.calibration.joints_for(ends, extrapolate=True)
+        return seen & np.all((q >= ROLL_LOW + margin_rad) & (q <= ROLL_HIGH - margin_rad), axis=1)
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """One learning stroke as the robot measured it (sheet mm)."""
+
+    start_mm: np.ndarray
+    end_mm: np.ndarray
+    deviation_mm: np.ndarray  # (3,) at 1/4, 1/2, 3/4 of the chord, +: left of start -> end; NaN: not seen
+    points_mm: np.ndarray  # the ink the camera saw
+
+    @property
+    def length_mm(self) -> float:
+        return float(np.linalg.norm(self.end_mm - self.start_mm))
+
+    @property
+    def angle_deg(self) -> float:
+        d = self.end_mm - self.start_mm
+        return float(wrap_deg(np.degrees(np.arctan2(d[1], d[0])))) if self.length_mm > 0 else 0.0
+
+
+def ink_ends(seen: SeenStroke) -> tuple[np.ndarray, np.ndarray]:
+    """The pen path's ends in the seen ink: along the ink's principal axis half an ink width in from its
+    extremes, across it where the ink's end caps are (so a bowed stroke's chord is its ends', not its axis')."""
+    pts = seen.points_mm
+    if seen.length_mm <= 0 or len(pts) < 4:
+        return seen.start_mm, seen.end_mm
+    axis = (seen.end_mm - seen.start_mm) / seen.length_mm
+    t = (pts - seen.start_mm) @ axis
+    ends = []
+    for anchor, near in ((seen.start_mm, t <= np.min(t) + 0.8), (seen.end_mm, t >= np.max(t) - 0.8)):
+        cap = pts[near]
+        across = (cap - anchor) - np.outer((cap - anchor) @ axis, axis)
+        ends.append(anchor + np.mean(across, axis=0))
+    return ends[0], ends[1]
+
+
+def chord_deviations(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Signed distances (3,) of ink points from the chord a -> b at 1/4, 1/2, 3/4 (+: left of a -> b): the
+    median across-chord offset of the points within 0.5 mm (along the chord) of each station."""
+    out = np.full(len(DEVIATION_AT), np.nan)
+    length = float(np.linalg.norm(b - a))
+    if length <= 0 or len(points) < 4:
+        return out
+    d = (b - a) / length
+    rel = points - a
+    along, cross = rel @ d, rel[:, 1] * d[0] - rel[:, 0] * d[1]
+    for k, f in enumerate(DEVIATION_AT):
+        near = np.abs(along - f * length) <= 0.5
+        out[k] = float(np.median(cross[near])) if near.any() else np.nan
+    return out
+
+
+def stroke_of(seen: SeenStroke, visible: bool, encoder_ends=None) -> Stroke:
+    """A stroke's measure: ends from the encoders when given, else from the camera's ink; deviations from the
+    camera's ink against the camera's own chord, when the stroke was placed where the camera sees it all."""
+    a, b = ink_ends(seen)
+    deviation = chord_deviations(seen.points_mm, a, b) if visible else np.full(len(DEVIATION_AT), np.nan)
+    if encoder_ends is not None:
+        a, b = (np.asarray(e, float) for e in encoder_ends)
+    elif not visible:
+        a = b = np.asarray(seen.start_mm, float)  # nothing measured the stroke
+    return Stroke(np.asarray(a, float), np.asarray(b, float), deviation, seen.points_mm)
+
+
+def seen_measure(strokes: list[Stroke]) -> LineMeasure:
+    """The measured strokes as a LineMeasure (as envs.measure gives the simulator's); straightness is the
+    largest chord deviation seen (NaN where unseen)."""
+    dev = np.array([s.deviation_mm for s in strokes]).reshape(-1, 3)
+    return LineMeasure(
+        start_mm=np.array([s.start_mm for s in strokes]).reshape(-1, 2),
+        end_mm=np.array([s.end_mm for s in strokes]).reshape(-1, 2),
+        angle_deg=np.array([s.angle_deg for s in strokes]),
+        length_mm=np.array([s.length_mm for s in strokes]),
+        straightness_mm=np.abs(dev).max(axis=1) if len(dev) else np.zeros(0),
+        deviation_mm=dev,
+        n_inked=np.array([len(s.points_mm) for s in strokes]),
+        traces=[s.points_mm for s in strokes],
+    )

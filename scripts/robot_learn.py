@@ -1,0 +1,102 @@
+"""`cpgdraw learn --robot URL | --robot-seed S --calibration C`: learning on the robot itself, through `Robot`.
+
+--from MAP (default: the shipped map of the sheet) fine-tunes that map on the robot (transfer.fine_tune);
+--from none learns the v1 map from nothing (secant acquisition, SOM + IDW, straightness refinement). Strokes
+are measured by the encoders through the arm model fitted to the calibration's observations (the
+calibration_data.json beside --calibration, when there) and by the camera, on a board that keeps its ink;
+wipes are asked through the robot. map.json and learning.json (the cost: strokes, wipes, robot-minutes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+import assets
+from assets.errors import CpgdrawError
+from drawing.robot_learning import BoardExecutor, CountingRobot
+from scripts.runs import command_line, output_folder, refuse_overwrite
+
+
+def robot_for(args: argparse.Namespace):
+    """The robot to learn on: a NAO over NAOqi, or the simulated variant; the calibration it needs."""
+    from perception.calibration import Calibration
+
+    if args.calibration is None:
+        seed = args.robot_seed if args.robot_seed is not None else 0
+        where = f"--robot {args.robot}" if args.robot else f"--robot-seed {seed}"
+        raise CpgdrawError(
+            f"learning on a robot needs that robot's calibration: run `cpgdraw calibrate {where} --out runs/cal` "
+            "and pass --calibration runs/cal/calibration.json"
+        )
+    calibration = Calibration.load(args.calibration)
+    if args.robot is not None:
+        from drawing.naoqi_robot import NaoqiRobot
+
+        return NaoqiRobot(args.robot, tuple(args.sheet_mm)), calibration
+    from drawing.sim_robot import SimRobot
+    from envs.robot_spec import RobotSpec
+
+    return SimRobot(tuple(args.sheet_mm), robot=RobotSpec.sample(args.robot_seed)), calibration
+
+
+def arm_model(calibration_path: Path, sheet_mm):
+    """The planar arm fitted to the calibration's own observations, if they were saved beside it."""
+    data_path = Path(calibration_path).with_name("calibration_data.json")
+    if not data_path.exists():
+        return None, None
+    from drawing.identify import identify_arm
+    from envs.scene import make_sheet
+
+    data = json.loads(data_path.read_text())
+    return identify_arm(np.array(data["positions_mm"]), np.array(data["joints_rad"]), make_sheet(sheet_mm))
+
+
+def run_robot_learn(args: argparse.Namespace) -> int:
+    if args.max_strokes is not None and args.max_strokes < 1:
+        raise CpgdrawError(f"--max-strokes must be >= 1, got {args.max_strokes}")
+    if args.out is not None:
+        refuse_overwrite(args.out, "map.json", args)
+    base, calibration = robot_for(args)
+    robot = CountingRobot(base)
+    try:
+        with output_folder(args, "learn", args.seed) as (out, work):
+            learn_into(args, robot, calibration, out, work)
+    finally:
+        robot.close()
+    return 0
+
+
+def learn_into(args, robot: CountingRobot, calibration, out: Path, work: Path) -> None:
+    from drawing.mismatch import learn_scratch
+    from drawing.shipped import default_map
+    from transfer.coordination_map import CoordinationMap
+    from transfer.fine_tune import FineTuneConfig, fine_tune
+
+    arm, fit = arm_model(args.calibration, args.sheet_mm)
+    t0 = time.perf_counter()
+    scratch = args.from_map is not None and args.from_map.lower() == "none"
+    strokes = args.max_strokes or (2000 if scratch else 300)
+    executor = BoardExecutor(robot, calibration, arm=arm, wipe_budget=args.max_wipes)
+    meta = {"command": command_line(args), "seed": args.seed, "robot": args.robot, "robot_seed": args.robot_seed}
+    if scratch:
+        cmap, log = learn_scratch(executor, strokes, args.seed), {}
+    else:
+        prior = default_map(tuple(args.sheet_mm)) if args.from_map is None else CoordinationMap.load(args.from_map)
+        cmap, log = fine_tune(prior, executor, FineTuneConfig(max_strokes=strokes), args.seed, quiet=args.quiet)
+    cmap.meta = {**cmap.meta, **meta, "from": "none" if scratch else str(args.from_map or "shipped")}
+    cmap.save(work / "map.json")
+    cost = robot.cost.to_dict()
+    robot.request_wipe()  # hand the board back clean (not counted in the learning's cost): ink hides the markers
+    doc = {**meta, "seconds": time.perf_counter() - t0, "cost": cost, "arm_fit": fit, "fine_tune": log,
+           "unseen_strokes": executor.unseen}  # fmt: skip
+    assets.write_json(work / "learning.json", doc)
+    print(
+        f"{cost['strokes']} strokes, {cost['wipes']} wipes, {cost['robot_minutes']:.1f} robot-minutes "
+        f"({executor.unseen} strokes measured by the encoders alone); wrote {out / 'map.json'} and "
+        f"{out / 'learning.json'}; asked for a last wipe to hand over a clean board"
+    )
