@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from drawing.robot import CPGArcAction, Robot
+from drawing.robot import CPGArcAction, Robot, move_to_start
 from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from perception import Arc, Line, Perception
@@ -67,7 +67,7 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing)
     plan_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     robot.pen_up()
-    robot.move_to(np.clip(q_start, ROLL_LOW, ROLL_HIGH))
+    move_to_start(robot, np.clip(q_start, ROLL_LOW, ROLL_HIGH), program)
     robot.pen_down()
     log = robot.stroke(program)
     timing["simulate"] += time.perf_counter() - t0

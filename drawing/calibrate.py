@@ -19,7 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from assets.errors import CpgdrawError
-from drawing.robot import Robot, look
+from drawing.robot import Robot, look, move_to_start
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from perception.binarize import ink_mask
 from perception.calibration import Calibration, TrainConfig, TrainResult
@@ -175,7 +175,7 @@ def calibration_accuracy(robot, cal: Calibration, n: int = 100, seed: int = 1) -
     reached = []
     for q in cal.joints_for(targets):
         robot.pen_up()
-        robot.move_to(np.clip(q, ROLL_LOW, ROLL_HIGH))
+        move_to_start(robot, np.clip(q, ROLL_LOW, ROLL_HIGH))  # as a drawing places its starts
         robot.pen_down()
         reached.append(robot.pen_tip_mm())
     robot.pen_up()

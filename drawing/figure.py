@@ -16,7 +16,7 @@ from assets.errors import CpgdrawError
 from drawing.arcs import draw_arc, given_primitives, mean_squared_jerk, oriented, to_frame
 from drawing.film import FilmConfig
 from drawing.ik_baseline import ik_line
-from drawing.robot import REST_RAD, CPGAction, Robot, look
+from drawing.robot import REST_RAD, CPGAction, Robot, look, move_to_start
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
 from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
@@ -127,6 +127,12 @@ def order_strokes(lines: list, start_mm) -> list[tuple[int, np.ndarray, np.ndarr
     return order
 
 
+def tour_start_mm(sheet_mm) -> np.ndarray:
+    """Where the tour of a figure starts: one fixed point of the sheet for every drawer and every robot,
+    where the authors' home posture puts the datasheet NAO's pen (only the stroke order depends on it)."""
+    return make_sheet(sheet_mm).pen_mm(np.array(HOME_ROLL_RAD))
+
+
 def _see(robot: Robot, image, photo: bool, sheet_mm, arcs: ArcConfig | None) -> tuple[np.ndarray, Perception]:
     """What the robot sees of the figure and the perception of it (arcs=None: lines only, as the paper)."""
     if photo:
@@ -205,16 +211,15 @@ def draw_figure(
         check_lines(seen, sheet_mm)
         meter = _camera_meter(robot, camera, image is None and not photo and primitives is None)
         timing["perceive"] = time.perf_counter() - t0
-        nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's, and the tour's start
+        nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's
         model = ik_model or nominal
         strokes, timing["plan"], timing["simulate"] = [], 0.0, 0.0
-        # the tour starts where the authors' home posture puts the pen (nominal kinematics: only an order)
         as_arcs = controller == "cpg" and config.curves == "arcs"
         if as_arcs and seen.arcs:
             arc_map = arc_map or ArcMap.load_default()
         chords = [] if as_arcs else [c for arc in seen.arcs for c in arc_as_chords(arc, config.chord_mm)]
         to_draw = [*seen.lines, *chords, *(seen.arcs if as_arcs else [])]
-        for i, a, b in order_strokes(to_draw, nominal.pen_mm(np.array(HOME_ROLL_RAD))):
+        for i, a, b in order_strokes(to_draw, tour_start_mm(sheet_mm)):
             if isinstance(to_draw[i], Arc):
                 arc = oriented(to_draw[i], a)
                 stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing)
@@ -307,7 +312,7 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
     plan_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     robot.pen_up()
-    robot.move_to(q_start)
+    move_to_start(robot, q_start, program)
     robot.pen_down()
     log = robot.stroke(program)
     timing["simulate"] += time.perf_counter() - t0

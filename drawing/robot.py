@@ -185,6 +185,30 @@ def check_joint_angles(q_roll) -> np.ndarray:
     return q
 
 
+ENCODER_TOLERANCE_RAD = 0.5 * 2 * np.pi / 4096  # half a count of the NAO's 12-bit encoders: any count off
+
+
+PRELOAD_RAD = np.radians(0.5)  # more than any gear play: approaching from this far engages the teeth
+
+
+def move_to_start(robot: Robot, q_roll, program: MotorProgram | None = None) -> None:
+    """Move the lifted pen to a stroke's start posture with its gear play taken up. Geared servos with play
+    leave each link short of its command, against the way it came, and a stroke that sets off the other
+    way first turns the motor through the play. So each joint approaches its start from behind, relative
+    to the way `program` will first move it, and one more move by what the encoders say is missing puts
+    the link where it was asked (the calibration maps sheet points to encoder readings, not commands)."""
+    q = check_joint_angles(q_roll)
+    if program is not None:
+        t = np.array([0.25 * program.duration_s])
+        lead = np.sign(np.round(program.targets(q, t)[0] - q, 4))  # the way each joint sets off
+        if np.any(lead != 0):
+            robot.move_to(np.clip(q - lead * PRELOAD_RAD, ROLL_LOW, ROLL_HIGH))
+    robot.move_to(q)
+    off = q - np.asarray(robot.joint_angles(), float)
+    if np.max(np.abs(off)) > ENCODER_TOLERANCE_RAD:
+        robot.move_to(np.clip(q + off, ROLL_LOW, ROLL_HIGH))
+
+
 def look(robot: Robot) -> np.ndarray:
     """The camera image with the pen up and the arm swung out of the camera's view of the sheet."""
     robot.pen_up()

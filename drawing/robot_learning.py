@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from assets.errors import CpgdrawError
-from drawing.robot import REST_RAD, MotorProgram, Robot, StrokeLog
+from drawing.robot import REST_RAD, MotorProgram, Robot, StrokeLog, move_to_start
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from envs.measure import LineMeasure, wrap_deg
 from perception.calibration import Calibration
@@ -208,7 +208,7 @@ class BoardExecutor:
         """Where to draw a stroke asked from start_mm so that the camera will see all of it (may wipe), and
         whether it will: with no room left and no wipe allowed, it is drawn as asked, unseen."""
         start = np.asarray(start_mm, float)
-        for attempt in range(0 if self._full else 2):
+        for attempt in range(0 if self._full and not self.may_wipe else 2):
             ink = self._seen_ink()
             for p in self._candidates(start, aim):
                 if self._hidden(ink, p, aim) <= self.placement.max_hidden:
@@ -225,7 +225,8 @@ class BoardExecutor:
         low, high = np.full(2, margin_mm), np.asarray(self.sheet_mm) - margin_mm
         angle = np.radians(aim[0])
         reachable = None
-        for attempt in range(1 if self._full else 2):
+        stuck = self._full and not self.may_wipe  # no room was left and still no wipe may be asked
+        for attempt in range(1 if stuck else 2):
             ink = self._seen_ink()
             for _ in range(tries):
                 p = rng.uniform(low, high)
@@ -233,7 +234,7 @@ class BoardExecutor:
                 if not self.reachable(p, end[None])[0]:
                     continue
                 reachable = p if reachable is None else reachable
-                if self._full:
+                if stuck:
                     return p
                 if self._hidden(ink, p, aim) <= self.placement.max_hidden:
                     return p
@@ -258,7 +259,7 @@ class BoardExecutor:
         p, visible = self.place(start_mm, aim)
         self.placed_mm.append(p.tolist())
         self.robot.pen_up()
-        self.robot.move_to(self.start_joints(p))
+        move_to_start(self.robot, self.start_joints(p), program)
         self.robot.pen_down()
         q0 = self.robot.joint_angles()
         self.robot.stroke(program)

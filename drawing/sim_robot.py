@@ -75,7 +75,7 @@ class SimRobot:
             self.film.transfer(self._q, q)
         # with gear play the links trail their rotors by half the play, against the way the arm came
         self._lag = -np.sign(q - self._q) * np.asarray(self.sim.robot.backlash_rad) / 2
-        self._q, self._q_sensed = q, q.copy()
+        self._q, self._q_sensed = q, q + self._lag  # the encoders sit on the links
 
     def pen_down(self) -> None:
         if self.pen_is_down:

@@ -170,11 +170,14 @@ def test_fine_tuning_runs_on_a_robot_that_exposes_only_the_protocol():
     prior = default_map()
     tuned, log = fine_tune(prior, board, FineTuneConfig(max_strokes=8, rounds=2), seed=0)
     assert counting.cost.strokes == 8 and sum(r["strokes"] for r in log["rounds"]) == 8
-    assert not np.allclose(tuned.alphas, prior.alphas, equal_nan=True)  # measured errors moved the map
+    np.testing.assert_array_equal(tuned.alphas, prior.alphas)  # the prior's neurons stay; corrections beside
+    assert np.abs(tuned.corrections).max() > 0 and prior.corrections is None
+    lines = [(a, n) for n in prior.lengths_mm for a in prior.angles_deg]
+    assert any(not np.allclose(tuned.plan((30.0, 30.0), a, n), prior.plan((30.0, 30.0), a, n)) for a, n in lines)
     assert tuned.meta["fine_tuned"] and not prior.meta.get("fine_tuned")
     other = BoardExecutor(CountingRobot(SimRobot(robot=RobotSpec.sample(2))), default_calibration(), wipe_budget=1)
     again, _ = fine_tune(prior, other, FineTuneConfig(max_strokes=8, rounds=2), seed=0)
-    np.testing.assert_allclose(again.alphas, tuned.alphas)  # same seed, same robot, same result
+    np.testing.assert_allclose(again.corrections, tuned.corrections)  # same seed, same robot, same result
     sim.close()
 
 
@@ -183,3 +186,20 @@ def test_fine_tune_config_refuses_bad_budgets():
         FineTuneConfig(max_strokes=0)
     with pytest.raises(CpgdrawError, match="rounds"):
         FineTuneConfig(max_strokes=3, rounds=5)
+
+
+def test_a_fine_tuned_map_saves_its_corrections(tmp_path):
+    from transfer.coordination_map import CoordinationMap
+
+    prior = default_map()
+    tuned = CoordinationMap.from_dict(prior.to_dict())
+    tuned.corrections = np.zeros_like(np.nan_to_num(prior.alphas))
+    tuned.corrections[..., 0] = 0.001
+    tuned.save(tmp_path / "map.json")
+    again = CoordinationMap.load(tmp_path / "map.json")
+    np.testing.assert_allclose(again.corrections, tuned.corrections)
+    plan, base = again.plan((30.0, 30.0), 45.0, 25.0), prior.plan((30.0, 30.0), 45.0, 25.0)
+    assert plan[0] == pytest.approx(base[0] + 0.001, abs=1e-9) and plan[1] == pytest.approx(base[1])
+    assert again.straight_in_one((30.0, 30.0), -45.0, 39.0) == prior.straight_in_one((30.0, 30.0), -45.0, 39.0)
+    with pytest.raises(CpgdrawError, match="corrections"):
+        CoordinationMap.from_dict({**prior.to_dict(), "corrections": [[1.0]]})

@@ -19,6 +19,11 @@ VERSION = 2  # 2 adds env_id (the env whose action the map plans); version-1 fil
 DEFAULT_MAP = "coordination_map.json"
 
 
+def _bounds(k: int) -> tuple[np.ndarray, np.ndarray]:
+    b = action_bounds(k)
+    return -b, b
+
+
 def _coupling(alphas: np.ndarray) -> np.ndarray:
     """w = alpha_SR alpha_ER / |alpha|: how much a change of the joints' relative timing bends the path.
 
@@ -67,6 +72,9 @@ class CoordinationMap:
     method: str = "paper"
     meta: dict = field(default_factory=dict)
     env_id: str = "NaoDrawLine-v0"  # after meta: positional construction of v0 maps stays as it was
+    # a fine-tuned map's corrections (neurons, lengths, angles, k) in action space, added to what the neurons
+    # plan (transfer.fine_tune); None: none. The decision to draw a line in pieces stays the neurons'.
+    corrections: np.ndarray | None = None
 
     def __post_init__(self):
         self.weights = np.asarray(self.weights, dtype=float)
@@ -87,6 +95,10 @@ class CoordinationMap:
             raise CpgdrawError(f"the map's lengths must be positive and differ, got {self.lengths_mm.tolist()}")
         if not np.all(np.isfinite(self.alphas[self.trained])) or not np.all(np.isfinite(self.weights)):
             raise CpgdrawError("the map holds non-finite alphas or neuron weights")
+        if self.corrections is not None:
+            self.corrections = np.asarray(self.corrections, dtype=float)
+            if self.corrections.shape != expected or not np.all(np.isfinite(self.corrections)):
+                raise CpgdrawError(f"map corrections must be finite with shape {expected}")
 
     @property
     def trained(self) -> np.ndarray:
@@ -110,8 +122,24 @@ class CoordinationMap:
 
     def plan(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
         """The action for a line of any angle and length from a start on the sheet: the signed alphas
-        (alpha*_SR, alpha*_ER), and for a v1 map also (rho, delta), interpolated the same way."""
-        return from_moments(self._plan_moments(start_mm, angle_deg, length_mm))
+        (alpha*_SR, alpha*_ER), and for a v1 map also (rho, delta), interpolated the same way; plus a
+        fine-tuned map's corrections, interpolated alike."""
+        action = from_moments(self._plan_moments(start_mm, angle_deg, length_mm))
+        if self.corrections is None:
+            return action
+        return np.clip(action + self._plan_correction(start_mm, angle_deg, length_mm), *_bounds(len(action)))
+
+    def _plan_correction(self, start_mm, angle_deg: float, length_mm: float) -> np.ndarray:
+        """The corrections at a line, interpolated as the neurons' actions are (eq 11, eq 12, length)."""
+        p = self._check_start(start_mm)
+        tri = enclosing_triangle(p, self.weights, self.trained, lambda v: grid_neighbours(self.grid_shape, v))
+        if tri is not None:
+            per_length = idw(self.weights[list(tri)], self.corrections[list(tri)], p)
+        else:
+            idx = np.flatnonzero(self.trained)
+            per_length = self.corrections[idx[np.argmin(np.linalg.norm(self.weights[idx] - p, axis=1))]]
+        by_length = np.array([angle_idw(angle_deg, self.angles_deg, c) for c in per_length])
+        return self._scale_length(by_length, float(length_mm))
 
     def straight_in_one(self, start_mm, angle_deg: float, length_mm: float, margin: float = 0.8) -> bool:
         """Whether one action can draw the line straight: False when a v1 map asks for more than `margin` of
@@ -174,7 +202,7 @@ class CoordinationMap:
             "weights_mm": self.weights.tolist(),
             "alphas": np.where(np.isnan(self.alphas), None, self.alphas).tolist(),
             "meta": self.meta,
-        }
+        } | ({} if self.corrections is None else {"corrections": self.corrections.tolist()})
 
     def save(self, path: str | Path) -> None:
         write_json(path, self.to_dict())
@@ -197,6 +225,7 @@ class CoordinationMap:
                 method=str(d.get("method", "paper")),
                 env_id=str(d.get("env_id", "NaoDrawLine-v0")),
                 meta=dict(d.get("meta", {})),
+                corrections=None if d.get("corrections") is None else np.array(d["corrections"], dtype=float),
             )
         except (KeyError, TypeError, ValueError) as e:
             raise CpgdrawError(f"corrupt coordination map: {e}") from None

@@ -7,7 +7,9 @@ residual (drawn minus desired displacement, and for NaoDrawLine-v1 the chord dev
 is turned into a correction of that line's action by one damped Gauss-Newton step with the Jacobian of the
 *nominal* simulator at the same start (the prior model, cheap: no robot stroke). The corrections of a round
 are spread over the map's neurons by a Gaussian kernel in start position, shrunk towards no change where
-few strokes were measured; the next round measures the corrected map at new starts.
+few strokes were measured, and kept apart from the prior's neurons (`CoordinationMap.corrections`, added
+to what the neurons plan): the prior still decides which lines are drawn in pieces. The next round measures
+the corrected map at new starts.
 """
 
 from __future__ import annotations
@@ -26,17 +28,23 @@ from envs.simulator import StrokeSimulator
 from transfer.coordination_map import CoordinationMap
 from transfer.straighten import StraightenConfig, _gauss_newton, residual
 
+STRAIGHT_MARGIN = 0.8  # as CoordinationMap.straight_in_one's margin
+
 
 @dataclass(frozen=True)
 class FineTuneConfig:
     """max_strokes: robot strokes in all, split evenly over `rounds`; kernel_mm: the width over which one
-    stroke's correction reaches the neurons; shrink: the kernel weight of "no change" at every neuron."""
+    stroke's correction reaches the neurons, kernel_deg: the map's directions it reaches (same length);
+    shrink: the kernel weight of "no change" at every neuron."""
 
     max_strokes: int = 300
     rounds: int = 3
     kernel_mm: float = 18.0
+    kernel_deg: float = 12.0
+    gain: float = 1.0  # share of each Gauss-Newton step taken: < 1 averages the measurement noise over rounds
     shrink: float = 0.3
     max_timing_step: tuple[float, float] = (0.15, 0.015)  # (rho, delta s) per stroke's correction
+    max_timing_change: tuple[float, float] = (0.2, 0.02)  # (rho, delta s) from the prior's, in all
     step: StraightenConfig = field(default_factory=StraightenConfig)
 
     def __post_init__(self):
@@ -77,6 +85,8 @@ def fine_tune(
     straightness errors: mean, p95, max)."""
     cmap = copy.deepcopy(prior)
     cmap.meta = {**prior.meta, "fine_tuned": True}
+    if cmap.corrections is None:
+        cmap.corrections = np.zeros_like(np.nan_to_num(prior.alphas))
     sim = StrokeSimulator(make_sheet(prior.sheet_mm))
     rng = np.random.default_rng([seed, 2022])
     slots = _slots(cmap)
@@ -84,8 +94,12 @@ def fine_tune(
     rounds = []
     try:
         with tqdm(total=config.max_strokes, desc="fine-tune on the robot", unit="stroke", disable=quiet) as bar:
-            for n_strokes in per_round:
+            total_wipes = getattr(executor, "wipe_budget", None)
+            for r, n_strokes in enumerate(per_round):
+                if total_wipes is not None:  # the camera's chord deviations in every round, not the first only
+                    executor.wipe_budget = (total_wipes * (r + 1)) // len(per_round)
                 order = [slots[i % len(slots)] for i in rng.permutation(max(n_strokes, len(slots)))][:n_strokes]
+                order.sort(key=lambda slot: -cmap.lengths_mm[slot[0]])  # the longest first, on the clean board
                 starts, actions, aims, seen = [], [], [], []
                 for li, ai in order:
                     aim = (float(cmap.angles_deg[ai]), float(cmap.lengths_mm[li]))
@@ -99,8 +113,11 @@ def fine_tune(
                     bar.update(1)
                 rounds.append(_correct(cmap, sim, order, np.array(starts), np.array(actions), np.array(aims),
                                        _stack(seen), config))  # fmt: skip
+                _keep_timing_near(cmap, prior, config)
     finally:
         sim.close()
+        if total_wipes is not None:
+            executor.wipe_budget = total_wipes
     log = {"config": {k: v for k, v in asdict(config).items() if k != "step"}, "rounds": rounds}
     return cmap, log
 
@@ -113,21 +130,24 @@ def _correct(cmap, sim, order, starts, actions, aims, seen: LineMeasure, config:
     r = residual(seen_dev, aims, step_config)
     ok = seen.length_mm > 0.5 * aims[:, 1]  # a stroke hardly drawn (a joint limit, a hop) teaches nothing
     J = nominal_jacobians(sim, starts, actions, step_config)
-    delta = _steps(J, r, actions, unseen.any(axis=1), config)
+    delta = config.gain * _steps(J, r, actions, unseen.any(axis=1), config)
     delta = np.where(ok[:, None], delta, 0.0)
     slot_of = np.array([li * len(cmap.angles_deg) + ai for li, ai in order])
     trained = np.flatnonzero(cmap.trained)
-    flat = cmap.alphas.reshape(len(cmap.alphas), -1, cmap.alphas.shape[-1])
-    bound = action_bounds(flat.shape[-1])
-    for s in np.unique(slot_of):
-        rows = np.flatnonzero((slot_of == s) & ok)
+    flat = cmap.corrections.reshape(len(cmap.alphas), -1, cmap.alphas.shape[-1])
+    n_angles = len(cmap.angles_deg)
+    for s in range(flat.shape[1]):
+        # the strokes of this slot's length, weighted by how near their direction is (a robot's errors
+        # change smoothly with direction) and by how near their start is to each neuron
+        gap = wrap_deg(cmap.angles_deg[slot_of % n_angles] - cmap.angles_deg[s % n_angles])
+        near = np.exp(-(gap**2) / (2 * config.kernel_deg**2)) * ((slot_of // n_angles) == s // n_angles) * ok
+        rows = np.flatnonzero(near > 1e-3)
         if len(rows) == 0:
             continue
         d2 = np.sum((cmap.weights[trained][:, None] - starts[rows][None]) ** 2, axis=2)
-        w = np.exp(-d2 / (2 * config.kernel_mm**2))  # (neurons, strokes)
-        change = (w @ delta[rows]) / (w.sum(axis=1, keepdims=True) + config.shrink)
-        flat[trained, s] = np.clip(flat[trained, s] + change, -bound, bound)
-    cmap.alphas = flat.reshape(cmap.alphas.shape)
+        w = np.exp(-d2 / (2 * config.kernel_mm**2)) * near[rows][None]  # (neurons, strokes)
+        flat[trained, s] += (w @ delta[rows]) / (w.sum(axis=1, keepdims=True) + config.shrink)
+    cmap.corrections = flat.reshape(cmap.alphas.shape)
     angle_err = np.abs(wrap_deg(seen.angle_deg - aims[:, 0]))
     length_err = np.abs(seen.length_mm - aims[:, 1])
     return {
@@ -138,6 +158,20 @@ def _correct(cmap, sim, order, starts, actions, aims, seen: LineMeasure, config:
         "seen_straightness_mm": _stats(np.abs(seen.deviation_mm[ok & ~unseen.any(axis=1)]).max(axis=1)),
         "unseen": int(unseen.any(axis=1).sum()),
     }
+
+
+def _keep_timing_near(cmap: CoordinationMap, prior: CoordinationMap, config: FineTuneConfig) -> None:
+    """A trust region around the prior's timing (NaoDrawLine-v1's rho, delta), in place: each neuron's
+    timing correction stays within max_timing_change, and is none where the prior's timing is beyond the
+    share of the action space at which a line no longer counts as straight in one (there the line is drawn
+    in pieces, the decision the prior's neurons keep making; a few strokes must not retime such lines)."""
+    if cmap.alphas.shape[-1] <= 2:
+        return
+    bound = action_bounds(cmap.alphas.shape[-1])[2:]
+    limit = np.asarray(config.max_timing_change)
+    timing = np.clip(cmap.corrections[..., 2:], -limit, limit)
+    beyond = np.any(np.abs(np.nan_to_num(prior.alphas[..., 2:])) > STRAIGHT_MARGIN * bound, axis=-1, keepdims=True)
+    cmap.corrections[..., 2:] = np.where(beyond, 0.0, timing)
 
 
 def _steps(J: np.ndarray, r: np.ndarray, actions: np.ndarray, unseen: np.ndarray, config: FineTuneConfig):

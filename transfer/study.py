@@ -100,9 +100,7 @@ def final_figures(records: list[dict]) -> dict:
     late = records[-min(20, max(1, len(records) - 1)) :]
     early = records[1:11] or records[:1]
     trials = np.concatenate([np.asarray(r["trials"])[np.asarray(r["reachable"])] for r in records[1:]] or [[0]])
-    fails = sum(
-        int(np.sum((np.abs(r["final_angle_error_deg"]) > 1.0) & np.asarray(r["reachable"]))) for r in records
-    )
+    fails = sum(int(np.sum((np.abs(r["final_angle_error_deg"]) > 1.0) & np.asarray(r["reachable"]))) for r in records)
     return {
         "early_error_deg": float(np.nanmean([_mean_abs(r["initial_angle_error_deg"], r["reachable"]) for r in early])),
         "late_error_deg": float(np.nanmean([_mean_abs(r["initial_angle_error_deg"], r["reachable"]) for r in late])),
