@@ -12,13 +12,19 @@ from __future__ import annotations
 import numpy as np
 
 from assets.errors import CpgdrawError
-from drawing.robot import NAO_CAMERA_FOVY_DEG, REST_RAD, MotorProgram, StrokeLog, check_joint_angles
+from drawing.robot import (
+    NAO_CAMERA_FOVY_DEG,
+    REST_RAD,
+    SPEED_LIMIT_RAD_S,
+    MotorProgram,
+    StrokeLog,
+    check_joint_angles,
+)
 
 ROLL = ["LShoulderRoll", "LElbowRoll"]
 PEN_JOINT = "LShoulderPitch"
 PEN_LIFT_RAD = -0.12  # LShoulderPitch that lifts the hand (and pen) ~2 cm off the board
 CONTROL_DT_S = 0.02  # NAOqi's motion cycle (DCM 10 ms; angleInterpolation keyframes every 20 ms)
-SPEED_LIMIT_RAD_S = 5.0  # our limit: 70% of the roll joints' 7.19 rad/s (CPG strokes peak near 3.4)
 MOVE_SPEED_RAD_S = 1.0  # pen-up transfers
 BOTTOM_CAMERA, VGA, RGB = 1, 2, 11
 

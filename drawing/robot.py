@@ -185,6 +185,17 @@ def check_joint_angles(q_roll) -> np.ndarray:
     return q
 
 
+SPEED_LIMIT_RAD_S = 5.0  # our limit for a stroke on a NAO: 70% of the roll joints' 7.19 rad/s (CPG strokes peak ~3.4)
+NAOQI_DT_S = 0.02  # NAOqi's motion cycle: a stroke's targets are sent every 20 ms
+
+
+def peak_speed(program: MotorProgram, q_start) -> float:
+    """The fastest joint speed (rad/s) a stroke asks for, between its targets every 20 ms from q_start."""
+    n = int(round(program.duration_s / NAOQI_DT_S))
+    targets = program.targets(np.asarray(q_start, float), np.arange(1, n + 1) * NAOQI_DT_S)
+    return float(np.max(np.abs(np.diff(np.vstack([np.asarray(q_start, float)[None], targets]), axis=0))) / NAOQI_DT_S)
+
+
 ENCODER_TOLERANCE_RAD = 0.5 * 2 * np.pi / 4096  # half a count of the NAO's 12-bit encoders: any count off
 
 

@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from assets.errors import CpgdrawError
-from drawing.robot import REST_RAD, MotorProgram, Robot, StrokeLog, move_to_start
+from drawing.robot import REST_RAD, SPEED_LIMIT_RAD_S, MotorProgram, Robot, StrokeLog, move_to_start, peak_speed
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from envs.measure import LineMeasure, wrap_deg
 from perception.calibration import Calibration
@@ -134,6 +134,7 @@ class BoardExecutor:
         self.strokes = 0
         self.wipes = 0
         self.unseen = 0  # strokes drawn where old ink could hide them: measured by the encoders alone
+        self.refused = 0  # strokes asking for more than SPEED_LIMIT_RAD_S: never sent
         self._full = False  # the board has no room left and no wipe may be asked: stop searching for one
         self.setup_wipes = 0  # a wipe before the first stroke (old ink hid the markers): not the learning's
         self.placed_mm: list[list[float]] = []
@@ -172,12 +173,12 @@ class BoardExecutor:
         return cv2.dilate(mask, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))) > 0
 
     def _hidden(self, ink: np.ndarray, start: np.ndarray, aim) -> float:
-        """Share of a planned straight path (start, aim) that would run over ink seen before; 1 if the path
-        leaves the measured board or old ink would hide what the measure reads (its ends, the chord stations
-        at 1/4, 1/2, 3/4). Crossing an old stroke elsewhere only leaves a short gap in the new one's ink."""
-        angle, length = np.radians(aim[0]), max(float(aim[1]), 1.0)
-        t = np.linspace(0.0, length, max(3, int(length / 0.4)))
-        path = start + t[:, None] * np.array([np.cos(angle), np.sin(angle)])
+        """Share of a planned path (start, aim) that would run over ink seen before; 1 if the path leaves the
+        measured board or old ink would hide what the measure reads (its ends, the chord stations at 1/4,
+        1/2, 3/4). Crossing an old stroke elsewhere only leaves a short gap in the new one's ink."""
+        offsets, t = planned_path(aim)
+        length = t[-1]
+        path = start + offsets
         m = self.placement.board_margin_mm
         px = np.round((path + m) * self.px_per_mm).astype(int)
         h, w = ink.shape
@@ -193,7 +194,8 @@ class BoardExecutor:
 
     def _candidates(self, start: np.ndarray, aim) -> list[np.ndarray]:
         c = self.placement
-        angle = np.radians(aim[0])
+        chord = planned_path(aim)[0][-1]
+        angle = np.arctan2(chord[1], chord[0])
         along, across = np.array([np.cos(angle), np.sin(angle)]), np.array([-np.sin(angle), np.cos(angle)])
         out = [start, start + c.step_mm * along, start + 2 * c.step_mm * along]
         for k in range(1, int(c.max_shift_mm / c.step_mm) + 1):
@@ -223,15 +225,15 @@ class BoardExecutor:
         """A start >= margin_mm inside the sheet from which the line `aim` is reachable and crosses no ink
         seen before (a learner that may draw its lines anywhere); asks for a wipe when there is none."""
         low, high = np.full(2, margin_mm), np.asarray(self.sheet_mm) - margin_mm
-        angle = np.radians(aim[0])
+        path = planned_path(aim)[0]
+        far = path[[-1]] if np.shape(aim) == (2,) else path[[len(path) // 2, -1]]  # its end (and a curve's middle)
         reachable = None
         stuck = self._full and not self.may_wipe  # no room was left and still no wipe may be asked
         for attempt in range(1 if stuck else 2):
             ink = self._seen_ink()
             for _ in range(tries):
                 p = rng.uniform(low, high)
-                end = p + aim[1] * np.array([np.cos(angle), np.sin(angle)])
-                if not self.reachable(p, end[None])[0]:
+                if not np.all(self.reachable(p, p + far)):
                     continue
                 reachable = p if reachable is None else reachable
                 if stuck:
@@ -256,6 +258,10 @@ class BoardExecutor:
         its chord deviations from the camera (NaN where old ink may hide it)."""
         if self.max_strokes is not None and self.strokes >= self.max_strokes:
             raise BudgetSpent(f"{self.strokes} strokes drawn, the budget")
+        if peak_speed(program, self.start_joints(start_mm)) > SPEED_LIMIT_RAD_S:
+            self.refused += 1  # too fast for a NAO: not drawn on any robot, and it draws nothing
+            a = np.asarray(start_mm, float)
+            return Stroke(a, a, np.full(len(DEVIATION_AT), np.nan), np.zeros((0, 2)), np.array([a, a]))
         p, visible = self.place(start_mm, aim)
         self.placed_mm.append(p.tolist())
         self.robot.pen_up()
@@ -305,6 +311,7 @@ class Stroke:
     end_mm: np.ndarray
     deviation_mm: np.ndarray  # (3,) at 1/4, 1/2, 3/4 of the chord, +: left of start -> end; NaN: not seen
     points_mm: np.ndarray  # the ink the camera saw
+    seen_ends_mm: np.ndarray  # (2, 2) the ends of the camera's ink (its end caps), whatever measured start_mm
 
     @property
     def length_mm(self) -> float:
@@ -332,6 +339,19 @@ def ink_ends(seen: SeenStroke) -> tuple[np.ndarray, np.ndarray]:
     return ends[0], ends[1]
 
 
+def planned_path(aim) -> tuple[np.ndarray, np.ndarray]:
+    """A stroke's planned path from its start, (n, 2) mm every ~0.4 mm, and the length along it (n,): aim is
+    (angle_deg, length_mm) of a straight line, or the path itself as (k, 2) offsets from the start."""
+    a = np.asarray(aim, dtype=float)
+    if a.shape == (2,):
+        length = max(float(a[1]), 1.0)
+        t = np.linspace(0.0, length, max(3, int(length / 0.4)))
+        return t[:, None] * np.array([np.cos(np.radians(a[0])), np.sin(np.radians(a[0]))]), t
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(a, axis=0), axis=1))])
+    t = np.linspace(0.0, max(s[-1], 1e-6), max(3, int(s[-1] / 0.4)))
+    return np.column_stack([np.interp(t, s, a[:, 0]), np.interp(t, s, a[:, 1])]), t
+
+
 def chord_deviations(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Signed distances (3,) of ink points from the chord a -> b at 1/4, 1/2, 3/4 (+: left of a -> b): the
     median across-chord offset of the points within 0.5 mm (along the chord) of each station."""
@@ -353,11 +373,25 @@ def stroke_of(seen: SeenStroke, visible: bool, encoder_ends=None) -> Stroke:
     camera's ink against the camera's own chord, when the stroke was placed where the camera sees it all."""
     a, b = ink_ends(seen)
     deviation = chord_deviations(seen.points_mm, a, b) if visible else np.full(len(DEVIATION_AT), np.nan)
+    seen_ends = np.array([a, b], dtype=float)
     if encoder_ends is not None:
         a, b = (np.asarray(e, float) for e in encoder_ends)
     elif not visible:
         a = b = np.asarray(seen.start_mm, float)  # nothing measured the stroke
-    return Stroke(np.asarray(a, float), np.asarray(b, float), deviation, seen.points_mm)
+    return Stroke(np.asarray(a, float), np.asarray(b, float), deviation, seen.points_mm, seen_ends)
+
+
+def seen_circle(points_mm: np.ndarray) -> tuple[np.ndarray, float]:
+    """The circle (centre (2,), radius mm) of an arc's seen ink: the geometric least-squares fit (distances
+    to the circle), started from Kasa's algebraic one, which a short, thick band of ink pulls inwards."""
+    from scipy.optimize import least_squares
+
+    from assets.geometry import fit_circle
+
+    pts = np.asarray(points_mm, dtype=float)
+    centre, radius = fit_circle(pts)
+    fit = least_squares(lambda x: np.linalg.norm(pts - x[:2], axis=1) - x[2], [*centre, radius])
+    return fit.x[:2], float(fit.x[2])
 
 
 def seen_measure(strokes: list[Stroke]) -> LineMeasure:

@@ -6,7 +6,8 @@ map are placed by drawing.robot_learning.BoardExecutor among the ink already the
 - a line's displacement (end - start) from the camera's ink (end caps) and from the encoders through the
   arm model fitted to the calibration's observations, against the ink the simulated pen laid;
 - its chord deviations at 1/4, 1/2, 3/4 from the camera, against physics;
-- an arc's fitted circle (centre, radius) from the camera's ink, against the circle fitted to physics.
+- an arc's circle (centre, radius) fitted to the camera's ink (geometric fit), against physics' (Kasa fit of
+  the thin trace).
 Prints mean / p95 / max of each error.
 
     python scripts/bench_board.py [--robots 3] [--lines 60] [--arcs 20]
@@ -22,8 +23,9 @@ import numpy as np
 from assets.geometry import fit_circle
 from drawing import CPGAction, CPGArcAction, SimRobot, calibrate
 from drawing.identify import identify_arm
-from drawing.robot_learning import BoardExecutor, CountingRobot, ink_ends
+from drawing.robot_learning import BoardExecutor, CountingRobot, seen_circle
 from drawing.shipped import default_map
+from envs.arc_measure import arc_points
 from envs.measure import measure_lines
 from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
@@ -45,7 +47,7 @@ def bench_robot(seed: int, lines: int, arcs: int) -> dict:
         seen = board.draw(start, CPGAction.from_action(cmap.plan(start, *aim)), aim)
         trace = np.asarray(sim.last_stroke["trace_mm"])
         truth = trace[-1] - trace[0]
-        a, b = ink_ends(_as_seen(seen))
+        a, b = seen.seen_ends_mm
         rows["encoder"].append(np.linalg.norm((seen.end_mm - seen.start_mm) - truth))
         rows["camera"].append(np.linalg.norm((b - a) - truth))
         true_dev = measure_lines(trace[None], np.ones((1, len(trace)), bool)).deviation_mm[0]
@@ -57,30 +59,16 @@ def bench_robot(seed: int, lines: int, arcs: int) -> dict:
         program = arc_map.program_for(tuple(target))
         alphas = arc_map.plan(start, tuple(target), lambda p: run.calibration.joints_for(p, extrapolate=True),
                               program=program)  # fmt: skip
-        chord = 2 * target[1] * abs(np.sin(np.radians(min(abs(target[2]), 180.0)) / 2))
-        seen = board.draw(start, CPGArcAction(tuple(float(v) for v in alphas), program), (target[0], max(chord, 3)))
+        path = arc_points(np.zeros(2), *target, np.linspace(0.0, 1.0, 80))  # placed by its own path
+        seen = board.draw(start, CPGArcAction(tuple(float(v) for v in alphas), program), path)
         trace = np.asarray(sim.last_stroke["trace_mm"])
         if len(seen.points_mm) < 10 or len(trace) < 10:
             continue
-        (c_seen, r_seen), (c_true, r_true) = fit_circle(seen.points_mm), fit_circle(trace)
+        (c_seen, r_seen), (c_true, r_true) = seen_circle(seen.points_mm), fit_circle(trace)
         rows["centre"].append(np.linalg.norm(c_seen - c_true))
         rows["radius"].append(abs(r_seen - r_true))
     sim.close()
     return {k: np.asarray(v, float) for k, v in rows.items()} | {"wipes": board.wipes, "unseen": board.unseen}
-
-
-def _as_seen(stroke):
-    """The camera's own view of a stroke (its principal-axis ends), for ink_ends."""
-    from perception.stroke_meter import SeenStroke
-
-    pts = stroke.points_mm
-    centre = pts.mean(axis=0)
-    axis = np.linalg.svd(pts - centre, full_matrices=False)[2][0]
-    t = (pts - centre) @ axis
-    a, b = centre + t.min() * axis, centre + t.max() * axis
-    if np.linalg.norm(a - stroke.start_mm) > np.linalg.norm(b - stroke.start_mm):
-        a, b = b, a
-    return SeenStroke(a, b, 0.0, float(np.linalg.norm(b - a)), pts)
 
 
 def main() -> None:
