@@ -20,6 +20,7 @@ from drawing.robot import (
     StrokeLog,
     check_joint_angles,
 )
+from envs.kinematics import ROLL_HIGH, ROLL_LOW
 
 ROLL = ["LShoulderRoll", "LElbowRoll"]
 PEN_JOINT = "LShoulderPitch"
@@ -45,6 +46,7 @@ class NaoqiRobot:
         self.wipes = 0
         self.camera_fovy_deg = NAO_CAMERA_FOVY_DEG
         self.calls = 0
+        self.clipped_strokes = 0  # strokes whose targets passed a joint limit (held there)
         self._q = np.array([0.35, -0.96])  # commanded roll angles (read back from the robot when connected)
         self._pen_down = False
         if dry_run:
@@ -103,9 +105,13 @@ class NaoqiRobot:
             raise CpgdrawError("put the pen down (pen_down) before a stroke")
         n = int(round(program.duration_s / CONTROL_DT_S))
         times = np.arange(1, n + 1) * CONTROL_DT_S
-        targets = program.targets(self._q, times)
-        for row in targets:
-            check_joint_angles(row)
+        wanted = program.targets(self._q, times)
+        if not np.all(np.isfinite(wanted)):
+            raise CpgdrawError("the stroke's targets are not finite")
+        # a target past a joint limit is held at the limit, as the simulated servo (and the NAO's DCM) does;
+        # the robot keeps count, so that a learner or a drawing can tell
+        targets = np.clip(wanted, ROLL_LOW, ROLL_HIGH)
+        self.clipped_strokes += int(not np.array_equal(targets, wanted))
         speed = np.max(np.abs(np.diff(np.vstack([self._q[None], targets]), axis=0))) / CONTROL_DT_S
         if speed > SPEED_LIMIT_RAD_S:
             raise CpgdrawError(f"the stroke asks for {speed:.2f} rad/s; the limit is {SPEED_LIMIT_RAD_S:g} rad/s")

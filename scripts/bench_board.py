@@ -44,7 +44,10 @@ def bench_robot(seed: int, lines: int, arcs: int) -> dict:
     for _ in range(lines):
         aim = (float(rng.choice(cmap.angles_deg)), float(rng.choice(cmap.lengths_mm)))
         start = board.free_start(aim, rng)
+        refused = board.refused
         seen = board.draw(start, CPGAction.from_action(cmap.plan(start, *aim)), aim)
+        if board.refused > refused:  # too fast for a NAO: not drawn
+            continue
         trace = np.asarray(sim.last_stroke["trace_mm"])
         truth = trace[-1] - trace[0]
         a, b = seen.seen_ends_mm
@@ -60,7 +63,10 @@ def bench_robot(seed: int, lines: int, arcs: int) -> dict:
         alphas = arc_map.plan(start, tuple(target), lambda p: run.calibration.joints_for(p, extrapolate=True),
                               program=program)  # fmt: skip
         path = arc_points(np.zeros(2), *target, np.linspace(0.0, 1.0, 80))  # placed by its own path
+        refused = board.refused
         seen = board.draw(start, CPGArcAction(tuple(float(v) for v in alphas), program), path)
+        if board.refused > refused:
+            continue
         trace = np.asarray(sim.last_stroke["trace_mm"])
         if len(seen.points_mm) < 10 or len(trace) < 10:
             continue
