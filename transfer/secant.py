@@ -66,36 +66,38 @@ def acquire_secant(executor, start_mm, targets: np.ndarray, config: SecantConfig
     best_alpha, best_score = alpha.copy(), np.full(n, np.inf)
     best_err = np.full((n, 2), np.inf)
     per_line = np.full(n, 2.0 / n)
-    last_alpha, last_d = None, None
+    last_alpha, last_d, last_drawn = None, None, None
     todo = np.arange(n)
     for _ in range(config.max_iterations):
         angle, length = executor.execute(start, alpha[todo], aims=targets[todo])
         used += len(todo)
         per_line[todo] += 1
         d = displacement(angle, length)
+        drawn = length > 0  # a stroke the robot did not draw (too fast for it) or that laid no ink says nothing
         err_a = np.asarray(wrap_deg(angle - targets[todo, 0]))
         err_l = length - targets[todo, 1]
         score = np.maximum(np.abs(err_a) / config.angle_tol_deg, np.abs(err_l) / config.length_tol_mm)
-        better = score < best_score[todo]
+        better = (score < best_score[todo]) & drawn
         idx = todo[better]
         best_alpha[idx], best_score[idx] = alpha[idx], score[better]
         best_err[idx] = np.column_stack([err_a, err_l])[better]
         if last_alpha is not None:  # Broyden's update from the step just taken
             da, dd = alpha[todo] - last_alpha, d - last_d
             denom = np.sum(da * da, axis=1)
-            ok = denom > 1e-14
+            ok = (denom > 1e-14) & drawn & last_drawn
             corr = (dd - np.einsum("nij,nj->ni", J[todo], da)) / np.where(ok, denom, 1.0)[:, None]
             J[todo[ok]] += np.einsum("ni,nj->nij", corr[ok], da[ok])
         keep = score > 1.0
         if not keep.any():
             break
-        (
-            todo,
-            d,
-        ) = todo[keep], d[keep]
-        last_alpha, last_d = alpha[todo].copy(), d
-        step = np.linalg.solve(J[todo], (want[todo] - d)[..., None])[..., 0]
+        todo, d, drawn = todo[keep], d[keep], drawn[keep]
+        last_alpha, last_d, last_drawn = alpha[todo].copy(), d, drawn
+        lost = todo[~drawn]  # back halfway to the best action so far (or shrink it: too fast means too large)
+        known = np.isfinite(best_score[lost])[:, None]
+        alpha[lost] = np.where(known, 0.5 * (alpha[lost] + best_alpha[lost]), 0.7 * alpha[lost])
+        seen = todo[drawn]
+        step = np.einsum("nij,nj->ni", np.linalg.pinv(J[seen]), want[seen] - d[drawn])  # pinv: singular J stays
         size = np.linalg.norm(step, axis=1, keepdims=True)
         step *= np.minimum(1.0, config.max_step / np.maximum(size, 1e-12))
-        alpha[todo] = np.clip(alpha[todo] + step, -ALPHA_MAX, ALPHA_MAX)
+        alpha[seen] = np.clip(alpha[seen] + step, -ALPHA_MAX, ALPHA_MAX)
     return SecantResult(best_alpha, best_err[:, 0], best_err[:, 1], per_line, used, best_score <= 1.0)
