@@ -23,7 +23,8 @@ demo: setup
 
 test: setup
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest
+	@# both cores: a test file's tests stay on one worker (module fixtures, one served NAO per file)
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 bench: setup
 	$(BIN)/python scripts/bench_env.py

@@ -41,6 +41,24 @@ def test_secant_solves_a_linear_robot_in_one_step_per_line():
         acquire_secant(LinearRobot(), (30, 30), np.array([[0.0, -1.0]]))
 
 
+class CautiousRobot(LinearRobot):
+    """The linear robot, but a stroke whose action is too large is not drawn (as a NAO's speed limit refuses it)."""
+
+    def execute(self, start, alphas, aims=None):
+        angle, length = super().execute(start, alphas)
+        refused = np.abs(np.atleast_2d(alphas)).max(axis=1) > 0.05
+        return np.where(refused, 0.0, angle), np.where(refused, 0.0, length)
+
+
+def test_secant_steps_back_from_strokes_the_robot_would_not_draw():
+    targets = np.array([(a, 15.0) for a in PAPER_ANGLES_DEG])
+    config = SecantConfig(angle_tol_deg=0.01, length_tol_mm=0.01)
+    plain = acquire_secant(LinearRobot(), (30, 30), targets, config)
+    cautious = acquire_secant(CautiousRobot(), (30, 30), targets, config, alpha0=plain.alpha_star * 3)
+    assert cautious.converged.all()  # every refused start was pulled back into what the robot draws
+    np.testing.assert_allclose(cautious.alpha_star, plain.alpha_star, atol=1e-6)
+
+
 def test_secant_on_the_simulated_nao_needs_a_few_strokes_per_line():
     targets = np.array([(a, 15.0) for a in PAPER_ANGLES_DEG])
     r = acquire_secant(SimulatorExecutor(StrokeSimulator()), (30, 30), targets)
