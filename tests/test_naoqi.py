@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -122,19 +123,28 @@ def test_dry_run_prints_the_calls_and_sends_none():
     assert all(x.startswith("AL") for x in lines)
 
 
-def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
-    env = {**os.environ, "MUJOCO_GL": "egl"}
+@contextmanager
+def served_cli(tmp_path, *options):
+    """`cpgdraw serve-naoqi` in a subprocess on a free port; yields its URL, stops it afterwards."""
     url_file = tmp_path / "url"
     server = subprocess.Popen(
-        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file)],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file), *options],
+        env={**os.environ, "MUJOCO_GL": "egl"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
         for _ in range(300):
             if url_file.exists() or server.poll() is not None:
                 break
             time.sleep(0.1)
-        url = url_file.read_text().strip()
+        yield url_file.read_text().strip()
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    with served_cli(tmp_path) as url:
         assert url.startswith("tcp://127.0.0.1:")
         r = subprocess.run(
             [sys.executable, "-m", "scripts.cli", "draw", "--robot", url, "--figure", "T",
@@ -149,9 +159,6 @@ def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
             env=env, capture_output=True, text=True, timeout=60,
         )  # fmt: skip
         assert r.returncode == 2 and "cannot connect" in r.stderr
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
 
 
 def _cli(*args, timeout=240):
@@ -163,19 +170,7 @@ def _cli(*args, timeout=240):
 @pytest.mark.slow
 def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
     """The whole chain a NAO owner runs, against a served variant that serves only what a real NAO has."""
-    env = {**os.environ, "MUJOCO_GL": "egl"}
-    url_file = tmp_path / "url"
-    server = subprocess.Popen(
-        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file),
-         "--no-truth", "--robot-seed", "2"],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    try:
-        for _ in range(300):
-            if url_file.exists() or server.poll() is not None:
-                break
-            time.sleep(0.1)
-        url = url_file.read_text().strip()
+    with served_cli(tmp_path, "--no-truth", "--robot-seed", "2") as url:
         client = qi.Session()
         client.connect(url)
         with pytest.raises(RuntimeError):
@@ -196,9 +191,6 @@ def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
         assert r.returncode == 0, r.stderr
         result = json.loads((tmp_path / "d" / "result.json").read_text())
         assert len(result["strokes"]) >= 2 and all(len(s["trace_mm"]) > 0 for s in result["strokes"])
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
 
 
 def test_a_wipe_is_asked_aloud_and_confirmed_by_a_touch(served):
