@@ -23,7 +23,7 @@ from tqdm import tqdm
 from assets.errors import CpgdrawError
 from envs.episode import action_bounds
 from envs.measure import LineMeasure, wrap_deg
-from envs.scene import MARGIN_MM, make_sheet
+from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from transfer.coordination_map import CoordinationMap
 from transfer.straighten import StraightenConfig, _gauss_newton, residual
@@ -206,8 +206,3 @@ def _stack(ms: list[LineMeasure]) -> LineMeasure:
         n_inked=np.concatenate([m.n_inked for m in ms]),
         traces=[t for m in ms for t in m.traces],
     )
-
-
-def random_start(sheet_mm, rng: np.random.Generator) -> np.ndarray:
-    """A start >= 10 mm inside the sheet (the paper's margin)."""
-    return rng.uniform(MARGIN_MM, np.asarray(sheet_mm, float) - MARGIN_MM)
