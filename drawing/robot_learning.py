@@ -18,9 +18,20 @@ from dataclasses import asdict, dataclass, field
 
 import cv2
 import numpy as np
+from scipy.optimize import least_squares
 
 from assets.errors import CpgdrawError
-from drawing.robot import REST_RAD, SPEED_LIMIT_RAD_S, MotorProgram, Robot, StrokeLog, move_to_start, peak_speed
+from assets.geometry import fit_circle
+from drawing.robot import (
+    REST_RAD,
+    SPEED_LIMIT_RAD_S,
+    CPGAction,
+    MotorProgram,
+    Robot,
+    StrokeLog,
+    move_to_start,
+    peak_speed,
+)
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from envs.measure import LineMeasure, wrap_deg
 from perception.calibration import Calibration
@@ -278,8 +289,6 @@ class BoardExecutor:
     def measure(self, start_mm, actions: np.ndarray, aims: np.ndarray | None = None, unseen=0.0) -> LineMeasure:
         """Draw the CPG actions (n, 2 or 4) from one start, one after the other; the lines as measured.
         A chord deviation the camera could not see reads `unseen` (0: as straight; NaN to tell)."""
-        from drawing.robot import CPGAction
-
         actions = np.atleast_2d(np.asarray(actions, float))
         aims = np.broadcast_to((0.0, 15.0), (len(actions), 2)) if aims is None else np.atleast_2d(aims)
         m = seen_measure([self.draw(start_mm, CPGAction.from_action(a), aim) for a, aim in zip(actions, aims)])
@@ -384,10 +393,6 @@ def stroke_of(seen: SeenStroke, visible: bool, encoder_ends=None) -> Stroke:
 def seen_circle(points_mm: np.ndarray) -> tuple[np.ndarray, float]:
     """The circle (centre (2,), radius mm) of an arc's seen ink: the geometric least-squares fit (distances
     to the circle), started from Kasa's algebraic one, which a short, thick band of ink pulls inwards."""
-    from scipy.optimize import least_squares
-
-    from assets.geometry import fit_circle
-
     pts = np.asarray(points_mm, dtype=float)
     centre, radius = fit_circle(pts)
     fit = least_squares(lambda x: np.linalg.norm(pts - x[:2], axis=1) - x[2], [*centre, radius])
