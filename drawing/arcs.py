@@ -50,8 +50,9 @@ def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarr
     return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
 
 
-def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing) -> dict:
-    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action."""
+def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing, stroke_ink) -> dict:
+    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action.
+    stroke_ink(aimed_start) -> the stroke's ink as drawing.figure measures it (simulator truth, or the camera)."""
     t0 = time.perf_counter()
 
     def joints_for(p_mm):
@@ -72,15 +73,16 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing)
     log = robot.stroke(program)
     timing["simulate"] += time.perf_counter() - t0
     timing["plan"] += plan_s
-    truth = getattr(robot, "last_stroke", None)
-    trace = np.asarray(truth["trace_mm"], float).reshape(-1, 2) if truth is not None else np.zeros((0, 2))
+    ink = stroke_ink(start)
+    trace = np.asarray(ink["trace_mm"], float).reshape(-1, 2)
     target = arc.points(400)
     out = {"kind": "arc", "arc": arc.to_dict(), "alphas": list(program.alphas), "start_joint_rad": q_start.tolist(),
            "trace_mm": trace.tolist(), "commands": log.commands, "plan_s": plan_s,
-           "joint_limit_hit": bool(truth["joint_limit_hit"]) if truth is not None else False}  # fmt: skip
+           "joint_limit_hit": bool(ink["joint_limit_hit"])}  # fmt: skip
     if len(trace) >= 3:
-        centre, radius = fit_circle(trace)
-        dt = robot.sim.model.opt.timestep
-        out.update(centre_mm=centre.tolist(), radius_mm=radius, sweep_deg=swept_deg(trace, centre),
-                   chamfer_mm=chamfer_mm(trace, target), jerk_m2_s6=mean_squared_jerk(trace, dt))  # fmt: skip
+        centre, radius = fit_circle(trace)  # a camera's ink is unordered pixels: no sweep from it
+        out.update(centre_mm=centre.tolist(), radius_mm=radius, chamfer_mm=chamfer_mm(trace, target),
+                   jerk_m2_s6=ink["jerk_m2_s6"])  # fmt: skip
+        if np.isfinite(ink["jerk_m2_s6"]):  # the simulator's time-ordered trace
+            out["sweep_deg"] = swept_deg(trace, centre)
     return out

@@ -222,7 +222,8 @@ def draw_figure(
         for i, a, b in order_strokes(to_draw, tour_start_mm(sheet_mm)):
             if isinstance(to_draw[i], Arc):
                 arc = oriented(to_draw[i], a)
-                stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing)
+                stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing,
+                                  lambda start: _stroke_ink(robot, meter, start))  # fmt: skip
                 strokes.append({"line": i, **stroke})
                 continue
             length = float(np.linalg.norm(b - a))

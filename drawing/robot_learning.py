@@ -22,10 +22,12 @@ from scipy.optimize import least_squares
 
 from assets.errors import CpgdrawError
 from assets.geometry import fit_circle
+from cpg.arc import ArcProgram
 from drawing.robot import (
     REST_RAD,
     SPEED_LIMIT_RAD_S,
     CPGAction,
+    CPGArcAction,
     MotorProgram,
     Robot,
     StrokeLog,
@@ -298,6 +300,23 @@ class BoardExecutor:
         straight = np.where(np.isnan(m.straightness_mm), np.abs(unseen), m.straightness_mm)
         return LineMeasure(**{**m.__dict__, "deviation_mm": dev, "straightness_mm": straight})
 
+    def measure_arc(self, start_mm, alphas, program: ArcProgram, path_mm: np.ndarray) -> SeenArc:
+        """Draw one arc action (NaoDrawArc-v0) whose planned path from its start is path_mm (k, 2) offsets;
+        its ends by the encoders through `arm` (without one: the calibration's start, no end), its circle
+        fitted to the camera's ink (NaN when old ink may hide it)."""
+        refused = self.refused
+        s = self.draw(start_mm, CPGArcAction(tuple(float(v) for v in alphas), program), aim=path_mm)
+        centre, radius = np.full(2, np.nan), float("nan")
+        if self.refused > refused:  # too fast for a NAO: never drawn
+            return SeenArc(np.asarray(start_mm, float), np.full(2, np.nan), centre, radius)
+        if s.visible and len(s.points_mm) >= 8:
+            centre, radius = seen_circle(s.points_mm)
+        if self.arm is None:
+            start, end = np.asarray(self.placed_mm[-1] if self.placed_mm else start_mm, float), np.full(2, np.nan)
+        else:
+            start, end = s.start_mm, s.end_mm
+        return SeenArc(start, end, centre, radius)
+
     def execute(self, start_mm, alphas: np.ndarray, aims: np.ndarray | None = None):
         m = self.measure(start_mm, alphas, aims)
         return m.angle_deg, m.length_mm
@@ -321,6 +340,7 @@ class Stroke:
     deviation_mm: np.ndarray  # (3,) at 1/4, 1/2, 3/4 of the chord, +: left of start -> end; NaN: not seen
     points_mm: np.ndarray  # the ink the camera saw
     seen_ends_mm: np.ndarray  # (2, 2) the ends of the camera's ink (its end caps), whatever measured start_mm
+    visible: bool = True  # placed where the camera sees all of it (not among old ink)
 
     @property
     def length_mm(self) -> float:
@@ -330,6 +350,16 @@ class Stroke:
     def angle_deg(self) -> float:
         d = self.end_mm - self.start_mm
         return float(wrap_deg(np.degrees(np.arctan2(d[1], d[0])))) if self.length_mm > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class SeenArc:
+    """One arc stroke as the robot measured it (sheet mm); NaN where nothing measured it."""
+
+    start_mm: np.ndarray
+    end_mm: np.ndarray
+    centre_mm: np.ndarray
+    radius_mm: float
 
 
 def ink_ends(seen: SeenStroke) -> tuple[np.ndarray, np.ndarray]:
@@ -387,7 +417,7 @@ def stroke_of(seen: SeenStroke, visible: bool, encoder_ends=None) -> Stroke:
         a, b = (np.asarray(e, float) for e in encoder_ends)
     elif not visible:
         a = b = np.asarray(seen.start_mm, float)  # nothing measured the stroke
-    return Stroke(np.asarray(a, float), np.asarray(b, float), deviation, seen.points_mm, seen_ends)
+    return Stroke(np.asarray(a, float), np.asarray(b, float), deviation, seen.points_mm, seen_ends, visible)
 
 
 def seen_circle(points_mm: np.ndarray) -> tuple[np.ndarray, float]:

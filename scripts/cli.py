@@ -153,6 +153,13 @@ def _learn(sub) -> None:
     p.add_argument("--from", dest="from_map", default=None, metavar="MAP|none", help=start)
     p.add_argument("--max-strokes", type=int, default=None, help="on a robot: strokes (default 300; from none 2000)")
     p.add_argument("--max-wipes", type=int, default=5, help="on a robot: wipes it may ask for (then encoders alone)")
+    p.add_argument(
+        "--arc-strokes",
+        type=int,
+        default=0,
+        help="on a robot: also fine-tune the shipped arc map with this many arcs (writes arc_map.json; "
+        "measured not to help on variants, see the README)",
+    )
     p.set_defaults(func=command("scripts.learn", "run_learn"))
 
 
@@ -241,6 +248,7 @@ def _draw(sub) -> None:
         help="which shipped map: straight (NaoDrawLine-v1 actions), angle+length, or the paper's angle refinement",
     )
     p.add_argument("--calibration", type=Path, default=None, help="calibration.json (default: shipped)")
+    p.add_argument("--arc-map", type=Path, default=None, help="arc_map.json (default: shipped)")
     p.add_argument(
         "--controller",
         choices=["cpg", "ik"],

@@ -26,6 +26,7 @@ from perception.images import read_image
 from perception.patterns import CURVED_FIGURES, curve_figure, figure_lines, render_pattern, render_primitives
 from perception.svg import read_svg
 from scripts.runs import robot_spec
+from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
 
 VIDEO_FPS = 30
@@ -61,6 +62,8 @@ def run_draw(args: argparse.Namespace) -> int:
     calibration = Calibration.load(args.calibration) if args.calibration else default_calibration(args.sheet_mm)
     film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     options = dict(cmap=cmap, calibration=calibration, controller=args.controller, fit=args.fit)
+    if args.arc_map is not None:
+        options["arc_map"] = ArcMap.load(args.arc_map)
     spec = robot_spec(args)
     if args.robot is not None:  # a NAO over NAOqi: no film (nobody films a real robot from inside), camera ink
         from drawing.naoqi_robot import NaoqiRobot

@@ -59,6 +59,8 @@ def arm_model(calibration_path: Path, sheet_mm):
 def run_robot_learn(args: argparse.Namespace) -> int:
     if args.max_strokes is not None and args.max_strokes < 1:
         raise CpgdrawError(f"--max-strokes must be >= 1, got {args.max_strokes}")
+    if not 0 <= args.arc_strokes <= 10_000:
+        raise CpgdrawError(f"--arc-strokes must be in [0, 10000], got {args.arc_strokes}")
     if args.out is not None:
         refuse_overwrite(args.out, "map.json", args)
     base, calibration = robot_for(args)
@@ -90,6 +92,11 @@ def learn_into(args, robot: CountingRobot, calibration, out: Path, work: Path) -
         cmap, log = fine_tune(prior, executor, FineTuneConfig(max_strokes=strokes), args.seed, quiet=args.quiet)
     cmap.meta = {**cmap.meta, **meta, "from": "none" if scratch else str(args.from_map or "shipped")}
     cmap.save(work / "map.json")
+    written = [out / "map.json"]
+    if args.arc_strokes:
+        arc_log = learn_arcs_into(args, executor, calibration, work)
+        log = {**log, "arcs": arc_log}
+        written.append(out / "arc_map.json")
     cost = robot.cost.to_dict()
     robot.request_wipe()  # hand the board back clean (not counted in the learning's cost): ink hides the markers
     doc = {**meta, "seconds": time.perf_counter() - t0, "cost": cost, "arm_fit": fit, "fine_tune": log,
@@ -97,6 +104,19 @@ def learn_into(args, robot: CountingRobot, calibration, out: Path, work: Path) -
     assets.write_json(work / "learning.json", doc)
     print(
         f"{cost['strokes']} strokes, {cost['wipes']} wipes, {cost['robot_minutes']:.1f} robot-minutes "
-        f"({executor.unseen} strokes measured by the encoders alone); wrote {out / 'map.json'} and "
-        f"{out / 'learning.json'}; asked for a last wipe to hand over a clean board"
+        f"({executor.unseen} strokes measured by the encoders alone); wrote "
+        f"{', '.join(str(p) for p in written)} and {out / 'learning.json'}; "
+        "asked for a last wipe to hand over a clean board"
     )
+
+
+def learn_arcs_into(args, executor: BoardExecutor, calibration, work: Path) -> dict:
+    """The shipped arc map's dynamics numbers fine-tuned on the robot (transfer.arc_fine_tune)."""
+    from transfer.arc_fine_tune import ArcFineTuneConfig, fine_tune_arcs
+    from transfer.arc_map import ArcMap
+
+    config = ArcFineTuneConfig(max_strokes=args.arc_strokes, rounds=min(2, args.arc_strokes))
+    arc_map, log = fine_tune_arcs(ArcMap.load_default(), executor, calibration.joints_for, config, args.seed,
+                                  quiet=args.quiet)  # fmt: skip
+    arc_map.save(work / "arc_map.json")
+    return log

@@ -182,12 +182,14 @@ def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
         r = _cli("learn", "--robot", url, "--out", str(tmp_path / "l"))
         assert r.returncode == 2 and "cpgdraw calibrate --robot" in r.stderr  # no calibration: refused, how to
         r = _cli("learn", "--robot", url, "--calibration", str(cal / "calibration.json"), "--max-strokes", "4",
-                 "--max-wipes", "1", "--out", str(tmp_path / "l"))  # fmt: skip
+                 "--max-wipes", "1", "--arc-strokes", "2", "--out", str(tmp_path / "l"))  # fmt: skip
         assert r.returncode == 0, r.stderr
         doc = json.loads((tmp_path / "l" / "learning.json").read_text())
-        assert doc["cost"]["strokes"] == 4 and doc["cost"]["looks"] >= 5 and doc["cost"]["robot_minutes"] > 0
-        r = _cli("draw", "--robot", url, "--figure", "T", "--map", str(tmp_path / "l" / "map.json"),
-                 "--calibration", str(cal / "calibration.json"), "--out", str(tmp_path / "d"))  # fmt: skip
+        assert doc["cost"]["strokes"] == 6 and doc["cost"]["looks"] >= 7 and doc["cost"]["robot_minutes"] > 0
+        assert sum(r["arcs"] for r in doc["fine_tune"]["arcs"]["rounds"]) == 2
+        r = _cli("draw", "--robot", url, "--figure", "D", "--map", str(tmp_path / "l" / "map.json"),
+                 "--arc-map", str(tmp_path / "l" / "arc_map.json"), "--calibration", str(cal / "calibration.json"),
+                 "--out", str(tmp_path / "d"))  # fmt: skip
         assert r.returncode == 0, r.stderr
         result = json.loads((tmp_path / "d" / "result.json").read_text())
         assert len(result["strokes"]) >= 2 and all(len(s["trace_mm"]) > 0 for s in result["strokes"])

@@ -203,3 +203,69 @@ def test_a_fine_tuned_map_saves_its_corrections(tmp_path):
     assert again.straight_in_one((30.0, 30.0), -45.0, 39.0) == prior.straight_in_one((30.0, 30.0), -45.0, 39.0)
     with pytest.raises(CpgdrawError, match="corrections"):
         CoordinationMap.from_dict({**prior.to_dict(), "corrections": [[1.0]]})
+
+
+# -- arc dynamics numbers through the protocol only -------------------------------------------------------
+class NominalArm:
+    """The arm model a perfect identification of the nominal NAO gives."""
+
+    def pen_mm(self, q):
+        from envs.scene import make_sheet
+
+        return make_sheet().pen_mm(np.asarray(q, float))
+
+
+def test_arc_error_of_a_known_arc():
+    from envs.arc_measure import arc_points
+    from transfer.arc_fine_tune import arc_error
+
+    target = (90.0, 10.0, -180.0)  # up, turning right: centre 10 mm right of the start, end 20 mm right
+    start = np.array([20.0, 30.0])
+    end = arc_points(start, *target, [1.0])[0]
+    np.testing.assert_allclose(end, [40.0, 30.0], atol=1e-9)
+    np.testing.assert_allclose(arc_error(start, end, [30.0, 30.0], 10.0, target), 0.0, atol=1e-9)
+    r = arc_error(start, end + [0.5, 0.0], [30.2, 29.9], 10.3, target)
+    np.testing.assert_allclose(r, [0.2, -0.1, 0.3, 0.5, 0.0], atol=1e-9)
+    assert np.isnan(arc_error(start, [np.nan, np.nan], [30.0, 30.0], 10.0, target)[3:]).all()
+
+
+def test_gauss_newton_step_uses_the_measured_rows_only():
+    from transfer.arc_fine_tune import PARAM_SCALE, ArcFineTuneConfig, gauss_newton_step
+
+    config = ArcFineTuneConfig(damping=1e-9, max_step=10.0)
+    J = np.diag([1.0, 2.0, 3.0, 4.0, 5.0])[:, :4] / PARAM_SCALE  # one unit of the box moves a row by 1-4 mm
+    J[4, 0] = 1.0 / PARAM_SCALE[0]
+    r = np.array([0.1, 0.2, 0.3, 0.4, np.nan])  # the fifth row unmeasured: it must not pull the step
+    np.testing.assert_allclose(gauss_newton_step(J, r, config) / PARAM_SCALE, [-0.1, -0.1, -0.1, -0.1], atol=1e-6)
+    assert not gauss_newton_step(J, np.full(5, np.nan), config).any()  # nothing measured: no change
+
+
+def test_arc_fine_tuning_pulls_wrong_numbers_back_through_the_protocol_only():
+    """On the nominal NAO the shipped numbers are right: start from wrong gains, the robot's arcs pull
+    them back (the encoders through a perfect arm, the camera's circles)."""
+    from transfer.arc_fine_tune import ArcFineTuneConfig, fine_tune_arcs
+    from transfer.arc_map import ArcMap
+
+    shipped = ArcMap.load_default()
+    wrong = ArcMap.load_default()
+    wrong.params = wrong.params + np.array([0.06, -0.05, 0.0, 0.0])
+    sim = SimRobot()
+    cal = default_calibration()
+    board = BoardExecutor(ProtocolOnly(CountingRobot(sim)), cal, arm=NominalArm(), wipe_budget=2)
+    tuned, log = fine_tune_arcs(wrong, board, cal.joints_for, ArcFineTuneConfig(max_strokes=12, rounds=2), seed=0)
+    sim.close()
+    gap_before = np.abs(wrong.params[:, :2] - shipped.params[:, :2]).mean()
+    gap_after = np.abs(tuned.params[:, :2] - shipped.params[:, :2]).mean()
+    assert gap_after < 0.6 * gap_before, (gap_before, gap_after)
+    assert [r["arcs"] for r in log["rounds"]] == [6, 6] and board.strokes == 12
+    assert all(r["seen"] >= 4 and np.isfinite(r["end_error_mm"]["mean"]) for r in log["rounds"])
+    assert tuned.meta["fine_tuned"] and np.allclose(tuned.meta["prior_params"], wrong.params)
+
+
+def test_arc_fine_tune_config_refuses_bad_budgets():
+    from transfer.arc_fine_tune import ArcFineTuneConfig
+
+    with pytest.raises(CpgdrawError, match="max_strokes"):
+        ArcFineTuneConfig(max_strokes=0)
+    with pytest.raises(CpgdrawError, match="gain"):
+        ArcFineTuneConfig(gain=0.0)
