@@ -10,7 +10,16 @@ from drawing.calibrate import CalibrationRun, calibrate, calibration_accuracy
 from drawing.figure import DrawConfig, Drawing, draw_figure, order_strokes
 from drawing.film import Film, FilmConfig
 from drawing.ik_baseline import IKPlan, ik_line
-from drawing.robot import REST_RAD, CPGAction, CPGArcAction, JointTrajectory, MotorProgram, Robot, StrokeLog
+from drawing.robot import (
+    REST_RAD,
+    CPGAction,
+    CPGArcAction,
+    JointTrajectory,
+    MotorProgram,
+    Robot,
+    RobotFault,
+    StrokeLog,
+)
 from drawing.sim_robot import SimRobot, camera_view
 
 __all__ = [
@@ -26,6 +35,7 @@ __all__ = [
     "JointTrajectory",
     "MotorProgram",
     "Robot",
+    "RobotFault",
     "SimRobot",
     "StrokeLog",
     "calibrate",

@@ -26,6 +26,11 @@ REST_RAD = (1.3, -0.05)
 NAO_CAMERA_FOVY_DEG = 43.7
 
 
+class RobotFault(CpgdrawError):
+    """The robot stopped doing what it is told (a joint went limp, the arm did not arrive, the camera went
+    quiet): nothing more is sent to it. Learning keeps what it measured before."""
+
+
 @dataclass(frozen=True)
 class CPGAction:
     """One MLMP-CPG action (eq 8): the signed alphas (alpha*_SR, alpha*_ER) of one stroke, and with

@@ -21,7 +21,7 @@ from perception.patterns import figure_lines, render_pattern  # noqa: E402
 
 @pytest.fixture(scope="module")
 def served():
-    session, url, robot = serve(SimRobot)
+    session, url, robot = serve(SimRobot, naoqi="fast")
     client = qi.Session()
     client.connect(url)
     yield url, client, robot, session
@@ -30,31 +30,42 @@ def served():
 
 
 def test_almotion_answers_as_naoqi_documents(served):
-    url, client, _, _ = served
+    url, client, robot, _ = served
     motion = client.service("ALMotion")
     motion.setStiffnesses("LArm", 0.0)
     assert motion.getStiffnesses("LArm") == [0.0] * 6
-    with pytest.raises(RuntimeError, match="stiffness"):
-        motion.angleInterpolation("LShoulderRoll", 0.5, 1.0, True)
+    before = motion.getAngles("LShoulderRoll", True)
+    motion.angleInterpolation("LShoulderRoll", 0.5, 1.0, True)  # a limp joint accepts and does not move
+    assert motion.getAngles("LShoulderRoll", True) == before
     motion.wakeUp()
+    motion.setStiffnesses("LArm", 1.0)
     motion.angleInterpolation("LShoulderPitch", -0.12, 0.5, True)  # pen up
     motion.angleInterpolation(["LShoulderRoll", "LElbowRoll"], [0.5, -1.0], [1.0, 1.0], True)
-    np.testing.assert_allclose(motion.getAngles(["LShoulderRoll", "LElbowRoll"], True), [0.5, -1.0], atol=1e-3)
+    np.testing.assert_allclose(motion.getAngles(["LShoulderRoll", "LElbowRoll"], True), [0.5, -1.0], atol=2e-3)
     motion.angleInterpolation("LShoulderRoll", -0.1, 0.5, False)  # relative
-    assert abs(motion.getAngles("LShoulderRoll", True)[0] - 0.4) < 1e-3
+    assert abs(motion.getAngles("LShoulderRoll", True)[0] - 0.4) < 2e-3
     motion.setAngles("LElbowRoll", -0.9, 0.2)
     assert abs(motion.getAngles("LElbowRoll", False)[0] + 0.9) < 1e-3
+    motion.angleInterpolation("LShoulderRoll", 3.0, 1.0, True)  # past the limit: held there, silently
+    assert abs(motion.getAngles("LShoulderRoll", False)[0] - 1.3265) < 1e-3
     for call, match in (
         (lambda: motion.getAngles(["RHipPitch"], True), "not simulated"),
-        (lambda: motion.angleInterpolation("LShoulderRoll", 3.0, 1.0, True), "within"),
         (lambda: motion.openHand("RHand"), "not simulated"),
+        (lambda: motion.angleInterpolation("LShoulderPitch", float("nan"), 0.5, True), "finite"),
+        (lambda: motion.setStiffnesses("LArm", float("nan")), "finite"),
+        (lambda: motion.setAngles("LElbowRoll", -0.9, float("nan")), "finite"),
+        (lambda: motion.setAngles("LElbowRoll", -0.9, 0.0), "fractionMaxSpeed"),
     ):
         with pytest.raises(RuntimeError, match=match):
             call()
+    assert np.all(np.isfinite(motion.getAngles("LArm", True)))  # nothing a bad call asked was kept
+    motion.angleInterpolation(["LShoulderRoll", "LElbowRoll"], [0.5, -1.0], [1.0, 1.0], True)
     motion.openHand("LHand")
-    with pytest.raises(RuntimeError, match="hand is open"):
-        motion.angleInterpolation("LShoulderPitch", 0.0, 0.5, True)
+    motion.angleInterpolation("LShoulderPitch", 0.0, 0.5, True)
+    assert not robot.pen_is_down  # the hand is open: no pen to put on the board
     motion.closeHand("LHand")
+    assert robot.pen_is_down
+    motion.angleInterpolation("LShoulderPitch", -0.12, 0.5, True)
 
 
 def test_alvideodevice_gives_alimages_of_the_asked_size_and_colour_space(served):
