@@ -218,10 +218,12 @@ class ALMotion:
             self.stiffness = dict.fromkeys(JOINTS, 0.0)
             self._sync_pen()
         self.finish_running(self.clock.now(), cut=True)
+
+    def _life_moves(self) -> None:
+        """Once a motion is over, Autonomous Life (unless disabled) moves the idle arm on its own."""
         alive = self.life != "disabled" and self.stiffness["LShoulderRoll"] > LIMP_BELOW
         if alive and not self.robot.pen_is_down:
-            sway = self.rng.normal(0.0, LIFE_SWAY_RAD, 2)
-            q = np.array([self.command[j] for j in ROLL]) + sway
+            q = np.array([self.command[j] for j in ROLL]) + self.rng.normal(0.0, LIFE_SWAY_RAD, 2)
             q = np.array([clip_to_limits(j, v) for j, v in zip(ROLL, q)])
             self.robot.move_to(q)  # an idle animation: ALMotion's command follows it
             self.command.update(zip(ROLL, q.tolist()))
@@ -243,6 +245,7 @@ class ALMotion:
             self._execute(curves, end_s)
             self.busy_until = t0 + end_s + self.timings.delay_s
             self.clock.wait_until(self.busy_until)
+            self._life_moves()
         else:
             self._pending = (t0, t0 + end_s, curves)
             self.busy_until = t0 + end_s + self.timings.delay_s

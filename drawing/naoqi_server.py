@@ -11,6 +11,7 @@ gripped, every camera call a fresh frame).
 from __future__ import annotations
 
 import queue
+import re
 import threading
 import time
 
@@ -132,7 +133,8 @@ def serve(
         session.listenStandalone(f"tcp://{host}:{port}")
     except RuntimeError as e:
         robot.close()
-        raise CpgdrawError(f"cannot listen on tcp://{host}:{port}: {e}") from None
+        reason = re.sub(r"\s*\[[^\]]*\]", "", " ".join(str(e).split()))  # without boost's source locations
+        raise CpgdrawError(f"cannot listen on tcp://{host}:{port}: {reason}") from None
     fast = naoqi == "fast"
     clock = Clock(realtime)
     motion = ALMotion(robot, FAST if fast else TIMINGS[naoqi], clock, seed, stiffness_drop_after)

@@ -151,6 +151,7 @@ class BoardExecutor:
         self._full = False  # the board has no room left and no wipe may be asked: stop searching for one
         self.setup_wipes = 0  # a wipe before the first stroke (old ink hid the markers): not the learning's
         self.placed_mm: list[list[float]] = []
+        self.history: list[dict] = []  # every stroke drawn and what was measured of it (kept if the robot faults)
         self._fresh_board(wipe=False)
 
     # -- the board ------------------------------------------------------------------------------------
@@ -286,7 +287,14 @@ class BoardExecutor:
         self.strokes += 1
         self.unseen += not visible
         seen = self.meter.measure(self._look(), p, advance=True)
-        return stroke_of(seen, visible, None if self.arm is None else (self.arm.pen_mm(q0), self.arm.pen_mm(q1)))
+        stroke = stroke_of(seen, visible, None if self.arm is None else (self.arm.pen_mm(q0), self.arm.pen_mm(q1)))
+        self.history.append({
+            "start_mm": stroke.start_mm.tolist(), "end_mm": stroke.end_mm.tolist(), "visible": visible,
+            "deviation_mm": [None if np.isnan(d) else float(d) for d in stroke.deviation_mm],
+            "joints_rad": [np.asarray(q0, float).tolist(), np.asarray(q1, float).tolist()],
+            "alphas": list(getattr(program, "alphas", ())), "aim": np.asarray(aim, float).round(3).tolist(),
+        })  # fmt: skip
+        return stroke
 
     def measure(self, start_mm, actions: np.ndarray, aims: np.ndarray | None = None, unseen=0.0) -> LineMeasure:
         """Draw the CPG actions (n, 2 or 4) from one start, one after the other; the lines as measured.

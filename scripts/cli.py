@@ -39,6 +39,27 @@ def positive_float(text: str) -> float:
     return value
 
 
+def tcp_port(text: str) -> int:
+    value = int(text)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be in [0, 65535] (0: a free one), got {value}")
+    return value
+
+
+def share(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
+    return value
+
+
+def latency_ms(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value <= 10_000.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 10000] ms, got {text}")
+    return value
+
+
 def out_path(text: str) -> Path:
     if not text.strip() or text.strip() == ".":
         raise argparse.ArgumentTypeError("must name a folder (not empty, not the current folder)")
@@ -364,11 +385,26 @@ def _study(sub) -> None:
 
 
 def _naoqi(sub) -> None:
-    p = sub.add_parser("serve-naoqi", help="serve the simulated NAO as NAOqi services (ALMotion, ALVideoDevice)")
-    p.add_argument("--port", type=int, default=9559, help="TCP port (0: a free one, printed)")
+    p = sub.add_parser(
+        "serve-naoqi",
+        help="serve the simulated NAO as NAOqi services (ALMotion, ALVideoDevice, ...), as a NAO answers",
+        epilog="By default the robot behaves as a NAO V6 with NAOqi 2.8 does: it starts resting, wakeUp leaves "
+        "it standing (not drawing), Autonomous Life and Smart Stiffness are on, keyframes are followed smoothly "
+        "at ALMotion's cycle behind the DCM's delay, camera frames come from a buffer. --fast: the unit tests' "
+        "robot (already drawing, keyframes reached at once, every frame fresh).",
+    )
+    p.add_argument("--port", type=tcp_port, default=9559, help="TCP port (0: a free one, printed)")
     p.add_argument("--host", default="127.0.0.1", help="listen address (default loopback: NAOqi has no auth)")
     p.add_argument("--url-file", type=Path, default=None, help="write tcp://HOST:PORT here once serving")
     p.add_argument("--realtime", action="store_true", help="motions take their wall-clock time")
+    timing = p.add_mutually_exclusive_group()
+    timing.add_argument("--naoqi", choices=["2.1", "2.8"], default="2.8", help="timings: 2.1 (a V5) or 2.8 (a V6)")
+    timing.add_argument("--fast", action="store_true", help="the unit tests' robot (see below)")
+    p.add_argument("--latency-ms", type=latency_ms, default=0.0, help="added to every call (a network's)")
+    p.add_argument("--flaky", type=share, default=0.0, help="share of camera calls that return None (seeded)")
+    p.add_argument("--seed", type=int, default=0, help="seeds Autonomous Life's idle motion and --flaky")
+    p.add_argument("--fault-after", type=positive_int, default=None, metavar="N",
+                   help="a fault, to test a client: every arm joint goes limp after N motion calls")  # fmt: skip
     p.add_argument("--no-truth", action="store_true", help="serve only what a real NAO has (no CpgdrawSimulator)")
     p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
     _variant(p)

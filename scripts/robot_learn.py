@@ -18,6 +18,7 @@ import numpy as np
 
 import assets
 from assets.errors import CpgdrawError
+from drawing.robot import RobotFault
 from drawing.robot_learning import BoardExecutor, CountingRobot
 from scripts.runs import command_line, output_folder, refuse_overwrite
 
@@ -85,11 +86,22 @@ def learn_into(args, robot: CountingRobot, calibration, out: Path, work: Path) -
     strokes = args.max_strokes or (2000 if scratch else 300)
     executor = BoardExecutor(robot, calibration, arm=arm, wipe_budget=args.max_wipes)
     meta = {"command": command_line(args), "seed": args.seed, "robot": args.robot, "robot_seed": args.robot_seed}
-    if scratch:
-        cmap, log = learn_scratch(executor, strokes, args.seed), {}
-    else:
-        prior = default_map(tuple(args.sheet_mm)) if args.from_map is None else CoordinationMap.load(args.from_map)
-        cmap, log = fine_tune(prior, executor, FineTuneConfig(max_strokes=strokes), args.seed, quiet=args.quiet)
+    latest: dict = {}
+    try:
+        if scratch:
+            cmap, log = learn_scratch(executor, strokes, args.seed), {}
+        else:
+            prior = default_map(tuple(args.sheet_mm)) if args.from_map is None else CoordinationMap.load(args.from_map)
+            latest["map"], latest["log"] = prior, {}
+
+            def checkpoint(cmap, log):
+                latest["map"], latest["log"] = cmap, log
+
+            cmap, log = fine_tune(prior, executor, FineTuneConfig(max_strokes=strokes), args.seed, quiet=args.quiet,
+                                  on_round=checkpoint)  # fmt: skip
+    except RobotFault as fault:
+        kept = keep_records(out, executor, robot, latest, meta, str(fault))
+        raise RobotFault(f"{fault}; what was learned before is in {kept}") from None
     cmap.meta = {**cmap.meta, **meta, "from": "none" if scratch else str(args.from_map or "shipped")}
     cmap.save(work / "map.json")
     written = [out / "map.json"]
@@ -108,6 +120,18 @@ def learn_into(args, robot: CountingRobot, calibration, out: Path, work: Path) -
         f"{', '.join(str(p) for p in written)} and {out / 'learning.json'}; "
         "asked for a last wipe to hand over a clean board"
     )
+
+
+def keep_records(out: Path, executor: BoardExecutor, robot: CountingRobot, latest: dict, meta: dict, why: str):
+    """What a run stopped by the robot had measured: every stroke, the map as of its last finished round."""
+    kept = out.parent / f"{out.name}-stopped"
+    doc = {**meta, "stopped": why, "cost": robot.cost.to_dict(), "fine_tune": latest.get("log", {})}
+    assets.write_json(kept / "strokes.json", {"strokes": executor.history})
+    assets.write_json(kept / "learning.json", doc)
+    if "map" in latest:
+        latest["map"].meta = {**latest["map"].meta, **meta, "stopped": why}
+        latest["map"].save(kept / "map.json")
+    return kept
 
 
 def learn_arcs_into(args, executor: BoardExecutor, calibration, work: Path) -> dict:

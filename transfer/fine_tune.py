@@ -77,12 +77,14 @@ def nominal_jacobians(sim: StrokeSimulator, starts: np.ndarray, actions: np.ndar
 
 
 def fine_tune(
-    prior: CoordinationMap, executor, config: FineTuneConfig = FineTuneConfig(), seed: int = 0, quiet: bool = True
-) -> tuple[CoordinationMap, dict]:
+    prior: CoordinationMap, executor, config: FineTuneConfig = FineTuneConfig(), seed: int = 0, quiet: bool = True,
+    on_round=None,
+) -> tuple[CoordinationMap, dict]:  # fmt: skip
     """The prior map corrected on the robot behind `executor` (drawing.robot_learning.BoardExecutor).
 
     Returns the fine-tuned map and a log: per round the strokes and what the camera saw (angle, length and
-    straightness errors: mean, p95, max)."""
+    straightness errors: mean, p95, max). on_round(map, log) is called after every round (a checkpoint:
+    what a robot that faults later has already taught)."""
     cmap = copy.deepcopy(prior)
     cmap.meta = {**prior.meta, "fine_tuned": True}
     if cmap.corrections is None:
@@ -114,6 +116,8 @@ def fine_tune(
                 rounds.append(_correct(cmap, sim, order, np.array(starts), np.array(actions), np.array(aims),
                                        _stack(seen), config))  # fmt: skip
                 _keep_timing_near(cmap, prior, config)
+                if on_round is not None:
+                    on_round(copy.deepcopy(cmap), {"rounds": list(rounds)})
     finally:
         sim.close()
         if total_wipes is not None:
