@@ -4,7 +4,9 @@ A subscriber's frames are taken at its fps on the robot's clock; `getImageRemote
 taken, stamped with when it was taken (so up to 1/fps old). A frame taken while the arm was still moving
 does not show where the motion ended (here: it shows the scene of the frame before). One subscriber name
 may be subscribed at most six times (name_0 .. name_5) and subscriptions outlive the client that made them,
-as on a NAO. With `flaky` > 0 a share of the calls returns None, as a busy NAO's sometimes do (seeded).
+as on a NAO. Without --realtime the robot's clock runs on the wall clock and jumps over a motion's time
+(`naoqi_timing.Clock`), and over the time to the next frame when a subscriber asks again before it. With
+`flaky` > 0 a share of the calls returns None, as a busy NAO's sometimes do (seeded).
 """
 
 from __future__ import annotations
@@ -96,6 +98,10 @@ class ALVideoDevice:
             return self.robot.camera_image(), now
         self.motion.finish_running(now)
         slot = int(np.floor(now * sub.fps))
+        if slot <= sub.slot and not self.motion.clock.realtime:
+            # asked again before the next frame: the caller waits for it, and on this clock waiting is a jump
+            slot = sub.slot + 1
+            self.motion.clock.wait_until(slot / sub.fps)
         if slot > sub.slot:
             taken = slot / sub.fps
             if sub.image is None or taken >= self.motion.busy_until:

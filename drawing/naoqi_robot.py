@@ -37,7 +37,7 @@ PEN_LIFT_RAD = -0.12  # LShoulderPitch that lifts the hand (and pen) ~2 cm off t
 CONTROL_DT_S = 0.02  # a stroke's keyframes every 20 ms (ALMotion's cycle on a V5)
 MOVE_SPEED_RAD_S = 1.0  # pen-up transfers
 POSTURE_S = 2.0  # the drawing posture from wherever wakeUp left the arm
-BOTTOM_CAMERA, VGA, RGB, FPS = 1, 2, 11, 15
+BOTTOM_CAMERA, VGA, RGB, FPS = 1, 2, 11, 30
 SUBSCRIBER = "cpgdraw"
 MOVE_TOLERANCE_RAD = 0.035  # 2 deg: far beyond encoder counts and gear play, well under a limp arm's miss
 STROKE_TOLERANCE_RAD = 0.06  # a stroke's end: the servo still trails its last target a little
@@ -256,7 +256,7 @@ class NaoqiRobot:
         stamp = _stamp(first)
         deadline = time.monotonic() + FRAME_TIMEOUT_S
         while time.monotonic() < deadline:
-            time.sleep(0.5 / FPS)
+            time.sleep(0.25 / FPS)
             image = self._image()
             if _stamp(image) > stamp:
                 return image

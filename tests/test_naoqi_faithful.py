@@ -194,14 +194,10 @@ def test_a_killed_client_leaves_the_server_serving(tmp_path):
         nao_robot.close()
 
 
-@pytest.mark.slow
 def test_a_stiffness_drop_while_learning_keeps_what_was_learned(tmp_path):
-    cal = tmp_path / "cal"
-    with served_cli(tmp_path, "--no-truth", "--robot-seed", "2", "--fast") as url:
-        assert _cli("calibrate", "--robot", url, "--samples", "14", "--out", str(cal)).returncode == 0
-    (tmp_path / "url").unlink()
-    with served_cli(tmp_path, "--no-truth", "--robot-seed", "2", "--fast", "--fault-after", "110") as url:
-        r = _cli("learn", "--robot", url, "--calibration", str(cal / "calibration.json"), "--max-strokes", "20",
+    calibration = "assets/calibration.json"  # the nominal NAO's: this test is about the fault, not accuracy
+    with served_cli(tmp_path, "--no-truth", "--fast", "--fault-after", "110") as url:
+        r = _cli("learn", "--robot", url, "--calibration", calibration, "--max-strokes", "20",
                  "--quiet", "--out", str(tmp_path / "l"))  # fmt: skip
     assert r.returncode == 2 and "stiffness dropped" in r.stderr and "l-stopped" in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1  # one line, no traceback
