@@ -30,7 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--strokes", type=int, default=20)
     args = parser.parse_args()
-    session, url, _ = serve(SimRobot)
+    session, url, _ = serve(SimRobot, naoqi="fast")  # LibQi's own overhead, not NAOqi's timings
     nao, direct = NaoqiRobot(url), SimRobot()
     rng = np.random.default_rng(0)
     qs = direct.sim.sheet.joints_for(rng.uniform(20, 40, (args.strokes, 2)))
