@@ -30,7 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--strokes", type=int, default=20)
     args = parser.parse_args()
-    session, url, _ = serve(SimRobot, naoqi="fast")  # LibQi's own overhead, not NAOqi's timings
+    session, url, served = serve(SimRobot, naoqi="fast")  # LibQi's own overhead, not NAOqi's timings
     nao, direct = NaoqiRobot(url), SimRobot()
     rng = np.random.default_rng(0)
     qs = direct.sim.sheet.joints_for(rng.uniform(20, 40, (args.strokes, 2)))
@@ -43,7 +43,7 @@ def main() -> None:
             times[name].append(time.perf_counter() - t0)
     naoqi, simulated = 1000 * np.median(times["naoqi"]), 1000 * np.median(times["direct"])
     print(f"{args.strokes} strokes (move, pen down, one CPG action of 1 s, pen up), median per stroke:")
-    print(f"  over LibQi (NaoqiRobot -> serve-naoqi, 4 ALMotion calls):  {naoqi:7.1f} ms")
+    print(f"  over LibQi (4 ALMotion motions, each checked by 2 calls):  {naoqi:7.1f} ms")
     print(f"  direct SimRobot:                                           {simulated:7.1f} ms")
     print(
         f"  LibQi overhead: {naoqi - simulated:.1f} ms per stroke ({naoqi / simulated:.2f}x); "
@@ -52,6 +52,7 @@ def main() -> None:
     nao.close()
     direct.close()
     session.close()
+    served.close()
 
 
 if __name__ == "__main__":

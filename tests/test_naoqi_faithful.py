@@ -96,7 +96,7 @@ def test_setangles_runs_in_the_background_and_a_new_call_replaces_it(nao):
 
 def test_the_seventh_subscription_of_a_name_fails_and_frames_come_from_a_buffer(nao):
     url, client, robot = nao
-    video, motion = client.service("ALVideoDevice"), client.service("ALMotion")
+    video = client.service("ALVideoDevice")
     handles = [video.subscribeCamera("mine", 1, 1, 11, 5) for _ in range(6)]
     assert handles == [f"mine_{i}" for i in range(6)]
     with pytest.raises(RuntimeError, match="6 times"):
