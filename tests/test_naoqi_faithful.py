@@ -129,13 +129,15 @@ def test_the_client_sets_the_drawing_posture_draws_and_leaves_the_robot_as_found
     assert video.getSubscribers() == ["cpgdraw_0"]  # the stale one removed, its own subscribed
     assert nao_robot.camera_fovy_deg == pytest.approx(robot.camera_fovy_deg, abs=1e-3)  # read from the images
     robot.place_figure(None)
+    before = nao_robot.camera_image()
     nao_robot.move_to((0.35, -0.96))
     nao_robot.pen_down()
     nao_robot.stroke(CPGAction((-0.0284, 0.0343)))
     nao_robot.pen_up()
+    nao_robot.move_to((1.3, -0.05))
     assert len(robot._ink) >= 2  # the landing dot and the stroke
-    image = nao_robot.camera_image()
-    assert image.shape == (480, 640, 3)
+    after = nao_robot.camera_image()  # the buffered frame was taken mid-motion: rejected, a fresh one waited for
+    assert after.shape == (480, 640, 3) and np.abs(after.astype(int) - before).sum() > 0
     nao_robot.close()
     assert motion.getStiffnesses("LArm") == [0.0] * 6  # rest: limp on its knees
     assert life.getState() == "solitary" and video.getSubscribers() == []
@@ -207,3 +209,25 @@ def test_a_stiffness_drop_while_learning_keeps_what_was_learned(tmp_path):
     assert len(strokes) >= 7 and doc["cost"]["strokes"] == len(strokes) and "stiffness" in doc["stopped"]
     assert doc["fine_tune"]["rounds"] and (kept / "map.json").exists()  # the first round's map
     assert not (tmp_path / "l").exists()  # no finished run is claimed
+
+
+def test_latency_is_added_to_every_call_and_bad_servers_are_refused_in_one_line():
+    session, url, robot = serve(SimRobot, naoqi="fast", latency_ms=40)
+    try:
+        client = qi.Session()
+        client.connect(url)
+        motion = client.service("ALMotion")
+        t0 = time.perf_counter()
+        motion.getStiffnesses("LArm")
+        assert time.perf_counter() - t0 >= 0.04
+        client.close()
+        busy = int(url.rsplit(":", 1)[1])
+        with pytest.raises(CpgdrawError, match="cannot listen") as e:
+            serve(SimRobot, port=busy)
+        assert "\n" not in str(e.value)
+    finally:
+        session.close()
+        robot.close()
+    for bad in (("--port", "70000"), ("--port", "-1"), ("--flaky", "1.5"), ("--naoqi", "3.0")):
+        r = _cli("serve-naoqi", *bad, timeout=60)
+        assert r.returncode == 2 and "error:" in r.stderr and "Traceback" not in r.stderr, bad
