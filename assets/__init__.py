@@ -8,17 +8,8 @@ for bad input.
 from pathlib import Path
 
 from assets.errors import CpgdrawError
-from assets.io import (
-    atomic_write,
-    load_format,
-    partial_folder,
-    publish,
-    read_json,
-    staged_output,
-    write_json,
-)
-
-ASSETS_DIR = Path(__file__).resolve().parent
+from assets.io import atomic_write, load_format, read_json, write_json
+from assets.outputs import ASSETS_DIR, check_out, new_staging, partial_folder, publish, run_lock, staged_output
 
 
 def path(name: str) -> Path:
@@ -33,6 +24,9 @@ __all__ = [
     "ASSETS_DIR",
     "CpgdrawError",
     "atomic_write",
+    "check_out",
+    "new_staging",
+    "run_lock",
     "load_format",
     "partial_folder",
     "path",

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import tempfile
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -91,51 +89,3 @@ def load_format(path: str | Path, fmt: str, versions: tuple[int, ...], made_by: 
             + " or ".join(str(v) for v in versions)
         )
     return d
-
-
-def partial_folder(out: str | Path) -> Path:
-    """Where a command's output grows until it is complete: a hidden folder beside `out`."""
-    out = Path(out)
-    return out.parent / f".{out.name}.partial"
-
-
-@contextmanager
-def staged_output(out: str | Path, keep_partial: bool = False):
-    """Write a command's outputs into `partial_folder(out)` and move them into `out` only when the command
-    finishes: an interrupted or failed run leaves `out` as it was (the previous complete output, or none).
-    keep_partial: on failure keep the partial folder (a checkpoint to resume from), else remove it."""
-    out = Path(out)
-    if str(out) in ("", "."):
-        raise CpgdrawError("--out must name a folder, not the current one")
-    partial = partial_folder(out)
-    partial.mkdir(parents=True, exist_ok=True)
-    try:
-        yield partial
-    except BaseException:
-        if not keep_partial:
-            shutil.rmtree(partial, ignore_errors=True)
-        raise
-    out.mkdir(parents=True, exist_ok=True)
-    for item in sorted(partial.iterdir()):
-        target = out / item.name
-        if target.is_dir() and item.is_dir():
-            shutil.rmtree(target)
-        os.replace(item, target)
-    shutil.rmtree(partial, ignore_errors=True)
-
-
-def publish(out: str | Path, writers: dict) -> None:
-    """Write a set of files into folder `out` as one: each `writers[name](tmp_path)` writes into a hidden
-    staging folder beside `out`, in order; only when all are written are they moved in. An interrupted
-    run leaves `out` as it was, never a mix of new and old files."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging."))
-    try:
-        for name, write in writers.items():
-            write(staging / name)
-        out.mkdir(parents=True, exist_ok=True)
-        for name in writers:
-            os.replace(staging / name, out / name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)

@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from tqdm import tqdm
 
 from assets.errors import CpgdrawError
 from drawing.arcs import draw_arc, given_primitives, mean_squared_jerk, oriented, to_frame
@@ -48,6 +49,7 @@ class DrawConfig:
     # line pipeline's straight pieces and those under min_stroke_mm skipped (cpgdraw before arcs, the paper)
     curves: str = "arcs"
     chord_mm: float = 6.0
+    progress: bool = False  # a progress bar per stroke (the command line's)
 
 
 @dataclass
@@ -219,7 +221,8 @@ def draw_figure(
             arc_map = arc_map or ArcMap.load_default()
         chords = [] if as_arcs else [c for arc in seen.arcs for c in arc_as_chords(arc, config.chord_mm)]
         to_draw = [*seen.lines, *chords, *(seen.arcs if as_arcs else [])]
-        for i, a, b in order_strokes(to_draw, tour_start_mm(sheet_mm)):
+        tour = order_strokes(to_draw, tour_start_mm(sheet_mm))
+        for i, a, b in tqdm(tour, desc="draw", unit="line", disable=not config.progress):
             if isinstance(to_draw[i], Arc):
                 arc = oriented(to_draw[i], a)
                 stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing,
@@ -275,7 +278,7 @@ def draw_figure(
         camera=camera,
         perception=seen,
         metrics_vs_figure=None if figure_lines is None else drawing_metrics(ink, figure_lines),
-        frames=list(film.frames) if (record and film) else None,
+        frames=list(film.frames) if (record and film and film.video is None and film.frames) else None,
         robot=robot,
     )
     timing["total"] = time.perf_counter() - t_all

@@ -7,7 +7,10 @@ Frames come from recorded physics states during strokes and from kinematic poses
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
+import cv2
+import imageio.v2 as imageio
 import numpy as np
 
 from envs.render import SceneRenderer
@@ -29,16 +32,73 @@ class FilmConfig:
     fps: int = 30
     lift_mm: float = 12.0  # how far the pen is drawn up in the hand between lines (picture only)
     transfer_frames: int = 10
+    folder: str | None = None  # stream drawing.mp4 and drawing.gif into this folder: no frame kept in memory
+
+
+GIF_FRAMES = 240  # the GIF keeps at most this many frames (every k-th, k doubling as the film grows)
+
+
+class VideoFiles:
+    """drawing.mp4 written frame by frame (FFmpeg), drawing.gif from at most GIF_FRAMES half-size frames,
+    final.png: memory stays flat however long the drawing is."""
+
+    def __init__(self, folder: Path, fps: int):
+        self.folder, self.fps = Path(folder), fps
+        self._mp4 = imageio.get_writer(self.folder / "drawing.mp4", format="FFMPEG", fps=fps, macro_block_size=8)
+        self._gif: list[np.ndarray] = []
+        self._every, self._seen = 2, 0
+        self.last: np.ndarray | None = None
+
+    def append(self, frame: np.ndarray) -> None:
+        self._mp4.append_data(frame)
+        self.last = frame
+        if self._seen % self._every == 0:
+            h, w = frame.shape[:2]
+            self._gif.append(cv2.resize(frame, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
+            if len(self._gif) > GIF_FRAMES:
+                self._gif, self._every = self._gif[::2], self._every * 2
+        self._seen += 1
+
+    def abort(self) -> None:
+        self._mp4.close()
+        self._gif = []
+
+    def finish(self) -> list[str]:
+        """Close the files; their names."""
+        self._mp4.close()
+        if not self._gif:
+            (self.folder / "drawing.mp4").unlink(missing_ok=True)
+            return []
+        imageio.mimsave(self.folder / "drawing.gif", self._gif, format="GIF", duration=1000 * self._every / self.fps,
+                        loop=0)  # fmt: skip
+        imageio.imwrite(self.folder / "final.png", self.last, format="png")
+        self._gif = []
+        return ["drawing.gif", "drawing.mp4", "final.png"]
 
 
 class Film:
-    """Collects composed frames; owns a renderer whose paper texture gets the same ink as the board."""
+    """Composed frames, kept in `frames` or streamed to `config.folder`; owns a renderer whose paper texture
+    gets the same ink as the board."""
 
     def __init__(self, sim: StrokeSimulator, config: FilmConfig = FilmConfig()):
         self.config = config
         self.renderer = SceneRenderer(sim.model, sim.sheet, config.width, config.height)
         self.stride = max(1, int(round(1.0 / (config.fps * sim.model.opt.timestep))))
         self.frames: list[np.ndarray] = []
+        self.video = VideoFiles(Path(config.folder), config.fps) if config.folder else None
+        self.files: list[str] = []  # written into config.folder once finished
+
+    def _add(self, frame: np.ndarray) -> None:
+        if self.video is not None:
+            self.video.append(frame)
+        else:
+            self.frames.append(frame)
+
+    def finish(self) -> list[str]:
+        """Close a streamed film's files (once); their names in config.folder."""
+        if self.video is not None:
+            self.files, self.video = self.video.finish(), None
+        return self.files
 
     def _compose(self, pictures: list[np.ndarray]) -> np.ndarray:
         if len(pictures) == 1:
@@ -51,7 +111,7 @@ class Film:
 
     def pose(self, q_roll, lifted: bool) -> None:
         lift = self.config.lift_mm if lifted else 0.0
-        self.frames.append(self._compose([self.renderer.render_pose(q_roll, c, lift) for c in self.config.cameras]))
+        self._add(self._compose([self.renderer.render_pose(q_roll, c, lift) for c in self.config.cameras]))
 
     def transfer(self, q_from, q_to) -> None:
         """The lifted pen moving from q_from to q_to (joint-space interpolation)."""
@@ -61,7 +121,10 @@ class Film:
 
     def stroke(self, states: np.ndarray, tip_mm: np.ndarray, inked: np.ndarray) -> None:
         for pictures in self.renderer.film_stroke(states, tip_mm, inked, self.stride, self.config.cameras):
-            self.frames.append(self._compose(pictures))
+            self._add(self._compose(pictures))
 
     def close(self) -> None:
+        if self.video is not None:
+            self.video.abort()  # an unfinished film: its files go with the staging folder
+            self.video = None
         self.renderer.close()

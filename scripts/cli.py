@@ -281,6 +281,8 @@ def _draw(sub) -> None:
     p.add_argument("--out", type=out_path, default=Path("runs/draw"))
     p.add_argument("--robot", default=None, metavar="URL", help="draw on a NAO over NAOqi (tcp://HOST:PORT)")
     p.add_argument("--dry-run", action="store_true", help="with --robot: print the NAOqi calls, send none")
+    p.add_argument("--no-video", action="store_true", help="no drawing.mp4, drawing.gif, final.png")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     _variant(p)
     p.set_defaults(func=command("scripts.draw", "run_draw"))
 
@@ -307,6 +309,8 @@ def _write(sub) -> None:
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
     p.add_argument("--height", type=positive_int, default=360, help="video panel height")
     p.add_argument("--out", type=out_path, default=Path("runs/write"))
+    p.add_argument("--no-video", action="store_true", help="no drawing.mp4, drawing.gif, final.png")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.write", "run_write"))
 
 

@@ -17,10 +17,9 @@ import numpy as np
 import assets
 import envs
 from assets.errors import CpgdrawError
-from drawing import FilmConfig
 from drawing.robot import REST_RAD
 from perception.patterns import CURVED_FIGURES, figure_lines
-from scripts.draw import VIDEO_FPS, figure_drawing, figure_pattern, save_drawing
+from scripts.draw import figure_drawing, figure_pattern, filmed, save_drawing
 from scripts.runs import output_folder
 from transfer.acquisition import load_acquisition
 
@@ -29,14 +28,14 @@ def run_demo(args: argparse.Namespace) -> int:
     if args.directions:
         return run_directions(args)
     t0, rows = time.perf_counter(), []
-    film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     for letter in args.letters:
         if letter not in CURVED_FIGURES:
             figure_lines(letter)  # an unknown figure fails before any work
     with output_folder(args, "demo") as (out, work):
         for letter in args.letters:
-            drawing = figure_drawing(letter, film=film)
-            save_drawing(work / letter, drawing, figure_pattern(letter)[0], letter)
+            with filmed(work / letter, args) as (film, staging):  # the video streams to disk: memory stays flat
+                drawing = figure_drawing(letter, film=film)
+                save_drawing(work / letter, drawing, figure_pattern(letter)[0], letter, staging)
             rows.append((letter, drawing.metrics_vs_figure))
             print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {out / letter}")
     print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}")

@@ -8,7 +8,9 @@ interrupted run leaves the folder as it was.
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import cv2
@@ -54,13 +56,29 @@ def figure_drawing(
     return draw_figure(pattern, sheet_mm, figure_lines=true, record=film or False, controller=controller, **kwargs)
 
 
+@contextmanager
+def filmed(out: Path, args: argparse.Namespace, video: bool = True):
+    """(the film's config, streaming into a staging folder beside `out`, or None; that folder) for one
+    drawing that `save_drawing` publishes into `out`; the folder goes if the drawing fails."""
+    staging = assets.new_staging(Path(out))
+    try:
+        film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS, folder=str(staging)) if video else None
+        yield film, staging
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
 def run_draw(args: argparse.Namespace) -> int:
     given = [x for x in (args.pattern, args.figure, args.photo) if x is not None]
     if len(given) != 1:
         raise CpgdrawError("give one of PATTERN.png, --figure NAME or --photo PHOTO")
+    with assets.run_lock(args.out), filmed(args.out, args, not args.no_video) as (film, staging):
+        return draw_into(args, film, staging)
+
+
+def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) -> int:
     cmap = load_map(args.map, args.method, args.sheet_mm)
     calibration = Calibration.load(args.calibration) if args.calibration else default_calibration(args.sheet_mm)
-    film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
     options = dict(cmap=cmap, calibration=calibration, controller=args.controller, fit=args.fit)
     if args.arc_map is not None:
         options["arc_map"] = ArcMap.load(args.arc_map)
@@ -78,7 +96,7 @@ def run_draw(args: argparse.Namespace) -> int:
             raise CpgdrawError("--fit is for the nominal robot; a variant draws on its 60 x 60 mm sheet")
         options["robot"] = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
     sheet_mm = tuple(args.sheet_mm)
-    options["config"] = DrawConfig(curves=args.curves)
+    options["config"] = DrawConfig(curves=args.curves, progress=not args.quiet)
     if args.figure is not None:
         if args.figure not in CURVED_FIGURES:
             figure_lines(args.figure)  # an unknown name fails before any work
@@ -96,7 +114,7 @@ def run_draw(args: argparse.Namespace) -> int:
         drawing = draw_figure(pattern, sheet_mm, record=film, **options)
     for w in drawing.warnings:
         print(f"warning: {w}")
-    save_drawing(args.out, drawing, pattern, args.figure)
+    save_drawing(args.out, drawing, pattern, args.figure, staging)
     m = drawing.metrics_vs_figure or drawing.metrics
     print(
         f"drew {len(drawing.lines)} lines and {len(drawing.perception.arcs)} arcs in {len(drawing.strokes)} strokes: "
@@ -109,9 +127,12 @@ def run_draw(args: argparse.Namespace) -> int:
     return 0
 
 
-def save_drawing(out: Path, drawing: Drawing, pattern: np.ndarray, figure: str | None = None) -> None:
+def save_drawing(
+    out: Path, drawing: Drawing, pattern: np.ndarray, figure: str | None = None, staging: Path | None = None
+) -> None:
     """Publish result.json, the videos and pictures into `out` together (all new or none), then close
-    the drawing's robot. result.json is written last: its timing includes writing the videos."""
+    the drawing's robot. result.json is written last: its timing includes writing the videos. staging: the
+    folder a streamed film was written into (`filmed`)."""
     t0 = time.perf_counter()
 
     def result(path: Path) -> None:
@@ -120,7 +141,7 @@ def save_drawing(out: Path, drawing: Drawing, pattern: np.ndarray, figure: str |
         assets.write_json(path, result_document(drawing, figure))
 
     try:
-        assets.publish(out, {**drawing_files(drawing, pattern), "result.json": result})
+        assets.publish(out, {**drawing_files(drawing, pattern), "result.json": result}, staging=staging)
     finally:
         drawing.robot.close()
 
@@ -137,8 +158,12 @@ def _png(image: np.ndarray):
 
 
 def drawing_files(drawing: Drawing, pattern: np.ndarray) -> dict:
-    """Writers of camera.png, final.png, drawing.mp4, drawing.gif and compare.png (figure | ink | both)."""
+    """Writers of camera.png, final.png, drawing.mp4, drawing.gif and compare.png (figure | ink | both); a
+    streamed film's files are finished where they are."""
     frames = drawing.frames or []
+    film = getattr(drawing.robot, "film", None)
+    if film is not None:
+        film.finish()
     files = {"camera.png": _png(drawing.camera)}
     if frames:
         small = [

@@ -8,7 +8,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from assets import CpgdrawError, partial_folder, staged_output
+from assets import CpgdrawError, partial_folder, run_lock, staged_output
 
 
 def run_dir(command: str, seed: int) -> Path:
@@ -36,15 +36,14 @@ def output_folder(args: argparse.Namespace, command: str, seed: int = 0, resumab
     was. resumable: an interrupted run keeps its partial folder, and the next one continues from it; with
     fresh=False a finished run's files seed it (to continue a complete run)."""
     out = args.out if args.out is not None else run_dir(command, seed)
-    if str(out).strip() in ("", "."):
-        raise CpgdrawError("--out must name a folder, not the current one")
-    partial = partial_folder(out)
-    if resumable and not fresh and not partial.exists() and out.is_dir():
-        shutil.copytree(out, partial)
-    if resumable and fresh and partial.exists():
-        shutil.rmtree(partial)
-    with staged_output(out, keep_partial=resumable) as work:
-        yield Path(out), work
+    with run_lock(out):  # one run per folder; refuses /, home and assets/ before creating anything
+        partial = partial_folder(out)
+        if resumable and not fresh and not partial.exists() and out.is_dir():
+            shutil.copytree(out, partial)
+        if resumable and fresh and partial.exists():
+            shutil.rmtree(partial)
+        with staged_output(out, keep_partial=resumable) as work:
+            yield Path(out), work
 
 
 def refuse_overwrite(out: Path, marker: str, args: argparse.Namespace) -> None:

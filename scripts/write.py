@@ -9,29 +9,36 @@ from __future__ import annotations
 
 import argparse
 
-from drawing import FilmConfig, draw_figure
+import assets
+from drawing import DrawConfig, draw_figure
 from drawing.shipped import default_calibration
 from perception import primitive_segments
 from perception.patterns import render_primitives
 from perception.primitives import Arc
 from perception.text import TextLayout, text_primitives
-from scripts.draw import VIDEO_FPS, load_map, save_drawing
+from scripts.draw import filmed, load_map, save_drawing
 
 
 def run_write(args: argparse.Namespace) -> int:
     sheet_mm = tuple(args.sheet_mm)
     prims = text_primitives(args.text, sheet_mm, TextLayout(height_mm=args.height_mm), fit=args.fit)
     cmap = load_map(args.map, args.method, sheet_mm)
-    film = FilmConfig(width=args.width, height=args.height, fps=VIDEO_FPS)
+    with assets.run_lock(args.out), filmed(args.out, args, not args.no_video) as (film, staging):
+        return write_into(args, prims, cmap, film, staging)
+
+
+def write_into(args: argparse.Namespace, prims, cmap, film, staging) -> int:
+    sheet_mm = tuple(args.sheet_mm)
     pattern = render_primitives(prims, sheet_mm)
     truth = primitive_segments(prims)
     drawing = draw_figure(
-        pattern, sheet_mm, cmap=cmap, calibration=default_calibration(sheet_mm), figure_lines=truth, record=film
-    )
+        pattern, sheet_mm, cmap=cmap, calibration=default_calibration(sheet_mm), figure_lines=truth,
+        record=film or False, config=DrawConfig(progress=not args.quiet),
+    )  # fmt: skip
     n_arcs = sum(isinstance(p, Arc) for p in prims)
     for w in drawing.warnings:
         print(f"warning: {w}")
-    save_drawing(args.out, drawing, pattern, args.text)
+    save_drawing(args.out, drawing, pattern, args.text, staging)
     m = drawing.metrics_vs_figure
     print(
         f"wrote {args.text!r} in {len(prims) - n_arcs} lines and {n_arcs} arcs, {len(drawing.strokes)} strokes: "
