@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test lint bench clean
+.PHONY: setup demo test lint bench assets clean
 
 setup: $(STAMP)
 
@@ -28,6 +28,10 @@ test: setup
 
 bench: setup
 	$(BIN)/python scripts/bench_env.py
+
+assets: setup
+	@# the only way the shipped data changes: each file's recorded command, rerun (hours on 2 cores)
+	$(BIN)/python scripts/regenerate_assets.py
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

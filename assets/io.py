@@ -60,13 +60,27 @@ def write_json(path: str | Path, obj: Any) -> None:
     atomic_write(path, lambda tmp: tmp.write_text(text))
 
 
-def read_json(path: str | Path) -> Any:
-    """Parsed JSON; CpgdrawError when the file is missing or is not JSON."""
+MAX_JSON_BYTES = 200 * 2**20  # the largest artifact cpgdraw writes is a few MB; /dev/zero is not one
+
+
+def read_json(path: str | Path, max_bytes: int = MAX_JSON_BYTES) -> Any:
+    """Parsed JSON; CpgdrawError when the file is missing, larger than max_bytes (read no further: an
+    endless device is refused too), not JSON, or holds NaN or Infinity (cpgdraw writes those as null)."""
     path = Path(path)
     if not path.exists():
         raise CpgdrawError(f"{path} does not exist")
+    if path.is_dir():
+        raise CpgdrawError(f"{path} is a folder, not a JSON file")
+    with open(path, "rb") as f:
+        data = f.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise CpgdrawError(f"{path} is larger than {max_bytes / 2**20:g} MB: not a cpgdraw file")
+
+    def not_finite(word: str):
+        raise CpgdrawError(f"{path} holds {word}: every number must be finite")
+
     try:
-        return json.loads(path.read_text())
+        return json.loads(data.decode("utf-8"), parse_constant=not_finite)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise CpgdrawError(f"{path} is not valid JSON ({e})") from None
 

@@ -51,8 +51,14 @@ def _has_size(path: Path) -> bool:
     return "viewBox" in root.attrib or {"width", "height"} <= set(root.attrib)
 
 
+ASPECT_TOLERANCE = 0.02  # as perception.images.check_aspect
+MAX_PATH_SHEETS = 20.0  # a path longer than this many sheet perimeters lies far outside the viewBox
+
+
 def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> list[Primitive]:
-    """Lines and arcs (sheet mm) of every path and shape of an SVG file; CpgdrawError if it has none."""
+    """Lines and arcs (sheet mm) of every path and shape of an SVG file; CpgdrawError if it has none, if its
+    viewport has another aspect than the sheet (it is never stretched, as a PNG is not), or if a path lies
+    far outside it (its length is checked before it is sampled)."""
     try:
         import svgelements as se
     except ImportError as e:  # a declared dependency; only a broken install lacks it
@@ -71,7 +77,28 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> lis
     if not (width > 0 and height > 0):
         raise CpgdrawError(f"{path} has an empty viewport ({width:g} x {height:g})")
     w_mm, h_mm = (float(v) for v in sheet_mm)
+    if not (np.isfinite(width) and np.isfinite(height)):
+        raise CpgdrawError(f"{path} has a viewport of {width:g} x {height:g}: not finite")
+    if abs((width / height) / (w_mm / h_mm) - 1.0) > ASPECT_TOLERANCE:
+        raise CpgdrawError(
+            f"{path} is {width:g} x {height:g} (aspect {width / height:.3f}) but the sheet is {w_mm:g} x {h_mm:g} mm "
+            f"(aspect {w_mm / h_mm:.3f}); give --sheet-mm in the drawing's aspect, or change its viewBox"
+        )
     scale = np.array([w_mm / width, -h_mm / height])
+    try:
+        prims = _primitives(svg, scale, h_mm, 2 * (w_mm + h_mm) * MAX_PATH_SHEETS, config, path)
+    except CpgdrawError:
+        raise
+    except (OverflowError, ValueError, ZeroDivisionError) as e:
+        raise CpgdrawError(f"{path} has coordinates cpgdraw cannot use ({e})") from None
+    if not prims:
+        raise CpgdrawError(f"{path} has no paths or shapes to draw")
+    return prims
+
+
+def _primitives(svg, scale: np.ndarray, h_mm: float, max_mm: float, config: ArcConfig, path) -> list[Primitive]:
+    import svgelements as se
+
     prims: list[Primitive] = []
     for shape in svg.elements():
         if not isinstance(shape, se.Shape):
@@ -80,6 +107,9 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> lis
             pts = []
             for seg in segments:
                 length_mm = float(seg.length()) * float(np.abs(scale).max()) if seg.length() else 0.0
+                if not (np.isfinite(length_mm) and length_mm <= max_mm):
+                    raise CpgdrawError(f"{path}: a path is {length_mm:g} mm long on the sheet (at most "
+                                       f"{max_mm:g}): its coordinates lie far outside the viewBox")  # fmt: skip
                 n = max(2, int(np.ceil(length_mm / SAMPLE_MM)) + 1)
                 t = np.linspace(0.0, 1.0, n)
                 xy = np.array([[p.x, p.y] for p in (seg.point(v) for v in t)], dtype=float)
@@ -90,6 +120,4 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> lis
             if closed and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
                 mm = mm[:-1]
             prims += split_path(mm, closed, config)
-    if not prims:
-        raise CpgdrawError(f"{path} has no paths or shapes to draw")
     return prims

@@ -111,7 +111,13 @@ def _layout(text: str, sheet_mm, layout: TextLayout, fit: bool) -> tuple[str, fl
         raise CpgdrawError("the text is empty")
     w, h = (float(v) for v in sheet_mm)
     room_w, room_h = w - 2 * layout.margin_mm, h - 2 * layout.margin_mm
-    height = min(layout.height_mm, room_h)
+    if not layout.min_height_mm <= layout.height_mm <= room_h:  # never shrunk or drawn empty without a word
+        raise CpgdrawError(
+            f"a glyph height of {layout.height_mm:g} mm cannot be written on the {w:g} x {h:g} mm sheet: "
+            f"it must be in [{layout.min_height_mm:g}, {room_h:g}] mm (shorter strokes than 5 mm are not drawn; "
+            f"taller glyphs leave the {layout.margin_mm:g} mm margins)"
+        )
+    height = layout.height_mm
     need = text_width_mm(text, height, layout)
     if need > room_w:
         if not fit:

@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from assets.errors import CpgdrawError
@@ -29,6 +32,13 @@ def positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def number(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
     return value
 
 
@@ -104,7 +114,7 @@ def _acquire(sub) -> None:
     p = sub.add_parser("acquire", help="learn signed alphas for lines from start points with NSGA-II (paper sec. 3)")
     p.add_argument(
         "--start-mm",
-        type=float,
+        type=number,
         nargs=2,
         action="append",
         metavar=("X", "Y"),
@@ -112,8 +122,8 @@ def _acquire(sub) -> None:
         + " and ".join(f"{x:g} {y:g}" for x, y in DEFAULT_STARTS_MM)
         + ")",
     )
-    p.add_argument("--angles", type=float, nargs="+", default=list(PAPER_ANGLES_DEG), help="line angles, degrees")
-    p.add_argument("--lengths", type=float, nargs="+", default=list(LearnConfig().lengths_mm), help="line lengths, mm")
+    p.add_argument("--angles", type=number, nargs="+", default=list(PAPER_ANGLES_DEG), help="line angles, degrees")
+    p.add_argument("--lengths", type=number, nargs="+", default=list(LearnConfig().lengths_mm), help="line lengths, mm")
     p.add_argument("--seed", type=int, default=0, help="GA seed (same seed, same result)")
     p.add_argument(
         "--max-generations",
@@ -148,9 +158,9 @@ def _learn(sub) -> None:
     p.add_argument("--max-trials", type=positive_int, default=cfg.max_trials, help="refinement trials per line")
     p.add_argument("--angle-tol", type=positive_float, default=cfg.angle_tol_deg, help="refine until within, deg")
     p.add_argument("--length-tol", type=positive_float, default=cfg.length_tol_mm, help="refine until within, mm")
-    p.add_argument("--lengths", type=float, nargs="+", default=list(cfg.lengths_mm), help="line lengths learned, mm")
+    p.add_argument("--lengths", type=number, nargs="+", default=list(cfg.lengths_mm), help="line lengths learned, mm")
     p.add_argument(
-        "--angles", type=float, nargs="+", default=list(cfg.angles_deg), help="line directions learned, degrees"
+        "--angles", type=number, nargs="+", default=list(cfg.angles_deg), help="line directions learned, degrees"
     )
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument(
@@ -335,10 +345,10 @@ def _others(sub) -> None:
         help="instead, draw the 8 paper directions from the sheet centre with the shipped GA alphas",
     )
     p.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: the shipped one)")
-    p.add_argument("--length", type=float, default=25.0, help="which learned length to draw, mm")
+    p.add_argument("--length", type=number, default=25.0, help="which learned length to draw, mm")
     p.add_argument(
         "--start-mm",
-        type=float,
+        type=number,
         nargs=2,
         default=None,
         metavar=("X", "Y"),
@@ -379,7 +389,7 @@ def _study(sub) -> None:
         "--methods", nargs="+", default=["paper", "angle+length"], help=f"transfer methods ({', '.join(METHODS)})"
     )
     p.add_argument("--robots", type=int, default=0, help="NAO variants (seeds 0..M-1) beside the nominal robot")
-    p.add_argument("--lengths", type=float, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
+    p.add_argument("--lengths", type=number, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
     p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
     p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
@@ -424,10 +434,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminated(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM (kill, a scheduler, CI's timeout) stops a run as Ctrl-C does: cleanly
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.argv = argv
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminated)
     try:
         return int(args.func(args) or 0)
     except (CpgdrawError, OSError) as e:  # bad input or a missing file: one line, no traceback

@@ -10,7 +10,6 @@ wipes are asked through the robot. map.json and learning.json (the cost: strokes
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -53,7 +52,7 @@ def arm_model(calibration_path: Path, sheet_mm):
     from drawing.identify import identify_arm
     from envs.scene import make_sheet
 
-    data = json.loads(data_path.read_text())
+    data = assets.read_json(data_path)
     return identify_arm(np.array(data["positions_mm"]), np.array(data["joints_rad"]), make_sheet(sheet_mm))
 
 
