@@ -35,7 +35,7 @@ class FilmConfig:
     folder: str | None = None  # stream drawing.mp4 and drawing.gif into this folder: no frame kept in memory
 
 
-GIF_FRAMES = 240  # the GIF keeps at most this many frames (every k-th, k doubling as the film grows)
+GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
 
 
 class VideoFiles:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,6 +29,8 @@ class Episodes:
 
 def check_option_keys(options: dict[str, Any] | None, known: tuple[str, ...]) -> dict[str, Any]:
     """A copy of reset options with known keys only, one start given at most, keep_ink a bool."""
+    if options is not None and not isinstance(options, Mapping):
+        raise CpgdrawError(f"reset options must be a dict of {', '.join(known)}; got a {type(options).__name__}")
     options = dict(options or {})
     unknown = set(options) - set(known)
     if unknown:
@@ -123,9 +126,20 @@ def observation(tip_mm: np.ndarray, q_roll: np.ndarray, target: np.ndarray) -> n
     return np.column_stack([tip_mm, np.cos(a), np.sin(a), target[:, 1], q_roll])
 
 
+def real_array(values, what: str = "actions") -> np.ndarray:
+    """values as float64; a complex array is refused (numpy would drop its imaginary part in silence)."""
+    a = np.asarray(values)
+    if np.iscomplexobj(a):
+        raise CpgdrawError(f"{what} must be real numbers, got a complex array")
+    try:
+        return a.astype(np.float64)
+    except (TypeError, ValueError):
+        raise CpgdrawError(f"{what} must be numbers, got {values!r}") from None
+
+
 def check_alphas(actions, shape: tuple[int, ...], space: spaces.Box) -> tuple[np.ndarray, np.ndarray]:
     """Finite actions of the given shape, clipped into the Box; returns (clipped, clipped-or-not per row)."""
-    actions = np.asarray(actions, dtype=np.float64)
+    actions = real_array(actions)
     if actions.shape != shape or not np.all(np.isfinite(actions)):
         raise CpgdrawError(f"actions must be finite signed alphas of shape {shape}, got {actions!r}")
     alpha = np.clip(actions, space.low, space.high)

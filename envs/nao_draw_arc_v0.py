@@ -11,7 +11,7 @@ from gymnasium import spaces
 from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram, arc_targets
 from envs.arc_measure import MAX_SWEEP_DEG, RADIUS_RANGE_MM, arc_points, arc_residual, measure_arcs, validate_arc
-from envs.episode import check_option_keys, start_joints_for, validate_start_joints
+from envs.episode import check_option_keys, real_array, start_joints_for, validate_start_joints
 from envs.nao_draw_line_v0 import NaoDrawLineEnv
 from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM
 from envs.simulator import ALPHA_MAX
@@ -162,7 +162,7 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
 
     def step(self, action):
         self._begin_step()
-        act = np.asarray(action, dtype=np.float64).reshape(-1)
+        act = real_array(action).reshape(-1)
         if act.shape != (self.ACTION_DIM,) or not np.all(np.isfinite(act)):
             raise CpgdrawError(f"an arc action is {self.ACTION_DIM} finite alphas, got shape {act.shape}")
         clipped = np.clip(act, self.action_space.low, self.action_space.high)

@@ -19,6 +19,7 @@ from envs.episode import (
     make_spaces,
     observation,
     parse_options,
+    real_array,
     row_info,
 )
 from envs.robot_spec import RobotSpec
@@ -199,7 +200,7 @@ class NaoDrawLineEnv(gym.Env):
     def step(self, action):
         self._begin_step()
         shape = (self.ACTION_DIM,)
-        act, clipped = check_alphas(np.asarray(action, dtype=np.float64).reshape(-1), shape, self.action_space)
+        act, clipped = check_alphas(real_array(action).reshape(-1), shape, self.action_space)
         record = self.render_mode is not None
         batch = self.sim.run(self._state[None], self._q_start[None], act[None], self._target[None], record=record)
         info = self._finish(batch)

@@ -51,6 +51,8 @@ class NaoDrawLineVectorEnv(VectorEnv):
     ):
         if render_mode is not None:
             raise CpgdrawError("the vector env does not render; render single NaoDrawLine-v0 envs")
+        self._init_kwargs = dict(num_envs=num_envs, sheet_mm=sheet_mm, duration_s=duration_s, settle_s=settle_s,
+                                 pattern=pattern, lengths_mm=lengths_mm, nthread=nthread, robot=robot)  # fmt: skip
         check_durations(duration_s, settle_s)
         if int(num_envs) < 1:
             raise CpgdrawError(f"num_envs must be >= 1, got {num_envs}")
@@ -72,6 +74,12 @@ class NaoDrawLineVectorEnv(VectorEnv):
         self._begin_episodes(options)
         self._started = True
         return self._obs(), {"start_joint_rad": self._q_start.copy(), "target": self._targets.copy()}
+
+    def __getstate__(self):  # mujoco's Rollout (the thread pool) cannot be pickled: rebuilt from the arguments
+        return {"init_kwargs": self._init_kwargs}
+
+    def __setstate__(self, state):
+        self.__init__(**state["init_kwargs"])
 
     def _begin_episodes(self, options: dict[str, Any] | None) -> None:
         episodes = parse_options(options, self.num_envs, self.sim, self.np_random, self.lengths_mm)

@@ -41,15 +41,21 @@ def match_lines(true_mm: np.ndarray, found: list[Line], tol_mm: float = 3.0) -> 
     }
 
 
-def _segment_distances(points: np.ndarray, lines_mm: np.ndarray) -> np.ndarray:
-    """Distance (n,) of each point to the nearest of the segments (m, 2, 2)."""
+def _segment_distances(points: np.ndarray, lines_mm: np.ndarray, chunk_entries: int = 1_000_000) -> np.ndarray:
+    """Distance (n,) of each point to the nearest of the segments (m, 2, 2), exactly; in chunks of points
+    so that the (points, segments) temporaries stay under ~chunk_entries each (memory flat in n and m)."""
     if len(points) == 0 or len(lines_mm) == 0:
         return np.full(len(points), np.inf)
     a, b = lines_mm[:, 0][None], lines_mm[:, 1][None]  # (1, m, 2)
     d = b - a
-    t = np.clip(np.sum((points[:, None] - a) * d, axis=2) / np.maximum(np.sum(d * d, axis=2), 1e-12), 0, 1)
-    nearest = a + t[..., None] * d
-    return np.min(np.linalg.norm(points[:, None] - nearest, axis=2), axis=1)
+    dd = np.maximum(np.sum(d * d, axis=2), 1e-12)
+    step = max(1, chunk_entries // len(lines_mm))
+    out = np.empty(len(points))
+    for i in range(0, len(points), step):
+        p = points[i : i + step, None]
+        t = np.clip(np.sum((p - a) * d, axis=2) / dd, 0, 1)
+        out[i : i + step] = np.min(np.linalg.norm(p - (a + t[..., None] * d), axis=2), axis=1)
+    return out
 
 
 def sample_lines(lines_mm: np.ndarray, step_mm: float = 0.25) -> np.ndarray:

@@ -392,6 +392,8 @@ def _study(sub) -> None:
     p.add_argument("--lengths", type=number, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
     p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
+    p.add_argument("--wait-workers", type=positive_float, default=60.0, metavar="S",
+                   help="with --scheduler: fail when no worker has joined after S seconds")  # fmt: skip
     p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/study__0__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -37,11 +37,25 @@ def grid(args: argparse.Namespace) -> list[RunSpec]:
     return [RunSpec(s, m, r, args.samples, lengths) for r in robots for m in args.methods for s in range(args.seeds)]
 
 
+CONNECT_S = 10  # a scheduler that does not answer within this is refused
+
+
 def open_client(args: argparse.Namespace):
     from distributed import Client, LocalCluster
 
     if args.scheduler:
-        return Client(args.scheduler), None
+        try:
+            client = Client(args.scheduler, timeout=f"{CONNECT_S}s")
+        except (ValueError, OSError, TimeoutError) as e:  # a malformed address, no scheduler there
+            why = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise CpgdrawError(f"cannot reach the Dask scheduler {args.scheduler!r}: {why}") from None
+        try:
+            client.wait_for_workers(1, timeout=args.wait_workers)
+        except (TimeoutError, OSError):
+            client.close()
+            raise CpgdrawError(f"the Dask scheduler {args.scheduler} has no workers after {args.wait_workers:g} s: "
+                               f"start some (`dask worker {args.scheduler}`) or raise --wait-workers") from None
+        return client, None
     workers = args.workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
