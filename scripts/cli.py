@@ -71,9 +71,15 @@ def latency_ms(text: str) -> float:
 
 
 def out_path(text: str) -> Path:
+    """An output folder a run may write to, checked before any work (assets.outputs.check_out)."""
+    from assets.outputs import check_out
+
     if not text.strip() or text.strip() == ".":
         raise argparse.ArgumentTypeError("must name a folder (not empty, not the current folder)")
-    return Path(text)
+    try:
+        return check_out(Path(text))
+    except CpgdrawError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def sheet_size(text: str) -> float:
