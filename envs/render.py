@@ -164,15 +164,15 @@ class SceneRenderer:
         self.physics.pose(self._data, q_roll, pen_lift_mm)
         return self.render(self._data, camera)
 
-    def film_stroke(self, states, tip_mm, inked, stride: int, cameras: tuple[str, ...]) -> list[list[np.ndarray]]:
+    def film_stroke(self, states, tip_mm, inked, stride: int, cameras: tuple[str, ...]):
         """Paint a recorded stroke's ink step by step and render every `stride`-th step (and the last):
-        for each frame, one picture per camera. The ink is laid as the pen reaches it."""
-        frames, painted = [], 0
+        yields, frame by frame, one picture per camera (one frame in memory at a time). The ink is laid as
+        the pen reaches it."""
+        painted = 0
         for k in list(range(stride - 1, len(states), stride)) + [len(states) - 1]:
             self.paint_ink(tip_mm[painted : k + 1], inked[painted : k + 1])
             painted = k
-            frames.append([self.render_state(states[k], c) for c in cameras])
-        return frames
+            yield [self.render_state(states[k], c) for c in cameras]
 
     def close(self) -> None:
         self.renderer.close()

@@ -131,7 +131,8 @@ def signalled_run(root: Path, rng: np.random.Generator, k: int) -> dict:
     out = root / f"sig{k}"
     env = {**os.environ, "MUJOCO_GL": "egl"}
     argv = [sys.executable, "-m", "scripts.cli", "draw", "--figure", "A", "--quiet", "--out", str(out)]
-    p = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)  # fmt: skip
     after = float(rng.uniform(0.5, 8.0))
     sig = signal.SIGTERM if rng.random() < 0.5 else signal.SIGINT
     time.sleep(after)
@@ -141,6 +142,11 @@ def signalled_run(root: Path, rng: np.random.Generator, k: int) -> dict:
     complete = (out / "result.json").exists()
     ok = (code == 130 and not out.exists() and not left) or (code == 0 and complete and not left)
     return {"signal": sig.name, "after_s": round(after, 2), "code": code, "left": left, "ok": ok}
+
+
+def _default_sigint() -> None:
+    """In the child: SIGINT as a terminal sends it (a background job inherits it ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def main(argv=None) -> int:
