@@ -442,6 +442,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _flat_memory() -> None:
+    """After a large array is freed, glibc raises its mmap threshold, and the next frames' arrays (a film
+    renders ~60 a line) fragment the heap instead: resident memory then grows ~0.4 MB a line. A fixed
+    threshold (M_MMAP_THRESHOLD, glibc's default 128 kB) gives every large array back to the system."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").mallopt(-3, 128 * 1024)
+    except (OSError, AttributeError):  # not glibc: its allocator has its own policy
+        pass
+
+
 def _terminated(signum, frame):
     raise KeyboardInterrupt  # SIGTERM (kill, a scheduler, CI's timeout) stops a run as Ctrl-C does: cleanly
 
@@ -452,6 +464,7 @@ def main(argv: list[str] | None = None) -> int:
     args.argv = argv
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)
+    _flat_memory()
     try:
         return int(args.func(args) or 0)
     except (CpgdrawError, OSError) as e:  # bad input or a missing file: one line, no traceback

@@ -14,7 +14,9 @@ Peak memory is the largest resident set of any case (ru_maxrss of the children).
 from __future__ import annotations
 
 import argparse
+import functools
 import os
+import re
 import resource
 import shutil
 import signal
@@ -68,16 +70,21 @@ def hostile_files(root: Path) -> dict[str, str]:
     return {k: str(root / v) for k, v in names.items()}
 
 
-def options_of(command: str) -> dict[str, int]:
-    """The subcommand's options and how many values each takes (0: a flag)."""
-    from scripts.cli import build_parser
+@functools.cache
+def usage_of(command: str) -> str:
+    """The subcommand's usage text, as `cpgdraw COMMAND --help` prints it (scripts never import the CLI)."""
+    env = {**os.environ, "MUJOCO_GL": "egl", "COLUMNS": "1000"}
+    return subprocess.run([sys.executable, "-m", "scripts.cli", command, "--help"], capture_output=True, text=True,
+                          env=env).stdout.split("\n\n")[0]  # fmt: skip
 
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
+
+def options_of(command: str) -> dict[str, int]:
+    """The subcommand's options and how many values each takes (0: a flag), from its usage line."""
     out = {}
-    for a in sub._actions:
-        if a.option_strings and a.option_strings[0] not in ("-h", "--out"):
-            out[a.option_strings[0]] = a.nargs if isinstance(a.nargs, int) else (0 if a.nargs == 0 else 1)
+    value = r"(?: (?:[A-Z_]+|\{[^}]*\}|\[[A-Z_]+ \.\.\.\]))"
+    for name, values in re.findall(rf"\[(--[a-z0-9-]+)({value}*)\]", usage_of(command)):
+        if name not in ("--out", "--help"):
+            out[name] = len(re.findall(r" (?:[A-Z_]+|\{[^}]*\})(?= |$)", values))
     return out
 
 
@@ -196,11 +203,7 @@ def main(argv=None) -> int:
 
 
 def _all_options(command: str) -> set[str]:
-    from scripts.cli import build_parser
-
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
-    return {s for a in sub._actions for s in a.option_strings}
+    return set(re.findall(r"--[a-z0-9-]+", usage_of(command)))
 
 
 if __name__ == "__main__":
