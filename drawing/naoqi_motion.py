@@ -35,6 +35,7 @@ from drawing.naoqi_timing import (
 from drawing.robot import JointTrajectory
 from envs.episode import MAX_DURATION_S
 from envs.kinematics import DRAWING_POSTURE
+from envs.simulator import StrokeConfig
 
 ROLL = ("LShoulderRoll", "LElbowRoll")
 JOINTS = ("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "LHand")
@@ -46,6 +47,7 @@ POSTURE_TOLERANCE_RAD = 0.05
 LIMP_BELOW = 0.05  # stiffness under which a joint does not follow its command
 MAX_SPEED_RAD_S = 7.19  # NAO V5 roll joints (URDF velocity limit)
 HAND_S = 0.5  # opening or closing the hand
+LINE_STROKE_S = StrokeConfig().duration_s  # the simulator's line stroke: the unit tests' robot runs it whole
 LIFE_STATES = ("solitary", "interactive", "disabled", "safeguard")
 LIFE_SWAY_RAD = 0.03  # how far Autonomous Life's idle motion moves an arm joint between two calls
 
@@ -286,7 +288,7 @@ class ALMotion:
         if self.faithful:  # the motion, then 40 ms for the servos to settle, in the simulator's 20 ms steps
             duration = float(np.ceil((times[-1] + 0.04) / 0.02 - 1e-9) * 0.02)
         else:  # a line's stroke is simulated for 1 s, a longer motion (an arc's) for its own length
-            duration = max(self.robot.sim.config.duration_s, float(np.ceil(times[-1] / 0.02 - 1e-9) * 0.02))
+            duration = max(LINE_STROKE_S, float(np.ceil(times[-1] / 0.02 - 1e-9) * 0.02))
         if duration > MAX_DURATION_S + 1e-9:
             raise RuntimeError(f"a motion with the pen down may last up to {MAX_DURATION_S:g} s, got {end_s:g} s")
         self.robot.stroke(JointTrajectory(times, q, duration, 1, hold=False))

@@ -49,25 +49,21 @@ def positive_float(text: str) -> float:
     return value
 
 
-def tcp_port(text: str) -> int:
-    value = int(text)
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"must be in [0, 65535] (0: a free one), got {value}")
-    return value
+def in_range(kind, low, high, *, closed: bool = True, note: str = ""):
+    """An argparse type: a `kind` (int or float) in [low, high] ([low, high) unless closed)."""
+
+    def parse(text: str):
+        value = kind(text)
+        if not (low <= value <= high if closed else low <= value < high):
+            raise argparse.ArgumentTypeError(f"must be in [{low:g}, {high:g}{']' if closed else ')'}{note}, got {text}")
+        return value
+
+    return parse
 
 
-def share(text: str) -> float:
-    value = float(text)
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
-    return value
-
-
-def latency_ms(text: str) -> float:
-    value = float(text)
-    if not 0.0 <= value <= 10_000.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 10000] ms, got {text}")
-    return value
+tcp_port = in_range(int, 0, 65535, note=" (0: a free one)")
+share = in_range(float, 0.0, 1.0, closed=False)
+latency_ms = in_range(float, 0.0, 10_000.0, note=" ms")
 
 
 def out_path(text: str) -> Path:
