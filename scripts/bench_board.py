@@ -23,8 +23,9 @@ import numpy as np
 from assets.geometry import fit_circle
 from drawing import CPGAction, CPGArcAction, SimRobot, calibrate
 from drawing.identify import identify_arm
-from drawing.robot_learning import BoardExecutor, CountingRobot, seen_circle
+from drawing.robot_learning import BoardExecutor, CountingRobot
 from drawing.shipped import default_map
+from drawing.stroke_measures import seen_circle
 from envs.arc_measure import arc_points
 from envs.measure import measure_lines
 from envs.robot_spec import RobotSpec

@@ -15,9 +15,9 @@ from drawing.robot_learning import (
     CountingRobot,
     PlacementConfig,
     RobotCost,
-    chord_deviations,
 )
 from drawing.shipped import default_calibration, default_map
+from drawing.stroke_measures import chord_deviations
 from envs import RobotSpec
 from envs.render import distort
 from envs.simulator import StrokeSimulator
