@@ -85,4 +85,6 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing,
                    jerk_m2_s6=ink["jerk_m2_s6"])  # fmt: skip
         if np.isfinite(ink["jerk_m2_s6"]):  # the simulator's time-ordered trace
             out["sweep_deg"] = swept_deg(trace, centre)
+            out["start_error_mm"] = float(np.linalg.norm(trace[0] - arc.start_mm))
+            out["end_error_mm"] = float(np.linalg.norm(trace[-1] - arc.end_mm))
     return out

@@ -25,7 +25,7 @@ from envs.measure import wrap_deg
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from perception import Arc, ArcConfig, Line, Perception, check_lines, perceive, perceive_pattern, primitive_segments
 from perception.calibration import Calibration
-from perception.evaluate import drawing_metrics
+from perception.evaluate import drawing_metrics, worst_places
 from perception.images import check_aspect
 from perception.primitives import arc_as_chords
 from perception.stroke_meter import StrokeMeter
@@ -264,25 +264,54 @@ def draw_figure(
         raise
     ink = np.concatenate([np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]) if strokes else np.zeros((0, 2))
     detected = primitive_segments([*seen.lines, *seen.arcs])
+    traces = [np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]
     film = getattr(robot, "film", None)
     drawing = Drawing(
         sheet_mm=sheet_mm,
         lines=seen.lines,
         strokes=strokes,
         ink_mm=ink,
-        metrics=drawing_metrics(ink, detected),
+        metrics=figure_metrics(ink, traces, detected, strokes),
         warnings=warnings,
         timing_s=timing,
         controller=controller,
         method=cmap.method,
         camera=camera,
         perception=seen,
-        metrics_vs_figure=None if figure_lines is None else drawing_metrics(ink, figure_lines),
+        metrics_vs_figure=None if figure_lines is None else figure_metrics(ink, traces, figure_lines, strokes),
         frames=list(film.frames) if (record and film and film.video is None and film.frames) else None,
         robot=robot,
     )
     timing["total"] = time.perf_counter() - t_all
     return drawing
+
+
+LANDS_OFF_MM = 1.0  # a stroke whose start or end lands farther off is named in the summary
+
+
+def figure_metrics(ink: np.ndarray, traces: list, segments: np.ndarray, strokes: list[dict]) -> dict:
+    """Coverage, precision and chamfer (perception.evaluate.drawing_metrics), the worst places (p95 and max of
+    both directions, each stroke's ink resampled along it), and the strokes' start and end errors (mean, max,
+    and how many land more than LANDS_OFF_MM off)."""
+    ends = np.array([[s.get("start_error_mm", np.nan), s.get("end_error_mm", np.nan)] for s in strokes], float)
+    ends = ends.reshape(-1, 2)
+    out = {**drawing_metrics(ink, segments), **worst_places([t for t in traces if len(t)], segments)}
+    for k, name in enumerate(("start", "end")):
+        e = ends[np.isfinite(ends[:, k]), k]
+        out[f"{name}_error_mm"] = {"mean": float(e.mean()) if len(e) else float("nan"),
+                                   "max": float(e.max()) if len(e) else float("nan")}  # fmt: skip
+    out["strokes_off"] = int(np.sum(np.nan_to_num(ends, nan=0.0).max(axis=1) > LANDS_OFF_MM)) if len(ends) else 0
+    return out
+
+
+def stroke_end_errors(trace_mm, start_mm, end_mm, ordered: bool) -> dict:
+    """Where a stroke's ink starts and ends against where it was meant to (mm); only for a time-ordered trace
+    (the simulator's): a camera's ink is pixels, without an order."""
+    t = np.reshape(trace_mm, (-1, 2))
+    if not ordered or len(t) < 2:
+        return {"start_error_mm": None, "end_error_mm": None}
+    start_off, end_off = np.linalg.norm(t[0] - start_mm), np.linalg.norm(t[-1] - end_mm)
+    return {"start_error_mm": float(start_off), "end_error_mm": float(end_off)}
 
 
 def _pieces(a, b, controller: str, cmap: CoordinationMap, sheet_mm, config: DrawConfig) -> list:
@@ -337,6 +366,7 @@ def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_shee
         "commands": log.commands,
         "plan_s": plan_s,
         "jerk_m2_s6": seen["jerk_m2_s6"],
+        **stroke_end_errors(seen["trace_mm"], a, b, ordered=bool(np.isfinite(seen["jerk_m2_s6"]))),
     }
 
 

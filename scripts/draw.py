@@ -119,12 +119,20 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
     print(
         f"drew {len(drawing.lines)} lines and {len(drawing.perception.arcs)} arcs in {len(drawing.strokes)} strokes: "
         f"coverage {100 * m['coverage']:.1f}%, precision "
-        f"{100 * m['precision']:.1f}% (within 2 mm), chamfer {m['chamfer_mm']:.2f} mm; "
+        f"{100 * m['precision']:.1f}% (within 2 mm), chamfer {m['chamfer_mm']:.2f} mm, {worst_line(m)}; "
         f"{drawing.timing_s['total']:.1f} s"
     )
     written = sorted(p.name for p in args.out.iterdir() if p.is_file())
     print(f"wrote {', '.join(written)} in {args.out}")
     return 0
+
+
+def worst_line(m: dict) -> str:
+    """The summary's worst places: p95 and max distance, and the strokes that landed over 1 mm off."""
+    text = f"p95 {m['p95_mm']:.2f} mm, max {m['max_mm']:.2f} mm"
+    if m.get("strokes_off"):
+        text += f"; {m['strokes_off']} stroke(s) start or end over 1 mm off (see result.json)"
+    return text
 
 
 def save_drawing(

@@ -16,7 +16,7 @@ from perception import primitive_segments
 from perception.patterns import render_primitives
 from perception.primitives import Arc
 from perception.text import TextLayout, text_primitives
-from scripts.draw import filmed, load_map, save_drawing
+from scripts.draw import filmed, load_map, save_drawing, worst_line
 
 
 def run_write(args: argparse.Namespace) -> int:
@@ -44,6 +44,6 @@ def write_into(args: argparse.Namespace, prims, cmap, film, staging) -> int:
         f"wrote {args.text!r} in {len(prims) - n_arcs} lines and {n_arcs} arcs, {len(drawing.strokes)} strokes: "
         f"coverage "
         f"{100 * m['coverage']:.1f}%, precision {100 * m['precision']:.1f}% (within 2 mm), chamfer "
-        f"{m['chamfer_mm']:.2f} mm; {drawing.timing_s['total']:.1f} s -> {args.out}"
+        f"{m['chamfer_mm']:.2f} mm, {worst_line(m)}; {drawing.timing_s['total']:.1f} s -> {args.out}"
     )
     return 0

@@ -143,3 +143,18 @@ def test_the_library_never_imports_the_app_and_no_subcommand_imports_the_cli():
         assert not {m for m in _imports(path) if m.split(".")[0] in ("mujoco", "envs")}, path
     for path in (ROOT / "perception").glob("*.py"):
         assert not {m for m in _imports(path) if m.split(".")[0] in ("cpg", "transfer", "drawing")}, path
+
+
+def test_figure_metrics_report_the_worst_places_and_the_strokes_that_land_off():
+    from drawing.figure import figure_metrics, stroke_end_errors
+
+    line = np.array([[[0.0, 0.0], [10.0, 0.0]]])
+    trace = np.column_stack([np.linspace(0.0, 10.0, 41), np.full(41, 0.5)])  # 0.5 mm beside the line
+    ends = stroke_end_errors(trace, np.array([0.0, 0.0]), np.array([10.0, 0.0]), ordered=True)
+    assert ends == {"start_error_mm": 0.5, "end_error_mm": 0.5}
+    assert stroke_end_errors(trace, line[0, 0], line[0, 1], ordered=False)["start_error_mm"] is None  # camera ink
+    off = {"start_error_mm": 0.2, "end_error_mm": 1.4}
+    m = figure_metrics(trace, [trace], line, [ends, off, {"start_error_mm": None, "end_error_mm": None}])
+    assert m["p95_mm"] == pytest.approx(0.5, abs=1e-6) and m["max_mm"] == pytest.approx(0.5, abs=1e-6)
+    assert m["strokes_off"] == 1 and m["end_error_mm"]["max"] == pytest.approx(1.4)
+    assert m["start_error_mm"]["mean"] == pytest.approx(0.35)
