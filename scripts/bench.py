@@ -135,14 +135,16 @@ def print_table(r: dict, letters) -> None:
     print(f"drawing one letter (CPG)    {cpg_s:>12.2f} s (small video)")
     print(f"peak memory                 {r['peak_memory_mb']:>12.0f} MB; whole bench {r['duration_s']:.0f} s")
     print(
-        f"\n{'letter':7}{'ctrl':7}{'coverage':>9}{'precision':>10}{'chamfer':>9}{'max bow':>9}{'jerk (m/s^3)^2':>16}"
+        f"\n{'letter':7}{'ctrl':7}{'coverage':>9}{'precision':>10}{'chamfer':>9}{'p95':>8}{'max':>8}{'max bow':>9}"
+        f"{'jerk (m/s^3)^2':>16}"
         f"{'commands/line':>14}{'plan ms/line':>13}"
     )
     for key, row in r["drawing"].items():
         controller, letter = key.split(":")
         print(
             f"{letter:7}{controller:7}{100 * row['coverage']:8.1f}%{100 * row['precision']:9.1f}%"
-            f"{row['chamfer_mm']:7.2f}mm{row['straightness_mm']:7.2f}mm{row['jerk_m2_s6']:16.3g}"
+            f"{row['chamfer_mm']:7.2f}mm{row['p95_mm']:6.2f}mm{row['max_mm']:6.2f}mm{row['straightness_mm']:7.2f}mm"
+            f"{row['jerk_m2_s6']:16.3g}"
             f"{row['commands_per_line']:14.1f}"
             f"{row['plan_ms_per_line']:13.3f}"
         )
