@@ -26,7 +26,7 @@ from cpg.rhythm import RGConfig, rg_response
 
 @dataclass(frozen=True)
 class CPGConfig:
-    """PF, MN and output constants (DESIGN.md; the authors' MLMP-CPG values).
+    """PF, MN and output constants (docs/design.md; the authors' MLMP-CPG values).
 
     theta: PF centre (psi_0 = 0, alpha_0 = 1, w_RG->PF = 1 in eq 6).
     xi, beta, w_pf_mn: MN slope, threshold and PF->MN weight (eq 7); sensory weight w = 0.

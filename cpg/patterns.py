@@ -1,7 +1,7 @@
 """Rhythm-generator cell presets of the MLMP-CPG (Rowat & Selverston 1997; paper section 2).
 
 The four patterns differ only in the cell's conductances, its injected-current factor and its membrane
-time constant. Values are the authors' published MLMP-CPG parameters (see DESIGN.md).
+time constant. Values are the authors' published MLMP-CPG parameters (see docs/design.md).
 """
 
 from __future__ import annotations

@@ -73,7 +73,7 @@ class Drawing:
     robot: object = field(default=None, repr=False)  # the robot that drew it (one made here is left open)
 
     def to_dict(self) -> dict:
-        """The result.json document (DESIGN.md)."""
+        """The result.json document (docs/design.md, "File formats")."""
         d = {
             "sheet_mm": list(self.sheet_mm),
             "lines_detected": [ln.to_dict() for ln in self.lines],

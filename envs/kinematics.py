@@ -1,6 +1,6 @@
 """NAO left-arm kinematics in the torso frame (metres, radians), pure numpy.
 
-Numbers from the NAO H25 V5 description (DESIGN.md). In the drawing posture (LShoulderPitch 0,
+Numbers from the NAO H25 V5 description (docs/design.md). In the drawing posture (LShoulderPitch 0,
 LElbowYaw 0, LWristYaw -90 deg) both roll axes are vertical and the l_gripper point moves in the plane
 z = 0.100 as a planar two-link arm whose links carry fixed angular offsets:
 link 1 = shoulder -> elbow (0.105, 0.015), link 2 = elbow -> l_gripper (0.05595 + 0.05775, -0.01231)

@@ -35,7 +35,7 @@ SHELL_HIDDEN_CAMERAS = ("top",)  # cameras looking down on the sheet: the arm wo
 class SceneRenderer:
     """Renders named cameras of a scene model; owns the paper texture (sheet, pattern, ink).
 
-    Pixel (u, v) of the texture's sheet area follows the DESIGN.md rule: a w x h pattern covers the
+    Pixel (u, v) of the texture's sheet area follows the rule of docs/design.md: a w x h pattern covers the
     sheet exactly, pixel (u, v) is sheet point (u W / w, (1 - v / h) H).
     """
 
