@@ -38,9 +38,10 @@ def run_demo(args: argparse.Namespace) -> int:
                 save_drawing(work / letter, drawing, figure_pattern(letter)[0], letter, staging)
             rows.append((letter, drawing.metrics_vs_figure))
             print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {out / letter}")
-    print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}")
+    print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}{'p95':>10}{'max':>10}")
     for letter, m in rows:
-        print(f"{letter:8}{100 * m['coverage']:9.1f}%{100 * m['precision']:10.1f}%{m['chamfer_mm']:8.2f} mm")
+        print(f"{letter:8}{100 * m['coverage']:9.1f}%{100 * m['precision']:10.1f}%{m['chamfer_mm']:8.2f} mm"
+              f"{m['p95_mm']:7.2f} mm{m['max_mm']:7.2f} mm")  # fmt: skip
     print(
         f"demo done in {time.perf_counter() - t0:.0f} s: videos {args.out}/<letter>/drawing.mp4, "
         f"reports {args.out}/<letter>/result.json, pictures {args.out}/<letter>/compare.png"
