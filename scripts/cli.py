@@ -191,7 +191,7 @@ def _learn(sub) -> None:
         type=int,
         default=0,
         help="on a robot: also fine-tune the shipped arc map with this many arcs (writes arc_map.json; "
-        "measured not to help on variants, see the README)",
+        "measured not to help on variants, see docs/robot-learning.md)",
     )
     p.set_defaults(func=command("scripts.learn", "run_learn"))
 
