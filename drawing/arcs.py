@@ -70,7 +70,9 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing,
     robot.pen_up()
     move_to_start(robot, np.clip(q_start, ROLL_LOW, ROLL_HIGH), program)
     robot.pen_down()
+    q_down = np.asarray(robot.joint_angles(), float)
     log = robot.stroke(program)
+    q_end = np.asarray(robot.joint_angles(), float)
     timing["simulate"] += time.perf_counter() - t0
     timing["plan"] += plan_s
     ink = stroke_ink(start)
@@ -78,7 +80,8 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing,
     target = arc.points(400)
     out = {"kind": "arc", "arc": arc.to_dict(), "alphas": list(program.alphas), "start_joint_rad": q_start.tolist(),
            "trace_mm": trace.tolist(), "commands": log.commands, "plan_s": plan_s,
-           "joint_limit_hit": bool(ink["joint_limit_hit"])}  # fmt: skip
+           "joint_limit_hit": bool(ink["joint_limit_hit"]),
+           "start_encoder_rad": q_down.tolist(), "end_encoder_rad": q_end.tolist()}  # fmt: skip
     if len(trace) >= 3:
         centre, radius = fit_circle(trace)  # a camera's ink is unordered pixels: no sweep from it
         out.update(centre_mm=centre.tolist(), radius_mm=radius, chamfer_mm=chamfer_mm(trace, target),
@@ -86,5 +89,6 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing,
         if np.isfinite(ink["jerk_m2_s6"]):  # the simulator's time-ordered trace
             out["sweep_deg"] = swept_deg(trace, centre)
             out["start_error_mm"] = float(np.linalg.norm(trace[0] - arc.start_mm))
+            out["ink_start_mm"], out["ink_end_mm"] = trace[0].tolist(), trace[-1].tolist()
             out["end_error_mm"] = float(np.linalg.norm(trace[-1] - arc.end_mm))
     return out

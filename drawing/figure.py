@@ -16,11 +16,12 @@ from tqdm import tqdm
 from assets.errors import CpgdrawError
 from drawing.arcs import draw_arc, given_primitives, mean_squared_jerk, oriented, to_frame
 from drawing.film import FilmConfig
-from drawing.ik_baseline import ik_line
-from drawing.robot import REST_RAD, CPGAction, Robot, look, move_to_start
+from drawing.planner import LinePlanner, PlannedLine, draw_planned
+from drawing.robot import REST_RAD, Robot, look
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
-from envs.kinematics import HOME_ROLL_RAD, ROLL_HIGH, ROLL_LOW
+from drawing.starts import InkCorrectedCalibration
+from envs.kinematics import HOME_ROLL_RAD
 from envs.measure import wrap_deg
 from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from perception import Arc, ArcConfig, Line, Perception, check_lines, perceive, perceive_pattern, primitive_segments
@@ -31,9 +32,11 @@ from perception.primitives import arc_as_chords
 from perception.stroke_meter import StrokeMeter
 from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
+from transfer.rehearse import Rehearsal
 
 CONTROLLERS = ("cpg", "ik")
 CURVES = ("arcs", "lines", "none")
+REHEARSE = ("auto", "on", "off")
 
 
 @dataclass(frozen=True)
@@ -41,15 +44,23 @@ class DrawConfig:
     min_stroke_mm: float = 5.0  # shorter lines are skipped: the CPG stroke cannot draw them reliably
     max_stroke_mm: float = 45.0  # longer lines are drawn with a warning: one stroke bows by millimetres
     max_end_error_mm: float = 2.0  # a stroke whose end lands farther from the line's end is reported
-    # a v1 map's line that one action cannot draw straight (a joint would have to move out and back) is
-    # drawn as this many equal strokes, each straight in one action; 1: drawn in one, bent
-    pieces_if_not_straight: int = 2
+    # a line that one action cannot draw straight (a joint would have to move out and back) is drawn as up
+    # to this many equal strokes, each straight in one action (`drawing.planner`); 1: drawn in one, bent
+    pieces_if_not_straight: int = 4
     # "arcs": each perceived arc is one NaoDrawArc-v0 stroke; "lines": arcs drawn as polylines of straight
     # CPG strokes of about chord_mm each (the comparison); "none": no arcs perceived, curves cut into the
     # line pipeline's straight pieces and those under min_stroke_mm skipped (cpgdraw before arcs, the paper)
     curves: str = "arcs"
     chord_mm: float = 6.0
     progress: bool = False  # a progress bar per stroke (the command line's)
+    # "auto": each line's action refined in the nominal simulator before it is drawn (transfer.rehearse)
+    # when the map was learned in simulation, not when it was learned on the robot; "on", "off"
+    rehearse: str = "auto"
+    # with rehearsal: a line the model draws farther off than this in one action is drawn in halves if
+    # they draw it better
+    split_above_mm: float = 0.15
+    # each stroke's ink and encoders correct the calibration for the next starts (drawing.starts)
+    correct_starts: bool = True
 
 
 @dataclass
@@ -204,6 +215,7 @@ def draw_figure(
     robot = robot or SimRobot(sheet_mm, film=record or None)
     if tuple(np.round(robot.sheet_mm, 6)) != tuple(np.round(sheet_mm, 6)):
         raise CpgdrawError(f"the robot's sheet is {robot.sheet_mm} mm, the figure's {sheet_mm} mm")
+    planner = None
     try:
         t0 = time.perf_counter()
         if primitives is not None:
@@ -213,8 +225,11 @@ def draw_figure(
         check_lines(seen, sheet_mm)
         meter = _camera_meter(robot, camera, image is None and not photo and primitives is None)
         timing["perceive"] = time.perf_counter() - t0
-        nominal = make_sheet(sheet_mm)  # the nominal kinematic model: the IK baseline's
-        model = ik_model or nominal
+        corrected = InkCorrectedCalibration(calibration) if config.correct_starts else None
+        planner = LinePlanner(
+            controller, cmap, corrected or calibration, sheet_mm, config, model=ik_model or make_sheet(sheet_mm),
+            ik_model=ik_model, rehearsal=_rehearsal(controller, cmap, config),
+        )  # fmt: skip
         strokes, timing["plan"], timing["simulate"] = [], 0.0, 0.0
         as_arcs = controller == "cpg" and config.curves == "arcs"
         if as_arcs and seen.arcs:
@@ -225,9 +240,10 @@ def draw_figure(
         for i, a, b in tqdm(tour, desc="draw", unit="line", disable=not config.progress):
             if isinstance(to_draw[i], Arc):
                 arc = oriented(to_draw[i], a)
-                stroke = draw_arc(robot, arc_map, calibration, sheet_mm, cal_sheet, arc, timing,
+                stroke = draw_arc(robot, arc_map, corrected or calibration, sheet_mm, cal_sheet, arc, timing,
                                   lambda start: _stroke_ink(robot, meter, start))  # fmt: skip
                 strokes.append({"line": i, **stroke})
+                _learn_starts(corrected, stroke, sheet_mm, cal_sheet)
                 continue
             length = float(np.linalg.norm(b - a))
             if length < config.min_stroke_mm:
@@ -241,16 +257,13 @@ def draw_figure(
                     f"line {i} ({length:.1f} mm) is longer than the longest stroke drawn well "
                     f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end"
                 )
-            plan = (controller, cmap, calibration, model, ik_model, sheet_mm, cal_sheet, meter)
-            pieces = _pieces(a, b, controller, cmap, sheet_mm, config)
-            if len(pieces) > 1:
-                warnings.append(
-                    f"line {i} ({length:.1f} mm) needs a joint to move out and back, which one CPG action cannot "
-                    f"do straight: drawn as {len(pieces)} strokes"
-                )
-            for p, q in pieces:
-                stroke = _draw_line(robot, *plan, p, q, timing)
+            planned, why = planner.plan(a, b)
+            if why:
+                warnings.append(f"line {i} {why}")
+            for piece in planned:
+                stroke = _draw_line(robot, piece, meter, timing)
                 strokes.append({"line": i, **stroke})
+                _learn_starts(corrected, stroke, sheet_mm, cal_sheet)
                 off = _end_error_mm(stroke)
                 if off > config.max_end_error_mm:
                     warnings.append(f"line {i} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
@@ -262,6 +275,9 @@ def draw_figure(
         if own_robot:
             robot.close()
         raise
+    finally:
+        if planner is not None and planner.rehearsal is not None:
+            planner.rehearsal.close()
     ink = np.concatenate([np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]) if strokes else np.zeros((0, 2))
     detected = primitive_segments([*seen.lines, *seen.arcs])
     traces = [np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]
@@ -305,69 +321,71 @@ def figure_metrics(ink: np.ndarray, traces: list, segments: np.ndarray, strokes:
 
 
 def stroke_end_errors(trace_mm, start_mm, end_mm, ordered: bool) -> dict:
-    """Where a stroke's ink starts and ends against where it was meant to (mm); only for a time-ordered trace
-    (the simulator's): a camera's ink is pixels, without an order."""
+    """How far the ink's two ends are from where the stroke was meant to start and end (mm): the ink's points
+    reaching least and farthest along the line (a pen that overshoots the end and comes back leaves ink past
+    the end: that is its end, as a person sees it). Only for a time-ordered trace (the simulator's): a camera's
+    ink is pixels, without an order."""
     t = np.reshape(trace_mm, (-1, 2))
+    a, b = np.asarray(start_mm, float), np.asarray(end_mm, float)
     if not ordered or len(t) < 2:
         return {"start_error_mm": None, "end_error_mm": None}
-    start_off, end_off = np.linalg.norm(t[0] - start_mm), np.linalg.norm(t[-1] - end_mm)
-    return {"start_error_mm": float(start_off), "end_error_mm": float(end_off)}
+    along = (t - a) @ (b - a)
+    first, last = t[int(np.argmin(along))], t[int(np.argmax(along))]
+    return {"start_error_mm": float(np.linalg.norm(first - a)), "end_error_mm": float(np.linalg.norm(last - b))}
 
 
-def _pieces(a, b, controller: str, cmap: CoordinationMap, sheet_mm, config: DrawConfig) -> list:
-    """The strokes of one line: itself, or equal pieces when a v1 map cannot draw it straight in one action."""
-    length = float(np.linalg.norm(b - a))
-    if controller != "cpg" or config.pieces_if_not_straight <= 1:
-        return [(a, b)]
-    if length / config.pieces_if_not_straight < config.min_stroke_mm:  # pieces too short to draw: bent, in one
-        return [(a, b)]
-    angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
-    if cmap.straight_in_one(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length):
-        return [(a, b)]
-    cuts = np.linspace(0.0, 1.0, config.pieces_if_not_straight + 1)
-    return [(a + (b - a) * s, a + (b - a) * t) for s, t in zip(cuts[:-1], cuts[1:])]
+def _rehearsal(controller: str, cmap: CoordinationMap, config: DrawConfig) -> Rehearsal | None:
+    """The nominal simulator to rehearse the map's lines in, or None: the IK baseline, "off", or "auto"
+    with a map learned on the robot (the model would pull its actions back to the simulation's)."""
+    if config.rehearse not in REHEARSE:
+        raise CpgdrawError(f"rehearse must be one of {', '.join(REHEARSE)}, got {config.rehearse!r}")
+    learned_on_robot = cmap.corrections is not None or bool(cmap.meta.get("fine_tuned")) or "from" in cmap.meta
+    if controller != "cpg" or config.rehearse == "off" or (config.rehearse == "auto" and learned_on_robot):
+        return None
+    return Rehearsal(cmap.sheet_mm)
 
 
-def _draw_line(robot, controller, cmap, cal, model, ik_model, sheet_mm, cal_sheet, meter, a, b, timing) -> dict:
-    """One line: start joints from the calibration, one CPG action (or IK waypoints), executed by the robot."""
+def _learn_starts(corrected: InkCorrectedCalibration | None, stroke: dict, sheet_mm, cal_sheet) -> None:
+    """Feed a drawn stroke's two (ink, encoders) pairs, at pen-down and at its end, to the start correction."""
+    if corrected is None:
+        return
+    for ink, joints in (("ink_start_mm", "start_encoder_rad"), ("ink_end_mm", "end_encoder_rad")):
+        if stroke.get(ink) is not None and stroke.get(joints) is not None:
+            corrected.add(to_frame(stroke[ink], sheet_mm, cal_sheet), stroke[joints])
+
+
+def _draw_line(robot, planned: PlannedLine, meter, timing) -> dict:
+    """One planned line drawn by the robot, measured from its ink."""
     t0 = time.perf_counter()
-    angle = float(np.degrees(np.arctan2(*(b - a)[::-1])))
-    length = float(np.linalg.norm(b - a))
-    if controller == "ik" and ik_model is not None:
-        q_start = np.clip(ik_model.joints_for(np.asarray(a, float)), ROLL_LOW, ROLL_HIGH)
-    else:
-        q_start = cal.joints_for(to_frame(a, sheet_mm, cal_sheet))
-    if controller == "cpg":
-        alpha = cmap.plan(to_frame(a, sheet_mm, cmap.sheet_mm), angle, length)
-        program = CPGAction.from_action(alpha)  # 2 alphas (v0 map) or alphas, rho, delta (v1 map)
-    else:
-        alpha, program = None, ik_line(model, a, b).program
-    plan_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    robot.pen_up()
-    move_to_start(robot, q_start, program)
-    robot.pen_down()
-    log = robot.stroke(program)
+    commands, q_down, q_end = draw_planned(robot, planned)
     timing["simulate"] += time.perf_counter() - t0
-    timing["plan"] += plan_s
+    timing["plan"] += planned.plan_s
+    a, b = planned.start_mm, planned.end_mm
     seen = _stroke_ink(robot, meter, a)
-    return {
-        "alpha_star": None if alpha is None else alpha.tolist(),
-        "start_joint_rad": q_start.tolist(),
-        "trace_mm": seen["trace_mm"].tolist(),
+    stroke = {
+        "alpha_star": None if planned.action is None else planned.action.tolist(),
+        "start_joint_rad": planned.q_start.tolist(),
+        "trace_mm": np.asarray(seen["trace_mm"]).tolist(),
         "angle_deg": seen["angle_deg"],
         "length_mm": seen["length_mm"],
         "target_start_mm": a.tolist(),
         "target_end_mm": b.tolist(),
-        "angle_error_deg": float(wrap_deg(seen["angle_deg"] - angle)),
-        "length_error_mm": seen["length_mm"] - length,
+        "angle_error_deg": float(wrap_deg(seen["angle_deg"] - planned.angle_deg)),
+        "length_error_mm": seen["length_mm"] - planned.length_mm,
         "straightness_mm": seen["straightness_mm"],
         "joint_limit_hit": seen["joint_limit_hit"],
-        "commands": log.commands,
-        "plan_s": plan_s,
+        "commands": commands,
+        "plan_s": planned.plan_s,
         "jerk_m2_s6": seen["jerk_m2_s6"],
+        "start_encoder_rad": q_down.tolist(),
+        "end_encoder_rad": q_end.tolist(),
+        "ink_start_mm": seen["ink_start_mm"],
+        "ink_end_mm": seen["ink_end_mm"],
         **stroke_end_errors(seen["trace_mm"], a, b, ordered=bool(np.isfinite(seen["jerk_m2_s6"]))),
     }
+    if planned.rehearsal is not None:
+        stroke["rehearsal"] = planned.rehearsal
+    return stroke
 
 
 def _end_error_mm(stroke: dict) -> float:
@@ -393,11 +411,13 @@ def _stroke_ink(robot, meter: StrokeMeter | None, aimed_start) -> dict:
     truth = getattr(robot, "last_stroke", None)
     if truth is not None:
         dt = robot.sim.model.opt.timestep
-        return {**truth, "jerk_m2_s6": mean_squared_jerk(truth["trace_mm"], dt)}
+        t = np.reshape(truth["trace_mm"], (-1, 2))
+        ends = (t[0].tolist(), t[-1].tolist()) if len(t) >= 2 else (None, None)
+        return {**truth, "jerk_m2_s6": mean_squared_jerk(t, dt), "ink_start_mm": ends[0], "ink_end_mm": ends[1]}
     nan = float("nan")
     if meter is None:
         return {"trace_mm": np.zeros((0, 2)), "angle_deg": nan, "length_mm": nan, "straightness_mm": nan,
-                "joint_limit_hit": False, "jerk_m2_s6": nan}  # fmt: skip
+                "joint_limit_hit": False, "jerk_m2_s6": nan, "ink_start_mm": None, "ink_end_mm": None}  # fmt: skip
     seen = meter.measure(look(robot), aimed_start)
     d = seen.end_mm - seen.start_mm
     rel = seen.points_mm - seen.start_mm
@@ -409,4 +429,7 @@ def _stroke_ink(robot, meter: StrokeMeter | None, aimed_start) -> dict:
         "straightness_mm": float(off.max()) if len(off) else nan,  # includes half the ink's width
         "joint_limit_hit": False,
         "jerk_m2_s6": nan,  # a camera sees no motion
+        # the seen line's ends, the one nearer the aimed start first (the board's ink, through the markers)
+        "ink_start_mm": seen.start_mm.tolist() if np.isfinite(seen.length_mm) else None,
+        "ink_end_mm": seen.end_mm.tolist() if np.isfinite(seen.length_mm) else None,
     }

@@ -171,16 +171,22 @@ def figure_of(name: str):
     return render_pattern(true), true
 
 
+# the drawers as the study defines them: each map or model on its own, without the drawing's later aids
+# (rehearsal in the nominal simulator, starts corrected from the ink: drawing.planner, drawing.starts)
+AS_DEFINED = DrawConfig(rehearse="off", correct_starts=False)
+
+
 def drawer_options(controller: str, learned: Learned) -> dict:
     sheet = (60.0, 60.0)
     return {
-        "ik_nominal": {"controller": "ik", "ik_model": make_sheet()},
-        "paper_recipe": {"cmap": default_map(), "calibration": learned.calibration},
-        "fine_tuned": {"cmap": learned.fine_map, "calibration": learned.calibration},
+        "ik_nominal": {"controller": "ik", "ik_model": make_sheet(), "config": AS_DEFINED},
+        "paper_recipe": {"cmap": default_map(), "calibration": learned.calibration, "config": AS_DEFINED},
+        "fine_tuned": {"cmap": learned.fine_map, "calibration": learned.calibration, "config": AS_DEFINED},
         "scratch": {"cmap": learned.scratch_map, "calibration": learned.calibration,
-                    "config": DrawConfig(curves="lines")},
-        "ik_identified": {"controller": "ik", "ik_model": learned.arm},
-        "cpg_identified_starts": {"cmap": learned.fine_map, "calibration": ArmCalibration(learned.arm, sheet)},
+                    "config": DrawConfig(curves="lines", rehearse="off", correct_starts=False)},
+        "ik_identified": {"controller": "ik", "ik_model": learned.arm, "config": AS_DEFINED},
+        "cpg_identified_starts": {"cmap": learned.fine_map, "calibration": ArmCalibration(learned.arm, sheet),
+                                  "config": AS_DEFINED},
     }[controller]  # fmt: skip
 
 

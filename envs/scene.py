@@ -104,7 +104,19 @@ def load_model(sheet: SheetFrame | None = None, robot=None) -> mujoco.MjModel:
     model.site_pos[model.site("sheet_origin").id, :2] = corners[0]
     for name, c in zip(MARKER_NAMES, corners):
         model.geom_pos[model.geom(name).id, :2] = c
+    _centre_texels(model)
     return model
+
+
+def _centre_texels(model: mujoco.MjModel) -> None:
+    """MuJoCo shows the paper texture half a texel along its u axis from where texel (k + 1/2) / W would put it:
+    the camera saw every printed figure and all ink 0.125 mm to the sheet's +x of the corner markers (which are
+    geoms). Moving the paper geom back by half a texel puts a square's printed sides where they belong (16.00 mm
+    to the 1/100, measured through perception)."""
+    paper = model.geom("paper").id
+    tex = model.mat_texid[model.geom_matid[paper]].max()
+    texel_m = 2 * model.geom_size[paper, 1] / model.tex_width[tex]
+    model.geom_pos[paper, 1] += texel_m / 2
 
 
 class Physics:

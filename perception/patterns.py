@@ -200,3 +200,34 @@ def render_primitives(prims, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, widt
         pts = np.array([_to_px(q, sheet_mm, (w, h), shift) for q in primitive_points(p, 400)], np.int32)
         cv2.polylines(img, [pts], False, (0, 0, 0), max(1, int(round(width_mm * px_per_mm))), cv2.LINE_AA, shift)
     return img
+
+
+def random_figure(rng: np.random.Generator, sheet_mm=(60.0, 60.0), n_lines: int = 4,
+                  lengths_mm=(5.0, 30.0), margin_mm: float = 6.0) -> np.ndarray:  # fmt: skip
+    """Lines (n, 2, 2) mm of a random figure a person could draw in one go: a chain of n_lines straight lines,
+    each lengths_mm long, turning by at least 35 deg at each corner, inside the sheet's margins, and no line
+    within 3 mm of a line it does not touch (so that a camera sees them apart). CpgdrawError after 500 tries."""
+    w, h = (float(v) for v in sheet_mm)
+    lo, hi = np.array([margin_mm, margin_mm]), np.array([w - margin_mm, h - margin_mm])
+    for _ in range(500):
+        p = rng.uniform(lo, hi)
+        heading = rng.uniform(-180.0, 180.0)
+        lines = []
+        for k in range(n_lines):
+            if k:
+                heading += rng.choice([-1.0, 1.0]) * rng.uniform(35.0, 145.0)
+            q = p + rng.uniform(*lengths_mm) * np.array([np.cos(np.radians(heading)), np.sin(np.radians(heading))])
+            if np.any(q < lo) or np.any(q > hi) or any(_gap_mm(q, p, a, b) < 3.0 for a, b in lines[:-1]):
+                break
+            lines.append((p, q))
+            p = q
+        if len(lines) == n_lines:
+            return np.array(lines)
+    raise CpgdrawError(f"no random figure of {n_lines} lines fits the {w:g} x {h:g} mm sheet")
+
+
+def _gap_mm(p, q, a, b) -> float:
+    """The least distance between segments p-q and a-b (sampled finely; exact enough for a 3 mm check)."""
+    s = np.linspace(0.0, 1.0, 41)[:, None]
+    u, v = p + s * (q - p), a + s * (b - a)
+    return float(np.min(np.linalg.norm(u[:, None] - v[None], axis=2)))

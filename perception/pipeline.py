@@ -11,7 +11,8 @@ from perception.binarize import ink_mask
 from perception.homography import Rectifier, rectifier
 from perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
 from perception.markers import find_markers
-from perception.primitives import Arc, ArcConfig, split_path, tidy_lines
+from perception.primitives import Arc, ArcConfig, covered_by_arcs, split_path, tidy_lines
+from perception.refine import refine_lines
 from perception.skeleton import segments, skeletonize
 
 
@@ -77,6 +78,10 @@ def perceive(
     pieces = [p for s in segs for p in segment_lines(s, junctions_xy, px_per_mm, config)]
     pieces = merge_collinear(pieces, px_per_mm, config)
     pieces = close_corners(pieces, config.merge_gap_mm * px_per_mm)
+    if found_arcs:  # a bridge thinning made where two curves touch is no line: it goes before it is refitted
+        tol = 2 * (arcs or ArcConfig()).arc_tol_mm
+        pieces = [p for p in pieces if not covered_by_arcs(make_line(*rect.pixel_to_mm(p)), found_arcs, tol)]
+    pieces = refine_lines(pieces, ink, px_per_mm)  # to the ink itself: its ends and T-junctions
     lines = []
     for p in pieces:
         a, b = rect.pixel_to_mm(p)  # eq 14: pixel projections scaled by the sheet rectangle's size

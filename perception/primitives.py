@@ -163,7 +163,7 @@ def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
     return out
 
 
-def _covered(line: Line, arcs: list[Arc], tol_mm: float) -> bool:
+def covered_by_arcs(line: Line, arcs: list[Arc], tol_mm: float) -> bool:
     """A line that runs along an arc (a bridge thinning made where two curves touch) adds nothing."""
     pts = primitive_points(line, 5)
     return any(np.all(np.abs(np.linalg.norm(pts - a.centre_mm, axis=1) - a.radius_mm) <= tol_mm) for a in arcs) or (
@@ -203,7 +203,7 @@ def split_path(points_mm: np.ndarray, closed: bool = False, cfg: ArcConfig = Arc
     prims = _split(pts, cfg)
     prims = _join_arcs(prims, cfg, lambda a: a.points(40) if isinstance(a, Arc) else primitive_points(a, 20))
     arcs = [p for p in prims if isinstance(p, Arc)]
-    return [p for p in prims if isinstance(p, Arc) or not _covered(p, arcs, 2 * cfg.arc_tol_mm)]
+    return [p for p in prims if isinstance(p, Arc) or not covered_by_arcs(p, arcs, 2 * cfg.arc_tol_mm)]
 
 
 def tidy_lines(curve_lines: list[Line], arcs: list[Arc], cfg: ArcConfig = ArcConfig()) -> list[Line]:
@@ -212,7 +212,7 @@ def tidy_lines(curve_lines: list[Line], arcs: list[Arc], cfg: ArcConfig = ArcCon
 
     pieces = [np.array([ln.start_mm, ln.end_mm]) for ln in curve_lines]
     merged = [make_line(*p) for p in merge_collinear(pieces, 1.0, LineConfig())]
-    return [ln for ln in merged if not _covered(ln, arcs, 2 * cfg.arc_tol_mm)]
+    return [ln for ln in merged if not covered_by_arcs(ln, arcs, 2 * cfg.arc_tol_mm)]
 
 
 def primitive_segments(prims, step_mm: float = 0.5) -> np.ndarray:

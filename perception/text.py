@@ -3,7 +3,8 @@
 A straight glyph is a set of lines in a unit box (x right, y up; width `GLYPH_WIDTH` of the height): A E F
 H I K L M N T V W X Y Z, the digits 1 4 7. A curved glyph (O C D U J S P R, the digits 0 8) is lines and
 circular arcs in units of the glyph's height (x in [0, GLYPH_WIDTH]), so that its arcs stay circular.
-`text_primitives` lays a text out on one line, centred on the sheet; `text_lines` is its straight-only form.
+`text_primitives` lays a text out on one line, centred on the sheet, by default as large as the sheet allows;
+`text_lines` is its straight-only form.
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ CURVED_GLYPHS: dict[str, list] = {  # ("line", a, b) / ("arc", centre, radius, s
 class TextLayout:
     """Glyph height, spacing (of the height) and the sheet margin kept free, in mm."""
 
-    height_mm: float = 20.0  # on the 40 mm sheet: y 10-30 mm, where the map's samples start (10 mm margins)
+    height_mm: float | None = None  # None: the largest the sheet allows (28 mm on the 40 mm sheet, or less if wide)
     spacing: float = 0.35  # the gap between glyphs, of the height; a space is one glyph wide
     margin_mm: float = 6.0
     min_height_mm: float = 10.0  # --fit shrinks no further: the shortest strokes would fall under 5 mm
@@ -66,7 +67,8 @@ def text_primitives(text: str, sheet_mm, layout: TextLayout = TextLayout(), fit:
     """Lines and arcs (perception.Line / Arc, sheet mm) of `text` written in one line, centred on the sheet.
 
     ValueError (CpgdrawError) for glyphs that are not built in, for an empty text, and for a text too wide
-    for the sheet; with fit=True a too-wide text is written smaller, down to `layout.min_height_mm`.
+    for the sheet at `layout.min_height_mm`. With a given `layout.height_mm` a text too wide for it is refused,
+    or with fit=True written smaller, down to `layout.min_height_mm`.
     """
     from perception.primitives import Arc, make_line
 
@@ -111,6 +113,14 @@ def _layout(text: str, sheet_mm, layout: TextLayout, fit: bool) -> tuple[str, fl
         raise CpgdrawError("the text is empty")
     w, h = (float(v) for v in sheet_mm)
     room_w, room_h = w - 2 * layout.margin_mm, h - 2 * layout.margin_mm
+    if layout.height_mm is None:  # as large as the sheet's height and width allow
+        height = min(room_h, room_w / text_width_mm(text, 1.0, layout))
+        if height < layout.min_height_mm:
+            raise CpgdrawError(
+                f"{text!r} would be {height:.1f} mm high to fit the {w:g} x {h:g} mm sheet; the smallest is "
+                f"{layout.min_height_mm:g} mm (shorter text or a wider sheet)"
+            )
+        return text, height
     if not layout.min_height_mm <= layout.height_mm <= room_h:  # never shrunk or drawn empty without a word
         raise CpgdrawError(
             f"a glyph height of {layout.height_mm:g} mm cannot be written on the {w:g} x {h:g} mm sheet: "

@@ -305,17 +305,17 @@ def _write(sub) -> None:
     p = sub.add_parser(
         "write",
         help="write a word across the wide sheet (A C D E F H I J K L M N O P R S T U V W X Y Z 0 1 4 7 8)",
-        epilog="A text wider than the sheet is refused unless --fit writes it smaller (down to 10 mm high).",
+        epilog="The text is as large as the sheet allows; a text that does not fit at 10 mm is refused.",
     )
     p.add_argument("text", help="the text (letters of the built-in font and spaces)")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(WIDE_SHEET_MM), metavar=("W", "H"))
     p.add_argument(
         "--height-mm",
         type=positive_float,
-        default=20.0,
-        help="glyph height; 20 keeps every stroke's start where the map learned (10 mm inside the 40 mm sheet)",
+        default=None,
+        help="glyph height (default: the largest the sheet allows: 28 mm on the 140 x 40 sheet, less for long text)",
     )
-    p.add_argument("--fit", action="store_true", help="write a text too wide for the sheet smaller")
+    p.add_argument("--fit", action="store_true", help="with --height-mm: write a text too wide for it smaller")
     p.add_argument("--map", type=Path, default=None, help="map.json (default: the shipped map of --method)")
     p.add_argument("--method", choices=["straight", "paper"], default="straight", help="which shipped map")
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")

@@ -213,7 +213,7 @@ def test_bench_quick(tmp_path):
     bench = json.loads((tmp_path / "bench.json").read_text())
     assert bench["env"]["vector_to_raw_ratio"] > 0.3  # sanity only; the figure itself is reported, not tested
     assert set(bench["drawing"]) == {"cpg:A", "cpg-v0:A", "ik:A"}
-    assert bench["drawing"]["ik:A"]["commands_per_line"] > 1 and bench["drawing"]["cpg:A"]["commands_per_line"] == 1
+    assert bench["drawing"]["ik:A"]["commands_per_line"] > 1 and bench["drawing"]["cpg:A"]["commands_per_stroke"] == 1
     assert "ratio to raw" in r.stdout and "jerk" in r.stdout
 
 
@@ -252,8 +252,8 @@ def test_draw_a_perspective_photo(tmp_path):
     r = cpgdraw("draw", "--photo", photo_path, "--width", "96", "--height", "72", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "result.json").read_text())
-    split = sum("move out and back" in w for w in res["warnings"])
-    assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2 + split
+    assert len(res["lines_detected"]) == 2 and {s["line"] for s in res["strokes"]} == {0, 1}
+    assert all(s["commands"] == 1 for s in res["strokes"])  # a line drawn in pieces: one command each
     assert res["metrics"]["coverage"] > 0.95
     r = cpgdraw("draw", "--photo", str(tmp_path / "photo.jpg"), "--figure", "X", "--out", str(tmp_path / "b"))
     assert r.returncode == 2 and "one of" in r.stderr

@@ -206,7 +206,8 @@ def test_a_stiffness_drop_while_learning_keeps_what_was_learned(tmp_path):
     kept = tmp_path / "l-stopped"
     strokes = json.loads((kept / "strokes.json").read_text())["strokes"]
     doc = json.loads((kept / "learning.json").read_text())
-    assert len(strokes) >= 7 and doc["cost"]["strokes"] == len(strokes) and "stiffness" in doc["stopped"]
+    # every stroke measured is kept; the one the fault cut short was paid for but has no ink to keep
+    assert len(strokes) >= 7 and doc["cost"]["strokes"] - len(strokes) in (0, 1) and "stiffness" in doc["stopped"]
     assert doc["fine_tune"]["rounds"] and (kept / "map.json").exists()  # the first round's map
     assert not (tmp_path / "l").exists()  # no finished run is claimed
 

@@ -8,7 +8,7 @@ import pytest
 from drawing.shipped import WIDE_SHEET_MM, default_calibration, default_map, shipped_sheet
 from envs.scene import make_sheet
 from perception.markers import order_corners
-from perception.text import GLYPHS, text_lines, text_primitives
+from perception.text import GLYPHS, TextLayout, text_lines, text_primitives
 from scripts.plots import learning_figures
 from tests.test_cli import cpgdraw
 from transfer.acquisition import GAConfig, default_starts, termination
@@ -37,7 +37,7 @@ def test_shipped_data_per_sheet():
 
 
 def test_text_layout_known_answer_and_bad_input():
-    lines = text_lines("HI", (140, 40))
+    lines = text_lines("HI", (140, 40), TextLayout(height_mm=20.0))
     assert len(lines) == len(GLYPHS["H"]) + len(GLYPHS["I"])
     # 20 mm high, glyphs 15 mm wide, 7 mm apart, centred: H from x = 70 - 18.5 = 51.5; I at its box middle, 81
     assert lines[:, :, 1].min() == pytest.approx(10.0) and lines[:, :, 1].max() == pytest.approx(30.0)
@@ -46,14 +46,21 @@ def test_text_layout_known_answer_and_bad_input():
         text_lines("HOT", (140, 40))
     with pytest.raises(ValueError, match="no glyph for '&'"):
         text_primitives("H&T", (140, 40))
-    o = text_primitives("O", (140, 40))[0]  # a circle of the glyph's width, centred in its box
+    o = text_primitives("O", (140, 40), TextLayout(height_mm=20.0))[0]  # a circle of the glyph's width, centred
     assert o.radius_mm == pytest.approx(7.5) and np.allclose(o.centre_mm, (70.0, 20.0))
     with pytest.raises(ValueError, match="--fit"):
-        text_lines("MAZE MAZE", (140, 40))
-    small = text_lines("MAZE MAZE", (140, 40), fit=True)
+        text_lines("MAZE MAZE", (140, 40), TextLayout(height_mm=20.0))
+    small = text_lines("MAZE MAZE", (140, 40), TextLayout(height_mm=20.0), fit=True)
     assert small[:, :, 0].max() <= 134.0 + 1e-9 and small[:, :, 0].min() >= 6.0 - 1e-9
     with pytest.raises(ValueError, match="smallest"):
-        text_lines("MAZE " * 6, (140, 40), fit=True)
+        text_lines("MAZE " * 6, (140, 40), TextLayout(height_mm=20.0), fit=True)
+    # by default as large as the sheet allows: 28 mm high inside the 6 mm margins, or as wide as fits
+    tall = text_lines("HI", (140, 40))
+    assert tall[:, :, 1].min() == pytest.approx(6.0) and tall[:, :, 1].max() == pytest.approx(34.0)
+    wide = text_lines("MAZE MAZE", (140, 40))
+    assert wide[:, :, 0].min() == pytest.approx(6.0) and wide[:, :, 0].max() <= 134.0 + 1e-9
+    with pytest.raises(ValueError, match="smallest"):
+        text_lines("MAZE " * 6, (140, 40))
 
 
 def test_paper_ga_preset_is_matlabs_gamultiobj():

@@ -1,0 +1,132 @@
+"""Rehearsal: a line's action refined in the nominal simulator just before the robot draws it.
+
+The map (SOM + IDW, paper sec. 4) gives an action learned at other starts, lengths and angles; what it plans
+for this start is an interpolation, 0.7 deg off on average and several degrees off for short lines or near
+the sheet's edges. The IK baseline plans through the nominal kinematic model; the CPG planner can do the same
+with the nominal simulator: it draws the line in the model from the start joints the calibration gives,
+where the model's pen really lands there, and corrects the action by Gauss-Newton on the drawn end and chord
+(`transfer.straighten`, the transfer's own refinement) until the model's stroke ends on the line's end and
+stays on its chord. The robot still draws it with one CPG action: a dozen model strokes of ~2 ms of CPU each
+decide which one.
+
+What the model cannot know is the robot's own difference from it: on a robot unlike the simulation a map
+learned on that robot (`transfer.fine_tune`) is not rehearsed (`draw_figure` decides).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from assets.errors import CpgdrawError
+from envs.measure import LineMeasure
+from envs.scene import make_sheet
+from envs.simulator import StrokeSimulator
+from transfer.straighten import StraightenConfig, straighten
+
+
+@dataclass(frozen=True)
+class RehearsalConfig:
+    """max_strokes: model strokes per line at most (probes included); end_tol_mm, straight_tol_mm: the model's
+    stroke is good enough when its end is this close to the line's end and its ink this close to its chord."""
+
+    max_strokes: int = 20
+    end_tol_mm: float = 0.05
+    straight_tol_mm: float = 0.05
+
+    def __post_init__(self):
+        if not 1 <= self.max_strokes <= 100:
+            raise CpgdrawError(f"max_strokes must be in [1, 100], got {self.max_strokes}")
+        if not (self.end_tol_mm > 0 and self.straight_tol_mm > 0):
+            raise CpgdrawError("end_tol_mm and straight_tol_mm must be > 0")
+
+
+@dataclass(frozen=True)
+class Rehearsed:
+    """A line's rehearsed action and how the model drew it (map-frame mm)."""
+
+    action: np.ndarray  # (k,) the action to draw it with
+    model_start_mm: np.ndarray  # where the model's pen lands at the start joints
+    end_error_mm: float  # the model stroke's end against the line's end
+    straightness_mm: float  # the model stroke's farthest ink from its chord
+    map_end_error_mm: float  # the same for the map's own action, before rehearsal
+    strokes: int  # model strokes spent
+
+    @property
+    def error_mm(self) -> float:
+        """The model stroke's worst place: end error or bow, whichever is larger."""
+        return max(self.end_error_mm, self.straightness_mm)
+
+
+class Rehearsal:
+    """The nominal simulator of a sheet, to rehearse lines in; `line(q_start, action, end_mm)`."""
+
+    def __init__(self, sheet_mm, config: RehearsalConfig = RehearsalConfig(), nthread: int | None = 1):
+        # one thread: the batches are 1-4 strokes, where the pool's hand-offs cost more than they save
+        self.sheet_mm = (float(sheet_mm[0]), float(sheet_mm[1]))
+        self.config = config
+        self.sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=nthread)
+
+    def close(self) -> None:
+        self.sim.close()
+
+    def model_start_mm(self, q_start) -> np.ndarray:
+        """Where the nominal model's pen settles at the start joints q_start (2,) rad."""
+        _, tip, _ = self.sim.settle(np.asarray(q_start, float)[None], readout=True)
+        return tip[0]
+
+    def line(self, q_start, action, end_mm) -> Rehearsed:
+        """Refine `action` (k,) so that the model's stroke from q_start ends at end_mm (map-frame mm), straight."""
+        q = np.asarray(q_start, float).reshape(2)
+        start = self.model_start_mm(q)
+        d = np.asarray(end_mm, float) - start
+        length = float(np.hypot(*d))
+        if length < 1e-6:
+            raise CpgdrawError("the line's end is where its start lands: nothing to rehearse")
+        target = np.array([[np.degrees(np.arctan2(d[1], d[0])), length]])
+        c = self.config
+        fit = StraightenConfig(
+            max_trials=c.max_strokes - 1,  # the first stroke is the map's own action
+            angle_tol_deg=float(np.degrees(c.end_tol_mm / length)),
+            length_tol_mm=c.end_tol_mm,
+            straight_tol_mm=c.straight_tol_mm,
+        )
+
+        def measure(_start, actions, _aims):
+            return farthest_reach(self.sim.evaluate(np.repeat(q[None], len(actions), 0), actions).measure)
+
+        out = straighten(measure, start, target, np.asarray(action, float)[None], np.array([c.max_strokes > 1]), fit)
+        first = out.initial
+        return Rehearsed(
+            action=out.action[0],
+            model_start_mm=start,
+            end_error_mm=_end_error(start, out.angle_deg[0], out.length_mm[0], end_mm),
+            straightness_mm=float(out.straightness_mm[0]),
+            map_end_error_mm=_end_error(start, first.angle_deg[0], first.length_mm[0], end_mm),
+            strokes=int(out.trials[0]) + 1,
+        )
+
+
+def farthest_reach(m: LineMeasure) -> LineMeasure:
+    """The strokes measured to the farthest their ink reached along the chord, not to where it stopped: a pen
+    that overshoots the end and comes back inked past the end (a stem's end sticking out), and a person sees
+    that, not the point where it stopped."""
+    ends, angles, lengths = m.end_mm.copy(), m.angle_deg.copy(), m.length_mm.copy()
+    for i, t in enumerate(m.traces):
+        if len(t) < 2 or not lengths[i] > 0:
+            continue
+        chord = m.end_mm[i] - m.start_mm[i]
+        j = int(np.argmax((t - m.start_mm[i]) @ chord))
+        d = t[j] - m.start_mm[i]
+        ends[i], lengths[i] = t[j], float(np.hypot(*d))
+        angles[i] = float(np.degrees(np.arctan2(d[1], d[0])))
+    return replace(m, end_mm=ends, angle_deg=angles, length_mm=lengths)
+
+
+def _end_error(start, angle_deg: float, length_mm: float, end_mm) -> float:
+    """How far a stroke of that angle and length from start ends from end_mm (inf if it drew nothing)."""
+    if not (np.isfinite(angle_deg) and np.isfinite(length_mm)):
+        return float("inf")
+    a = np.radians(angle_deg)
+    return float(np.linalg.norm(start + length_mm * np.array([np.cos(a), np.sin(a)]) - np.asarray(end_mm)))
