@@ -41,7 +41,10 @@ REHEARSE = ("auto", "on", "off")
 
 @dataclass(frozen=True)
 class DrawConfig:
-    min_stroke_mm: float = 5.0  # shorter lines are skipped: the CPG stroke cannot draw them reliably
+    # shorter lines are skipped: the start's own error (~0.15 mm) tilts a 3 mm line by 3 deg, and the camera
+    # sees little more than a dot (drawn lines of 5-10 mm: 0.7 deg mean angle error, scripts/quality.py)
+    min_stroke_mm: float = 3.0
+    min_piece_mm: float = 5.0  # a line is split into pieces no shorter than this
     max_stroke_mm: float = 45.0  # longer lines are drawn with a warning: one stroke bows by millimetres
     max_end_error_mm: float = 2.0  # a stroke whose end lands farther from the line's end is reported
     # a line that one action cannot draw straight (a joint would have to move out and back) is drawn as up

@@ -101,7 +101,7 @@ class LinePlanner:
         (`CoordinationMap.straight_in_one`), and pieces_if_not_straight pieces."""
         c = self.config
         most = c.pieces_if_not_straight
-        if self.controller != "cpg" or most <= 1 or whole.length_mm / 2 < c.min_stroke_mm:
+        if self.controller != "cpg" or most <= 1 or whole.length_mm / 2 < c.min_piece_mm:
             return None
         if whole.rehearsal is None:
             map_a = to_frame(a, self.sheet_mm, self.cmap.sheet_mm)
@@ -110,7 +110,7 @@ class LinePlanner:
             return [self.stroke(p, q) for p, q in _cuts(a, b, 2)]
         best, best_error = None, whole.rehearsal["model_error_mm"]
         for n in range(2, most + 1):
-            if best_error <= c.split_above_mm or whole.length_mm / n < c.min_stroke_mm:
+            if best_error <= c.split_above_mm or whole.length_mm / n < c.min_piece_mm:
                 break
             pieces = [self.stroke(p, q) for p, q in _cuts(a, b, n)]
             worst = max(p.rehearsal["model_error_mm"] for p in pieces)

@@ -6,8 +6,12 @@ import cv2
 import numpy as np
 
 
-def ink_mask(sheet_rgb: np.ndarray, px_per_mm: float, marker_mm: float = 6.0, darkness: float = 0.62) -> np.ndarray:
-    """True where a pixel is much darker than the local paper.
+def ink_mask(
+    sheet_rgb: np.ndarray, px_per_mm: float, marker_mm: float = 6.0, darkness: float = 0.62,
+    faint: float | None = None,
+) -> np.ndarray:
+    """True where a pixel is much darker than the local paper (under `darkness` of it), or a little darker
+    (under `faint`, if given) and joined to such a pixel.
 
     The paper's brightness is estimated by a grey closing (strokes removed) over ~4 mm, so a slow light
     gradient cancels out. The blue markers' areas at the corners are left out.
@@ -16,7 +20,15 @@ def ink_mask(sheet_rgb: np.ndarray, px_per_mm: float, marker_mm: float = 6.0, da
     k = int(2 * round(2.0 * px_per_mm) + 1)
     paper = cv2.morphologyEx(grey, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
     paper = cv2.GaussianBlur(paper, (0, 0), px_per_mm)
-    mask = grey < darkness * np.maximum(paper, 1.0)
+    ratio = grey / np.maximum(paper, 1.0)
+    # hysteresis: faint ink (a 1-2 px line of a low-resolution photo, blurred to a grey) is kept where it joins
+    # clearly dark ink, so thin lines stay whole without letting in the paper's noise
+    strong, weak = ratio < darkness, ratio < (faint or darkness)
+    n, labels = cv2.connectedComponents(weak.astype(np.uint8), connectivity=8)
+    seeded = np.zeros(n, bool)
+    seeded[np.unique(labels[strong])] = True
+    seeded[0] = False
+    mask = seeded[labels]
     r = int(np.ceil((marker_mm / 2 + 1.0) * px_per_mm))
     h, w = mask.shape
     for cy, cx in ((0, 0), (0, w), (h, 0), (h, w)):

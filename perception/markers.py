@@ -38,6 +38,19 @@ def blue_mask(image_rgb: np.ndarray, score: np.ndarray | None = None) -> np.ndar
     return score >= max(0.3, 0.5 * top)
 
 
+def pale_blue_mask(image_rgb: np.ndarray, strong: np.ndarray, score: np.ndarray | None = None) -> np.ndarray:
+    """`strong` (a blue_mask) grown into the paler blue joined to it (0.3 of the bluest pixels' score, at least
+    0.2): a far marker of a small JPEG photo is a few strong pixels in a washed-out blue blob."""
+    score = blueness(image_rgb) if score is None else score
+    blue = score[score > 0.15]
+    top = float(np.percentile(blue, 99.9)) if blue.size >= 20 else 0.6
+    n, labels = cv2.connectedComponents((score >= max(0.2, 0.3 * top)).astype(np.uint8), connectivity=8)
+    seeded = np.zeros(n, bool)
+    seeded[np.unique(labels[strong])] = True
+    seeded[0] = False
+    return seeded[labels] | strong
+
+
 def _shape_ok(stats_row, contour_area: float) -> bool:
     """A marker seen in perspective: solid (it fills most of its rotated box) and not a sliver."""
     w, h = stats_row[cv2.CC_STAT_WIDTH], stats_row[cv2.CC_STAT_HEIGHT]
@@ -56,9 +69,15 @@ def find_markers(
     obliquely, a wide sheet's short edge can sit lower in the image than its near long edge).
     CpgdrawError says how many markers were found, and where.
     """
-    mask = blue_mask(image_rgb).astype(np.uint8)
+    score = blueness(image_rgb)
+    strong = blue_mask(image_rgb, score)
+    # blobs are found in the strong blue grown into the pale blue around it (a far, washed-out marker keeps
+    # enough pixels: 4 of 48 hard 320 x 240 photos with the sheet at 40-55% of the frame were lost without),
+    # but centred on their strong pixels (a pale fringe lies to the side the light and JPEG push it)
+    mask = pale_blue_mask(image_rgb, strong, score).astype(np.uint8)
     mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))  # JPEG holes inside a marker
     n, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    centroids = _strong_centroids(labels, strong, centroids)
     areas = stats[1:, cv2.CC_STAT_AREA]
     min_area = max(4.0, min_area_frac * mask.size, relative_area * (areas.max() if len(areas) else 0))
     keep = [i for i in range(1, n) if stats[i, cv2.CC_STAT_AREA] >= min_area and _shape_ok(stats[i], areas[i - 1])]
@@ -66,6 +85,18 @@ def find_markers(
         where = ", ".join(f"({x:.0f}, {y:.0f})" for x, y in centroids[keep]) or "nowhere"
         raise CpgdrawError(f"found {len(keep)} blue markers (need 4, one per sheet corner) at {where}")
     return order_corners(centroids[keep], None if sheet_mm is None else float(sheet_mm[0]) / float(sheet_mm[1]))
+
+
+def _strong_centroids(labels: np.ndarray, strong: np.ndarray, centroids: np.ndarray) -> np.ndarray:
+    """Each blob's centroid over its strong pixels where it has at least 4, else over all of it."""
+    out = centroids.copy()
+    ys, xs = np.nonzero(strong)
+    lab = labels[ys, xs]
+    count = np.bincount(lab, minlength=len(out))
+    sx, sy = np.bincount(lab, xs, len(out)), np.bincount(lab, ys, len(out))
+    ok = count >= 4
+    out[ok] = np.column_stack([sx[ok] / count[ok], sy[ok] / count[ok]])
+    return out
 
 
 def order_corners(centres: np.ndarray, aspect: float | None = None) -> np.ndarray:

@@ -98,11 +98,13 @@ def synthetic_photo(
     rotation_deg: float = 12.0,
     far_edge: tuple[float, float] = (0.65, 0.95),
     jpeg_quality: int | None = None,
+    share: tuple[float, float] = (0.55, 0.75),
 ) -> tuple[np.ndarray, np.ndarray]:
     """A camera-like photo of the page: random perspective, uneven light, blur and noise.
 
     rotation_deg: the largest in-plane rotation; far_edge: the range of the far edge's length over the near
-    edge's (perspective); jpeg_quality: compress and decode the photo as a JPEG of that quality.
+    edge's (perspective); jpeg_quality: compress and decode the photo as a JPEG of that quality; share: the
+    range of the page's size over the frame's.
     Returns the photo (H, W, 3 uint8) and the homography page pixel -> photo pixel.
     """
     page, corners = with_markers(pattern, sheet_mm)
@@ -110,7 +112,7 @@ def synthetic_photo(
     W, H = size
     src = np.array([[0, 0], [pw, 0], [pw, ph], [0, ph]], dtype=np.float32)
     # a tilted view: the far edge shorter than the near one, random rotation, shift and skew
-    scale = rng.uniform(0.55, 0.75) * min(W / pw, H / ph)
+    scale = rng.uniform(*share) * min(W / pw, H / ph)
     top = rng.uniform(*far_edge)
     base = np.array([[-0.5 * top, -0.5], [0.5 * top, -0.5], [0.5, 0.5], [-0.5, 0.5]]) * [pw * scale, ph * scale * 0.8]
     angle = np.radians(rng.uniform(-rotation_deg, rotation_deg))
@@ -135,9 +137,10 @@ def synthetic_photo(
     return photo, M
 
 
-def hard_photo(pattern: np.ndarray, sheet_mm, rng: np.random.Generator, size=(640, 480)):
+def hard_photo(pattern: np.ndarray, sheet_mm, rng: np.random.Generator, size=(640, 480), share=(0.55, 0.75)):
     """A phone-photo-like view that is hard on marker finding: rotation up to 25 deg, strong perspective,
-    strongly uneven light, noise, JPEG quality 40 (at the NAO camera's 640 x 480 or 320 x 240).
+    strongly uneven light, noise, JPEG quality 40 (at the NAO camera's 640 x 480 or 320 x 240); share: the
+    page's size over the frame's (smaller: the lines 1-2 px wide at 320 x 240).
     Returns the photo and the homography page pixel -> photo pixel."""
     scale = size[0] / 640
     return synthetic_photo(
@@ -151,6 +154,7 @@ def hard_photo(pattern: np.ndarray, sheet_mm, rng: np.random.Generator, size=(64
         rotation_deg=25.0,
         far_edge=(0.45, 0.8),
         jpeg_quality=40,
+        share=share,
     )
 
 
@@ -231,3 +235,20 @@ def _gap_mm(p, q, a, b) -> float:
     s = np.linspace(0.0, 1.0, 41)[:, None]
     u, v = p + s * (q - p), a + s * (b - a)
     return float(np.min(np.linalg.norm(u[:, None] - v[None], axis=2)))
+
+
+def random_dashes(rng: np.random.Generator, sheet_mm=(60.0, 60.0), lengths_mm=(5.0, 10.0), cell_mm: float = 14.0,
+                  margin_mm: float = 6.0) -> np.ndarray:  # fmt: skip
+    """Lines (n, 2, 2) mm: one short line of lengths_mm, at a random angle, centred in each cell_mm square of a
+    grid inside the sheet's margins (small figures' strokes: eyes, serifs), each apart from the others."""
+    w, h = (float(v) for v in sheet_mm)
+    nx, ny = int((w - 2 * margin_mm) // cell_mm), int((h - 2 * margin_mm) // cell_mm)
+    x0, y0 = (w - nx * cell_mm) / 2, (h - ny * cell_mm) / 2
+    out = []
+    for i in range(nx):
+        for j in range(ny):
+            c = np.array([x0 + (i + 0.5) * cell_mm, y0 + (j + 0.5) * cell_mm])
+            a, n = np.radians(rng.uniform(-180.0, 180.0)), rng.uniform(*lengths_mm)
+            d = 0.5 * n * np.array([np.cos(a), np.sin(a)])
+            out.append((c - d, c + d))
+    return np.array(out)

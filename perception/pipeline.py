@@ -36,6 +36,10 @@ class Perception:
 MAX_SHEET_MM = 400.0  # at 8 px/mm a 3200 px rectified sheet; larger ones cost minutes and gigabytes
 MAX_IMAGE_PX = 8192  # the longest image side perceived
 MAX_RECTIFIED_PX = 1600  # the rectified sheet's longest side: 8 px/mm up to 200 mm sheets, coarser beyond
+# ink_mask's hysteresis: the lines' ends are found in it (a line's end fades to grey). Thinned from it instead of
+# the dark ink, a 320 x 240 photo's 1-2 px lines did no better (45/48 photos either way, sheet at 40-55% of the
+# frame) and the robot camera's small arcs joined their neighbours
+FAINT_INK = 0.8
 MAX_INK_SHARE = 0.3  # a line drawing covers a small part of its sheet; more is noise or a dark picture
 
 
@@ -65,6 +69,7 @@ def perceive(
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
     ink = ink_mask(sheet, px_per_mm)
+    whole = ink_mask(sheet, px_per_mm, faint=FAINT_INK)
     if ink.mean() > MAX_INK_SHARE:
         raise CpgdrawError(
             f"{100 * ink.mean():.0f}% of the sheet reads as ink: not a line drawing (dark paper, or no sheet in view?)"
@@ -81,7 +86,7 @@ def perceive(
     if found_arcs:  # a bridge thinning made where two curves touch is no line: it goes before it is refitted
         tol = 2 * (arcs or ArcConfig()).arc_tol_mm
         pieces = [p for p in pieces if not covered_by_arcs(make_line(*rect.pixel_to_mm(p)), found_arcs, tol)]
-    pieces = refine_lines(pieces, ink, px_per_mm)  # to the ink itself: its ends and T-junctions
+    pieces = refine_lines(pieces, ink, whole, px_per_mm)  # to the ink itself: ends, T-junctions
     lines = []
     for p in pieces:
         a, b = rect.pixel_to_mm(p)  # eq 14: pixel projections scaled by the sheet rectangle's size

@@ -105,6 +105,36 @@ class ArcConfig:
 
 
 FULL_CIRCLE_SLACK_DEG = 45.0  # an arc this close to 360 deg is a circle (thinning eats its junction)
+# a path that makes more than CORNER_SHARE of its turn within CORNER_WINDOW of its length (at least 1.5 mm) is a
+# corner, not an arc: two lines meeting at 140 deg fit a circle within tolerance once thinning has rounded the
+# corner, but an arc turns evenly (0.3 of its sweep in any 0.3 of it). Paths under 4 mm are not judged.
+CORNER_SHARE, CORNER_WINDOW = 0.6, 0.3
+
+
+def turn_concentration(pts: np.ndarray) -> float:
+    """The largest share of a path's total turn made within any CORNER_WINDOW of its length (1: all in one
+    place; 0 for a path under 4 mm or that turns by less than 10 deg)."""
+    seg = np.diff(pts, axis=0)
+    step = np.linalg.norm(seg, axis=1)
+    keep = step > 1e-9
+    if keep.sum() < 3:
+        return 0.0
+    seg, step = seg[keep], step[keep]
+    s = np.concatenate([[0.0], np.cumsum(step)])
+    if s[-1] < 4.0:
+        return 0.0
+    window_mm = max(1.5, CORNER_WINDOW * s[-1])
+    k = max(1, int(np.searchsorted(s, 1.0)))  # headings over ~1 mm chords: the skeleton's pixel steps cancel
+    heading = np.unwrap(np.arctan2(*(pts[k:] - pts[:-k])[:, ::-1].T)) if len(pts) > k + 2 else None
+    if heading is None:
+        return 0.0
+    total = abs(heading[-1] - heading[0])
+    if total < np.radians(10.0):
+        return 0.0
+    at = s[: len(heading)] + 0.5 * (s[k : k + len(heading)] - s[: len(heading)])
+    j = np.searchsorted(at, at + window_mm)
+    j = np.minimum(j, len(heading) - 1)
+    return float(np.max(np.abs(heading[j] - heading)) / total)
 
 
 def _as_arc(pts: np.ndarray, closed: bool, cfg: ArcConfig) -> Arc | None:
@@ -141,6 +171,15 @@ def _fits(pts: np.ndarray, cfg: ArcConfig) -> Primitive | None:
     return _as_arc(pts, False, replace(cfg, min_sweep_deg=0.0))
 
 
+def _corner_lines(pts: np.ndarray, cfg: ArcConfig) -> list[Line]:
+    """The two lines of a path that turns in one place: split where it is farthest from its chord."""
+    chord = pts[-1] - pts[0]
+    normal = np.array([-chord[1], chord[0]]) / max(np.linalg.norm(chord), 1e-12)
+    k = int(np.clip(np.argmax(np.abs((pts - pts[0]) @ normal)), 2, len(pts) - 3))
+    halves = (pts[: k + 1], pts[k:])
+    return [make_line(*fit_piece(h)) for h in halves if _path_len(h) >= cfg.min_piece_mm]
+
+
 def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
     """Greedy growth: from the path's start, the longest piece that is a line or an arc, then on from its end."""
     out, i, n = [], 0, len(pts)
@@ -157,7 +196,10 @@ def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
         piece = _fits(pts[i : lo + 1], cfg)
         if isinstance(piece, Arc) and (abs(piece.sweep_deg) < cfg.min_sweep_deg or piece.bow_mm < cfg.min_bow_mm):
             piece = make_line(*fit_piece(pts[i : lo + 1]))
-        if piece is not None and _path_len(pts[i : lo + 1]) >= cfg.min_piece_mm:
+        corner = isinstance(piece, Arc) and abs(piece.sweep_deg) < 120.0
+        if corner and turn_concentration(pts[i : lo + 1]) > CORNER_SHARE:
+            out += _corner_lines(pts[i : lo + 1], cfg)  # a rounded corner between two lines
+        elif piece is not None and _path_len(pts[i : lo + 1]) >= cfg.min_piece_mm:
             out.append(piece)
         i = lo
     return out

@@ -14,16 +14,24 @@ from __future__ import annotations
 import numpy as np
 
 
-def refine_lines(pieces: list[np.ndarray], mask: np.ndarray, px_per_mm: float, reach_mm: float = 1.5) -> list:
-    """Pieces (2, 2) in rectified pixels (x, y), refitted to `mask` (the rectified ink, True = ink)."""
-    ys, xs = np.nonzero(mask)
-    ink = np.column_stack([xs, ys]).astype(float)
-    if len(ink) == 0 or not pieces:
+def refine_lines(
+    pieces: list[np.ndarray], dark: np.ndarray, whole: np.ndarray, px_per_mm: float, reach_mm: float = 1.5
+) -> list:
+    """Pieces (2, 2) in rectified pixels (x, y): their lines refitted to the `dark` ink (the clearly dark pixels:
+    a blur's grey fringe lies to one side where light falls unevenly), their free ends found in the `whole` ink
+    (faint parts included: a thin line's end fades to grey). Masks: the rectified sheet, True = ink."""
+    dark_px, whole_px = _pixels(dark), _pixels(whole)
+    if len(dark_px) == 0 or not pieces:
         return pieces
-    widths = [_stroke_width_px(p, ink, 2.0 * px_per_mm) for p in pieces]
-    out = [_refit(p, k, pieces, ink, w) for k, (p, w) in enumerate(zip(pieces, widths))]
+    widths = [_stroke_width_px(p, dark_px, 2.0 * px_per_mm) for p in pieces]
+    out = [_refit(p, k, pieces, dark_px, w) for k, (p, w) in enumerate(zip(pieces, widths))]
     reach = reach_mm * px_per_mm
-    return [_snap_ends(p, k, out, ink, w, reach) for k, (p, w) in enumerate(zip(out, widths))]
+    return [_snap_ends(p, k, out, whole_px, w, reach) for k, (p, w) in enumerate(zip(out, widths))]
+
+
+def _pixels(mask: np.ndarray) -> np.ndarray:
+    ys, xs = np.nonzero(mask)
+    return np.column_stack([xs, ys]).astype(float)
 
 
 def _stroke_width_px(p: np.ndarray, ink: np.ndarray, half_band: float) -> float:

@@ -248,8 +248,10 @@ def _draw(sub) -> None:
         help="copy a figure: perceive its lines and arcs and draw each with one CPG stroke",
         epilog="Limits: the sheet the map and calibration learned (60 x 60 and 140 x 40 mm shipped; --fit scales "
         "a larger "
-        "figure into it); a picture must have the sheet's aspect ratio; lines under 5 mm are skipped and lines over "
+        "figure into it); a picture must have the sheet's aspect ratio; lines under 3 mm are skipped and lines over "
         "45 mm are drawn with a warning in result.json (one stroke bows), as is a stroke that ends over 2 mm off. "
+        "Each line's action is rehearsed in the nominal simulator first (--rehearse) and drawn in pieces where one "
+        "action cannot draw it; each stroke's ink corrects the next starts (--fixed-starts: not). "
         "Arcs (perceived at radius 4.5-25 mm, up to a full circle) are one NaoDrawArc-v0 stroke each, planned "
         "by assets/arc_map.json (learned on the 60 x 60 mm sheet).",
     )
@@ -288,6 +290,7 @@ def _draw(sub) -> None:
         default="cpg",
         help="one CPG action per line (the paper), or the IK point-to-point baseline",
     )
+    _planning(p)
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
     p.add_argument("--height", type=positive_int, default=360, help="video panel height")
     p.add_argument("--out", type=out_path, default=Path("runs/draw"))
@@ -297,6 +300,18 @@ def _draw(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     _variant(p)
     p.set_defaults(func=command("scripts.draw", "run_draw"))
+
+
+def _planning(p) -> None:
+    p.add_argument(
+        "--rehearse",
+        choices=["auto", "on", "off"],
+        default="auto",
+        help="refine each line's action in the nominal simulator before drawing it (auto: unless the map was "
+        "learned on the robot; off: the map alone, the paper's way)",
+    )
+    p.add_argument("--fixed-starts", action="store_true", help="starts from the calibration only, not corrected "
+                   "by the ink of the strokes before")  # fmt: skip
 
 
 def _write(sub) -> None:
@@ -318,6 +333,7 @@ def _write(sub) -> None:
     p.add_argument("--fit", action="store_true", help="with --height-mm: write a text too wide for it smaller")
     p.add_argument("--map", type=Path, default=None, help="map.json (default: the shipped map of --method)")
     p.add_argument("--method", choices=["straight", "paper"], default="straight", help="which shipped map")
+    _planning(p)
     p.add_argument("--width", type=positive_int, default=480, help="video panel width (two panels side by side)")
     p.add_argument("--height", type=positive_int, default=360, help="video panel height")
     p.add_argument("--out", type=out_path, default=Path("runs/write"))

@@ -96,7 +96,8 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
             raise CpgdrawError("--fit is for the nominal robot; a variant draws on its 60 x 60 mm sheet")
         options["robot"] = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
     sheet_mm = tuple(args.sheet_mm)
-    options["config"] = DrawConfig(curves=args.curves, progress=not args.quiet)
+    options["config"] = DrawConfig(curves=args.curves, progress=not args.quiet, rehearse=args.rehearse,
+                                   correct_starts=not args.fixed_starts)  # fmt: skip
     if args.figure is not None:
         if args.figure not in CURVED_FIGURES:
             figure_lines(args.figure)  # an unknown name fails before any work

@@ -33,7 +33,8 @@ def write_into(args: argparse.Namespace, prims, cmap, film, staging) -> int:
     truth = primitive_segments(prims)
     drawing = draw_figure(
         pattern, sheet_mm, cmap=cmap, calibration=default_calibration(sheet_mm), figure_lines=truth,
-        record=film or False, config=DrawConfig(progress=not args.quiet),
+        record=film or False,
+        config=DrawConfig(progress=not args.quiet, rehearse=args.rehearse, correct_starts=not args.fixed_starts),
     )  # fmt: skip
     n_arcs = sum(isinstance(p, Arc) for p in prims)
     for w in drawing.warnings:

@@ -140,8 +140,8 @@ def test_a_line_that_needs_a_joint_reversal_is_drawn_in_two_straight_strokes():
     from drawing import DrawConfig
     from scripts.draw import figure_drawing
 
-    d = figure_drawing("X", config=DrawConfig(rehearse="off"))  # the map alone: NaoDrawLine-v1
-    split = [w for w in d.warnings if "move out and back" in w]
+    d = figure_drawing("T", config=DrawConfig(rehearse="off"))  # the map alone: NaoDrawLine-v1
+    split = [w for w in d.warnings if "move out and back" in w]  # the top bar: the elbow would reverse
     assert len(split) == 1 and len(d.strokes) == 3
     assert [s["line"] for s in d.strokes].count(int(split[0].split()[1])) == 2
     assert d.metrics_vs_figure["coverage"] == 1.0 and d.metrics_vs_figure["chamfer_mm"] < 0.4
