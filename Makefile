@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test lint bench assets clean
+.PHONY: setup demo test docs lint bench assets clean
 
 setup: $(STAMP)
 
@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 		(apt-get update -qq && apt-get install -y -qq libegl1 libegl-mesa0 libgl1-mesa-dri) || \
 		echo "warning: could not install Mesa EGL; rendering will fail"; fi
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install -q -e ".[dev,nao]"
+	$(BIN)/pip install -q -e ".[dev,nao,docs]"
 	@touch $(STAMP)
 
 demo: setup
@@ -23,8 +23,13 @@ demo: setup
 
 test: setup
 	$(BIN)/ruff check .
+	@# the pages and the API reference from the docstrings: a broken link or reference fails the build
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
 	@# both cores: a test file's tests stay on one worker (module fixtures, one served NAO per file)
 	$(BIN)/python -m pytest -n auto --dist loadfile
+
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 bench: setup
 	$(BIN)/python scripts/bench_env.py
@@ -34,4 +39,4 @@ assets: setup
 	$(BIN)/python scripts/regenerate_assets.py
 
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) runs .pytest_cache site

@@ -1,7 +1,4 @@
-"""Arcs in a drawing (NaoDrawArc-v0): primitives handed over, the direction an arc runs, one arc stroke.
-
-Also the two helpers line and arc strokes share: sheet frames and the pen tip's jerk.
-"""
+"""Arcs in a drawing (NaoDrawArc-v0): primitives handed over, the direction an arc runs, one arc stroke."""
 
 from __future__ import annotations
 
@@ -9,25 +6,12 @@ import time
 
 import numpy as np
 
-from drawing.robot import CPGArcAction, Robot, move_to_start
+from drawing.robot import CPGArcAction, Robot, SimulatorTruth, move_to_start
 from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
+from envs.scene import to_frame
 from perception import Arc, Line, Perception
 from transfer.arc_map import ArcMap
-
-
-def to_frame(p_mm, from_sheet, to_sheet) -> np.ndarray:
-    """Sheets are centred on the same board point: shift a point between two sheets' frames."""
-    return np.asarray(p_mm, float) + (np.subtract(to_sheet, from_sheet) / 2.0)
-
-
-def mean_squared_jerk(tip_mm, dt: float) -> float:
-    """Mean squared jerk of the pen tip, (m/s^3)^2: third differences of its positions at step dt."""
-    p = np.asarray(tip_mm, float) / 1000.0
-    if len(p) < 4:
-        return float("nan")
-    jerk = np.diff(p, n=3, axis=0) / dt**3
-    return float(np.mean(np.sum(jerk**2, axis=1)))
 
 
 def oriented(p, a: np.ndarray):
@@ -42,7 +26,7 @@ def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarr
     from perception.patterns import render_primitives
 
     picture = render_primitives(primitives, sheet_mm)
-    if hasattr(robot, "place_figure"):
+    if isinstance(robot, SimulatorTruth):
         robot.place_figure(picture)
     lines = [p for p in primitives if isinstance(p, Line)]
     arcs = [p for p in primitives if isinstance(p, Arc)]
@@ -50,9 +34,10 @@ def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarr
     return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
 
 
-def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing, stroke_ink) -> dict:
+def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, stroke_ink) -> dict:
     """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action.
-    stroke_ink(aimed_start) -> the stroke's ink as drawing.figure measures it (simulator truth, or the camera)."""
+    stroke_ink(aimed_start) -> the stroke's ink (drawing.seeing: simulator truth, or the camera). The stroke's
+    record has its planning time in plan_s and its drawing time in draw_s."""
     t0 = time.perf_counter()
 
     def joints_for(p_mm):
@@ -73,14 +58,13 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, timing,
     q_down = np.asarray(robot.joint_angles(), float)
     log = robot.stroke(program)
     q_end = np.asarray(robot.joint_angles(), float)
-    timing["simulate"] += time.perf_counter() - t0
-    timing["plan"] += plan_s
+    draw_s = time.perf_counter() - t0
     ink = stroke_ink(start)
     trace = np.asarray(ink["trace_mm"], float).reshape(-1, 2)
     target = arc.points(400)
-    out = {"kind": "arc", "arc": arc.to_dict(), "alphas": list(program.alphas), "start_joint_rad": q_start.tolist(),
-           "trace_mm": trace.tolist(), "commands": log.commands, "plan_s": plan_s,
-           "joint_limit_hit": bool(ink["joint_limit_hit"]),
+    out = {"kind": "arc", "target_arc": arc.to_dict(), "alphas": list(program.alphas),
+           "start_joint_rad": q_start.tolist(), "trace_mm": trace.tolist(), "commands": log.commands,
+           "plan_s": plan_s, "draw_s": draw_s, "joint_limit_hit": bool(ink["joint_limit_hit"]),
            "start_encoder_rad": q_down.tolist(), "end_encoder_rad": q_end.tolist()}  # fmt: skip
     if len(trace) >= 3:
         centre, radius = fit_circle(trace)  # a camera's ink is unordered pixels: no sweep from it

@@ -1,8 +1,8 @@
 """draw_figure: show a robot a figure; it perceives the lines and arcs and draws each with one CPG stroke.
 
-image -> lines and arcs (perception; or an SVG's paths) -> plan (CoordinationMap and ArcMap, Calibration) ->
-motor program -> robot -> ink -> measurement. Between strokes the pen lifts and the arm moves to the next
-one's start, in a greedy tour.
+figure -> lines and arcs (drawing.seeing: one way per kind of figure) -> planned strokes (drawing.planner for
+lines: the map, rehearsal, ink-corrected starts; drawing.arcs for arcs) -> robot -> ink -> measurement
+(figure_metrics). Between strokes the pen lifts and the arm moves to the next one's start, in a greedy tour.
 """
 
 from __future__ import annotations
@@ -14,29 +14,32 @@ import numpy as np
 from tqdm import tqdm
 
 from assets.errors import CpgdrawError
-from drawing.arcs import draw_arc, given_primitives, mean_squared_jerk, oriented, to_frame
+from drawing.arcs import draw_arc, oriented
 from drawing.film import FilmConfig
-from drawing.planner import LinePlanner, PlannedLine, draw_planned
-from drawing.robot import REST_RAD, Robot, look
+from drawing.planner import LinePlanner, draw_line, stroke_end_errors
+from drawing.robot import REST_RAD, Robot, SimulatorTruth
+from drawing.seeing import Picture, as_figure, camera_meter, see, stroke_ink
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
 from drawing.starts import InkCorrectedCalibration
 from envs.kinematics import HOME_ROLL_RAD
-from envs.measure import wrap_deg
-from envs.scene import DEFAULT_SHEET_MM, make_sheet
-from perception import Arc, ArcConfig, Line, Perception, check_lines, perceive, perceive_pattern, primitive_segments
-from perception.calibration import Calibration
+from envs.scene import DEFAULT_SHEET_MM, make_sheet, to_frame
+from perception import Arc, ArcConfig, Line, Perception, check_lines, primitive_segments
 from perception.evaluate import drawing_metrics, worst_places
-from perception.images import check_aspect
+from perception.patterns import builtin_figure
 from perception.primitives import arc_as_chords
-from perception.stroke_meter import StrokeMeter
 from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
 from transfer.rehearse import Rehearsal
 
+__all__ = ["DrawConfig", "Drawer", "Drawing", "draw_builtin", "draw_figure", "figure_metrics", "order_strokes",
+           "stroke_end_errors"]  # fmt: skip
+
 CONTROLLERS = ("cpg", "ik")
+RESULT_FORMAT, RESULT_VERSION = "cpgdraw.drawing", 1  # result.json (docs/design.md, "File formats")
 CURVES = ("arcs", "lines", "none")
 REHEARSE = ("auto", "on", "off")
+REHEARSE_AIMS = ("joints", "displacement", "end")
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,11 @@ class DrawConfig:
     # "auto": each line's action refined in the nominal simulator before it is drawn (transfer.rehearse)
     # when the map was learned in simulation, not when it was learned on the robot; "on", "off"
     rehearse: str = "auto"
+    # what the rehearsal aims at (drawing.planner): "joints", from the start joints to the joints the calibration
+    # gives for the line's end (the calibration, learned on the robot, says where; the model only how);
+    # "displacement", the line's own vector; "end", its end point, trusting the model's kinematics to place it
+    # (exact on the nominal NAO, millimetres off on a robot unlike it: `cpgdraw mismatch`, docs/quality.md)
+    rehearse_aim: str = "joints"
     # with rehearsal: a line the model draws farther off than this in one action is drawn in halves if
     # they draw it better
     split_above_mm: float = 0.15
@@ -89,6 +97,8 @@ class Drawing:
     def to_dict(self) -> dict:
         """The result.json document (docs/design.md, "File formats")."""
         d = {
+            "format": RESULT_FORMAT,
+            "version": RESULT_VERSION,
             "sheet_mm": list(self.sheet_mm),
             "lines_detected": [ln.to_dict() for ln in self.lines],
             "arcs_detected": [a.to_dict() for a in self.perception.arcs],
@@ -149,151 +159,178 @@ def tour_start_mm(sheet_mm) -> np.ndarray:
     return make_sheet(sheet_mm).pen_mm(np.array(HOME_ROLL_RAD))
 
 
-def _see(robot: Robot, image, photo: bool, sheet_mm, arcs: ArcConfig | None) -> tuple[np.ndarray, Perception]:
-    """What the robot sees of the figure and the perception of it (arcs=None: lines only, as the paper)."""
-    if photo:
-        if image is None:
-            raise CpgdrawError("photo=True needs the photo")
-        camera = np.asarray(image)
-        return camera, perceive(camera, sheet_mm, arcs=arcs)
-    if image is not None:
-        check_aspect(image, sheet_mm)  # a picture covers the sheet: it is never stretched onto it
-    if image is not None and not hasattr(robot, "place_figure"):
-        # a robot nobody can hand a picture: perceive the flat picture itself (a page with its markers)
-        p = perceive_pattern(np.asarray(image), sheet_mm, arcs)
-        return p.sheet_rgb, p
-    if image is not None:
-        robot.place_figure(np.asarray(image))
-    camera = look(robot)
-    return camera, perceive(camera, sheet_mm, arcs=arcs)
+@dataclass(frozen=True)
+class Drawer:
+    """Who plans the strokes. controller "cpg": one action per line from `cmap` (a CoordinationMap) and per
+    arc from `arc_map`; "ik": the IK baseline (arcs as polylines), through `ik_model` (anything with
+    `joints_for(p_mm)`, e.g. drawing.identify's ArmModel, which then places the starts too; default the nominal
+    kinematics, starts from the calibration). calibration: places the starts (anything with `joints_for` and
+    `meta`). None: the shipped map, arc map and calibration of the smallest shipped sheet holding the figure."""
+
+    controller: str = "cpg"
+    cmap: CoordinationMap | None = None
+    calibration: object | None = None
+    ik_model: object | None = None
+    arc_map: ArcMap | None = None
 
 
 def draw_figure(
-    image: np.ndarray | None,
+    figure,
     sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM,
     robot: Robot | None = None,
     *,
-    cmap: CoordinationMap | None = None,
-    calibration: Calibration | None = None,
-    controller: str = "cpg",
+    drawer: Drawer = Drawer(),
+    config: DrawConfig = DrawConfig(),
     record: bool | FilmConfig = False,
-    photo: bool = False,
     fit: bool = False,
     figure_lines: np.ndarray | None = None,
-    ik_model=None,
-    arc_map: ArcMap | None = None,
-    primitives: list | None = None,
-    config: DrawConfig = DrawConfig(),
 ) -> Drawing:
-    """Copy a figure of lines and arcs, one CPG action per line or arc (controller "ik": the IK baseline,
-    arcs as polylines).
+    """Copy a figure of lines and arcs, one CPG action per line or arc (or the IK baseline: `drawer`).
 
-    image: a picture (h, w, 3 uint8) that covers the sheet (a flat PNG), or with photo=True a camera photo
-    of a sheet with its 4 blue corner markers; None: the robot looks at what is on its sheet.
+    figure: a `drawing.seeing` kind: Picture(image) covering the sheet, Photo(image) of a sheet with its 4
+    markers, Primitives(lines and arcs), OnSheet(); an image array is a Picture, None is OnSheet.
     robot: a `Robot` (default: a new SimRobot, filmed when record is True or a FilmConfig).
-    cmap, calibration: default the shipped ones.
+    fit: a sheet larger than the maps and calibration learned is scaled into it (else CpgdrawError).
     figure_lines (n, 2, 2) mm, when the true figure is known: metrics_vs_figure.
-    ik_model: the IK drawer's kinematic model (anything with `joints_for(p_mm)`, e.g. drawing.identify's
-    ArmModel); it then places the starts too. Default: the nominal model, starts from the calibration.
-    arc_map: plans each perceived arc as one NaoDrawArc-v0 stroke (default: the shipped one); with
-    config.curves = "lines" or the IK controller, arcs are drawn as polylines of straight strokes.
-    primitives: lines and arcs in sheet mm given directly (an SVG's): no perception; image must be None
-    (the figure is rendered onto the sheet for the film).
     """
     if config.curves not in CURVES:
         raise CpgdrawError(f"curves must be one of {', '.join(CURVES)}, got {config.curves!r}")
-    if controller not in CONTROLLERS:
-        raise CpgdrawError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
-    timing, warnings, t_all = {}, [], time.perf_counter()
-    cmap = cmap or default_map(sheet_mm)  # the shipped map and calibration of the smallest sheet containing it
-    calibration = calibration or default_calibration(sheet_mm)
+    if drawer.controller not in CONTROLLERS:
+        raise CpgdrawError(f"unknown controller {drawer.controller!r}; valid: {', '.join(CONTROLLERS)}")
+    t_all = time.perf_counter()
+    figure = as_figure(figure)
+    cmap = drawer.cmap or default_map(sheet_mm)
+    calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
-    given_mm = sheet_mm
-    sheet_mm, message = resolve_sheet(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet))
-    if message:
-        warnings.append(message)
-        if figure_lines is not None:  # the picture covers the sheet: its lines shrink with it
-            figure_lines = np.asarray(figure_lines, float) * (sheet_mm[0] / float(given_mm[0]))
+    sheet_mm, figure_lines, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), figure_lines)
     own_robot = robot is None
     robot = robot or SimRobot(sheet_mm, film=record or None)
     if tuple(np.round(robot.sheet_mm, 6)) != tuple(np.round(sheet_mm, 6)):
         raise CpgdrawError(f"the robot's sheet is {robot.sheet_mm} mm, the figure's {sheet_mm} mm")
-    planner = None
+    plan = _Plan(drawer, cmap, calibration, sheet_mm, config)
     try:
         t0 = time.perf_counter()
-        if primitives is not None:
-            camera, seen = given_primitives(robot, primitives, sheet_mm)
-        else:
-            camera, seen = _see(robot, image, photo, sheet_mm, None if config.curves == "none" else ArcConfig())
+        camera, seen = see(robot, figure, sheet_mm, None if config.curves == "none" else ArcConfig())
         check_lines(seen, sheet_mm)
-        meter = _camera_meter(robot, camera, image is None and not photo and primitives is None)
-        timing["perceive"] = time.perf_counter() - t0
-        corrected = InkCorrectedCalibration(calibration) if config.correct_starts else None
-        planner = LinePlanner(
-            controller, cmap, corrected or calibration, sheet_mm, config, model=ik_model or make_sheet(sheet_mm),
-            ik_model=ik_model, rehearsal=_rehearsal(controller, cmap, config),
-        )  # fmt: skip
-        strokes, timing["plan"], timing["simulate"] = [], 0.0, 0.0
-        as_arcs = controller == "cpg" and config.curves == "arcs"
-        if as_arcs and seen.arcs:
-            arc_map = arc_map or ArcMap.load_default()
-        chords = [] if as_arcs else [c for arc in seen.arcs for c in arc_as_chords(arc, config.chord_mm)]
-        to_draw = [*seen.lines, *chords, *(seen.arcs if as_arcs else [])]
-        tour = order_strokes(to_draw, tour_start_mm(sheet_mm))
-        for i, a, b in tqdm(tour, desc="draw", unit="line", disable=not config.progress):
-            if isinstance(to_draw[i], Arc):
-                arc = oriented(to_draw[i], a)
-                stroke = draw_arc(robot, arc_map, corrected or calibration, sheet_mm, cal_sheet, arc, timing,
-                                  lambda start: _stroke_ink(robot, meter, start))  # fmt: skip
-                strokes.append({"line": i, **stroke})
-                _learn_starts(corrected, stroke, sheet_mm, cal_sheet)
-                continue
-            length = float(np.linalg.norm(b - a))
-            if length < config.min_stroke_mm:
-                warnings.append(
-                    f"line {i} ({length:.1f} mm) is shorter than the shortest drawable stroke "
-                    f"({config.min_stroke_mm:g} mm): skipped"
-                )
-                continue
-            if length > config.max_stroke_mm:
-                warnings.append(
-                    f"line {i} ({length:.1f} mm) is longer than the longest stroke drawn well "
-                    f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end"
-                )
-            planned, why = planner.plan(a, b)
-            if why:
-                warnings.append(f"line {i} {why}")
-            for piece in planned:
-                stroke = _draw_line(robot, piece, meter, timing)
-                strokes.append({"line": i, **stroke})
-                _learn_starts(corrected, stroke, sheet_mm, cal_sheet)
-                off = _end_error_mm(stroke)
-                if off > config.max_end_error_mm:
-                    warnings.append(f"line {i} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
-        t0 = time.perf_counter()
+        meter = camera_meter(robot, camera, figure)
+        perceive_s = time.perf_counter() - t0
+        strokes, more, timing = _draw_all(robot, seen, plan, meter)
         robot.pen_up()
         robot.move_to(REST_RAD)
-        timing["simulate"] += time.perf_counter() - t0
     except BaseException:
         if own_robot:
             robot.close()
         raise
     finally:
-        if planner is not None and planner.rehearsal is not None:
-            planner.rehearsal.close()
+        plan.close()
+    timing = {"perceive": perceive_s, **timing, "total": time.perf_counter() - t_all}
+    return _drawing(robot, seen, camera, strokes, warnings + more, timing, cmap, drawer, figure_lines, record)
+
+
+def draw_builtin(name: str, sheet_mm=DEFAULT_SHEET_MM, *, film: FilmConfig | None = None, **kwargs) -> Drawing:
+    """A built-in figure (lines or curves, `perception.patterns.builtin_figure`) drawn and measured against its
+    true strokes; kwargs go to draw_figure (robot, drawer, config)."""
+    picture, true = builtin_figure(name, sheet_mm)
+    return draw_figure(Picture(picture), sheet_mm, figure_lines=true, record=film or False, **kwargs)
+
+
+class _Plan:
+    """One drawing's planning state: the planner of lines, the ink-corrected calibration, the arc map."""
+
+    def __init__(self, drawer: Drawer, cmap, calibration, sheet_mm, config: DrawConfig):
+        self.drawer, self.sheet_mm, self.config = drawer, sheet_mm, config
+        self.cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
+        self.corrected = InkCorrectedCalibration(calibration) if config.correct_starts else None
+        self.calibration = self.corrected or calibration
+        self.as_arcs = drawer.controller == "cpg" and config.curves == "arcs"
+        self.lines = LinePlanner(
+            drawer.controller, cmap, self.calibration, sheet_mm, config, model=drawer.ik_model or make_sheet(sheet_mm),
+            ik_model=drawer.ik_model, rehearsal=_rehearsal(drawer.controller, cmap, config),
+        )  # fmt: skip
+        self._arc_map = drawer.arc_map
+
+    @property
+    def arc_map(self) -> ArcMap:
+        self._arc_map = self._arc_map or ArcMap.load_default()
+        return self._arc_map
+
+    def learn(self, stroke: dict) -> None:
+        _learn_starts(self.corrected, stroke, self.sheet_mm, self.cal_sheet)
+
+    def close(self) -> None:
+        if self.lines.rehearsal is not None:
+            self.lines.rehearsal.close()
+
+
+def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], list[str], dict]:
+    """Every line and arc in a greedy tour: (stroke records, warnings, plan and draw seconds). A line's strokes
+    are keyed "line" (its index in lines_detected), an arc's "arc" (in arcs_detected; a chord of it also "chord")."""
+    config, strokes, warnings = plan.config, [], []
+    chords = [] if plan.as_arcs else [(k, c) for k, arc in enumerate(seen.arcs)
+                                      for c in arc_as_chords(arc, config.chord_mm)]  # fmt: skip
+    keys = [{"line": i} for i in range(len(seen.lines))] + [{"arc": k, "chord": n} for n, (k, _) in enumerate(chords)]
+    to_draw = [*seen.lines, *(c for _, c in chords)]
+    if plan.as_arcs:
+        keys += [{"arc": k} for k in range(len(seen.arcs))]
+        to_draw += seen.arcs
+    for i, a, b in tqdm(order_strokes(to_draw, tour_start_mm(plan.sheet_mm)), desc="draw", unit="line",
+                        disable=not config.progress):  # fmt: skip
+        if isinstance(to_draw[i], Arc):
+            stroke = draw_arc(robot, plan.arc_map, plan.calibration, plan.sheet_mm, plan.cal_sheet,
+                              oriented(to_draw[i], a), lambda start: stroke_ink(robot, meter, start))  # fmt: skip
+            strokes.append({**keys[i], **stroke})
+            plan.learn(stroke)
+            continue
+        name, length = _name(keys[i]), float(np.linalg.norm(b - a))
+        if length < config.min_stroke_mm:
+            warnings.append(f"{name} ({length:.1f} mm) is shorter than the shortest drawable stroke "
+                            f"({config.min_stroke_mm:g} mm): skipped")  # fmt: skip
+            continue
+        if length > config.max_stroke_mm:
+            warnings.append(f"{name} ({length:.1f} mm) is longer than the longest stroke drawn well "
+                            f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end")  # fmt: skip
+        pieces, why = plan.lines.plan(a, b)
+        if why:
+            warnings.append(f"{name} {why}")
+        for piece in pieces:
+            stroke = draw_line(robot, piece, meter)
+            strokes.append({**keys[i], **stroke})
+            plan.learn(stroke)
+            off = _end_error_mm(stroke)
+            if off > config.max_end_error_mm:
+                warnings.append(f"{name} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
+    timing = {"plan": sum(s["plan_s"] for s in strokes), "simulate": sum(s["draw_s"] for s in strokes)}
+    return strokes, warnings, timing
+
+
+def _name(key: dict) -> str:
+    return f"line {key['line']}" if "line" in key else f"arc {key['arc']}'s chord {key['chord']}"
+
+
+def _fitted(sheet_mm, fit: bool, learned_mm, figure_lines):
+    """(the sheet to draw on, the true figure scaled with it, warnings): `resolve_sheet`."""
+    given_mm = sheet_mm
+    sheet_mm, message = resolve_sheet(sheet_mm, fit, learned_mm)
+    if message and figure_lines is not None:  # the picture covers the sheet: its lines shrink with it
+        figure_lines = np.asarray(figure_lines, float) * (sheet_mm[0] / float(given_mm[0]))
+    return sheet_mm, figure_lines, [message] if message else []
+
+
+def _drawing(robot, seen, camera, strokes, warnings, timing, cmap, drawer, figure_lines, record) -> Drawing:
+    """The finished Drawing with its metrics against the perceived primitives and, if known, the true figure."""
     ink = np.concatenate([np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]) if strokes else np.zeros((0, 2))
     detected = primitive_segments([*seen.lines, *seen.arcs])
     traces = [np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]
-    film = getattr(robot, "film", None)
-    drawing = Drawing(
-        sheet_mm=sheet_mm,
+    film = robot.film if isinstance(robot, SimulatorTruth) else None
+    return Drawing(
+        sheet_mm=tuple(robot.sheet_mm),
         lines=seen.lines,
         strokes=strokes,
         ink_mm=ink,
         metrics=figure_metrics(ink, traces, detected, strokes),
         warnings=warnings,
         timing_s=timing,
-        controller=controller,
+        controller=drawer.controller,
         method=cmap.method,
         camera=camera,
         perception=seen,
@@ -301,8 +338,6 @@ def draw_figure(
         frames=list(film.frames) if (record and film and film.video is None and film.frames) else None,
         robot=robot,
     )
-    timing["total"] = time.perf_counter() - t_all
-    return drawing
 
 
 LANDS_OFF_MM = 1.0  # a stroke whose start or end lands farther off is named in the summary
@@ -323,25 +358,13 @@ def figure_metrics(ink: np.ndarray, traces: list, segments: np.ndarray, strokes:
     return out
 
 
-def stroke_end_errors(trace_mm, start_mm, end_mm, ordered: bool) -> dict:
-    """How far the ink's two ends are from where the stroke was meant to start and end (mm): the ink's points
-    reaching least and farthest along the line (a pen that overshoots the end and comes back leaves ink past
-    the end: that is its end, as a person sees it). Only for a time-ordered trace (the simulator's): a camera's
-    ink is pixels, without an order."""
-    t = np.reshape(trace_mm, (-1, 2))
-    a, b = np.asarray(start_mm, float), np.asarray(end_mm, float)
-    if not ordered or len(t) < 2:
-        return {"start_error_mm": None, "end_error_mm": None}
-    along = (t - a) @ (b - a)
-    first, last = t[int(np.argmin(along))], t[int(np.argmax(along))]
-    return {"start_error_mm": float(np.linalg.norm(first - a)), "end_error_mm": float(np.linalg.norm(last - b))}
-
-
 def _rehearsal(controller: str, cmap: CoordinationMap, config: DrawConfig) -> Rehearsal | None:
     """The nominal simulator to rehearse the map's lines in, or None: the IK baseline, "off", or "auto"
     with a map learned on the robot (the model would pull its actions back to the simulation's)."""
     if config.rehearse not in REHEARSE:
         raise CpgdrawError(f"rehearse must be one of {', '.join(REHEARSE)}, got {config.rehearse!r}")
+    if config.rehearse_aim not in REHEARSE_AIMS:
+        raise CpgdrawError(f"rehearse_aim must be one of {', '.join(REHEARSE_AIMS)}, got {config.rehearse_aim!r}")
     learned_on_robot = cmap.corrections is not None or bool(cmap.meta.get("fine_tuned")) or "from" in cmap.meta
     if controller != "cpg" or config.rehearse == "off" or (config.rehearse == "auto" and learned_on_robot):
         return None
@@ -357,40 +380,6 @@ def _learn_starts(corrected: InkCorrectedCalibration | None, stroke: dict, sheet
             corrected.add(to_frame(stroke[ink], sheet_mm, cal_sheet), stroke[joints])
 
 
-def _draw_line(robot, planned: PlannedLine, meter, timing) -> dict:
-    """One planned line drawn by the robot, measured from its ink."""
-    t0 = time.perf_counter()
-    commands, q_down, q_end = draw_planned(robot, planned)
-    timing["simulate"] += time.perf_counter() - t0
-    timing["plan"] += planned.plan_s
-    a, b = planned.start_mm, planned.end_mm
-    seen = _stroke_ink(robot, meter, a)
-    stroke = {
-        "alpha_star": None if planned.action is None else planned.action.tolist(),
-        "start_joint_rad": planned.q_start.tolist(),
-        "trace_mm": np.asarray(seen["trace_mm"]).tolist(),
-        "angle_deg": seen["angle_deg"],
-        "length_mm": seen["length_mm"],
-        "target_start_mm": a.tolist(),
-        "target_end_mm": b.tolist(),
-        "angle_error_deg": float(wrap_deg(seen["angle_deg"] - planned.angle_deg)),
-        "length_error_mm": seen["length_mm"] - planned.length_mm,
-        "straightness_mm": seen["straightness_mm"],
-        "joint_limit_hit": seen["joint_limit_hit"],
-        "commands": commands,
-        "plan_s": planned.plan_s,
-        "jerk_m2_s6": seen["jerk_m2_s6"],
-        "start_encoder_rad": q_down.tolist(),
-        "end_encoder_rad": q_end.tolist(),
-        "ink_start_mm": seen["ink_start_mm"],
-        "ink_end_mm": seen["ink_end_mm"],
-        **stroke_end_errors(seen["trace_mm"], a, b, ordered=bool(np.isfinite(seen["jerk_m2_s6"]))),
-    }
-    if planned.rehearsal is not None:
-        stroke["rehearsal"] = planned.rehearsal
-    return stroke
-
-
 def _end_error_mm(stroke: dict) -> float:
     """How far the drawn line's end is from the line's end (the drawn line from the target start, at the
     measured angle and length)."""
@@ -399,40 +388,3 @@ def _end_error_mm(stroke: dict) -> float:
     a = np.radians(stroke["angle_deg"])
     end = np.asarray(stroke["target_start_mm"]) + stroke["length_mm"] * np.array([np.cos(a), np.sin(a)])
     return float(np.linalg.norm(end - np.asarray(stroke["target_end_mm"])))
-
-
-def _camera_meter(robot, camera: np.ndarray, camera_is_the_sheet: bool) -> StrokeMeter | None:
-    """For a robot that reports no ink (a real one): a meter of strokes seen by its camera; None in a dry run."""
-    if hasattr(robot, "last_stroke") or getattr(robot, "dry_run", False):
-        return None
-    return StrokeMeter(camera if camera_is_the_sheet else look(robot), robot.sheet_mm, px_per_mm=8.0)
-
-
-def _stroke_ink(robot, meter: StrokeMeter | None, aimed_start) -> dict:
-    """The stroke's ink: the simulator's truth where the robot is simulated, else what its camera sees
-    after the stroke (arm out of view; trace_mm = the new ink's pixels), else (a dry run) nothing."""
-    truth = getattr(robot, "last_stroke", None)
-    if truth is not None:
-        dt = robot.sim.model.opt.timestep
-        t = np.reshape(truth["trace_mm"], (-1, 2))
-        ends = (t[0].tolist(), t[-1].tolist()) if len(t) >= 2 else (None, None)
-        return {**truth, "jerk_m2_s6": mean_squared_jerk(t, dt), "ink_start_mm": ends[0], "ink_end_mm": ends[1]}
-    nan = float("nan")
-    if meter is None:
-        return {"trace_mm": np.zeros((0, 2)), "angle_deg": nan, "length_mm": nan, "straightness_mm": nan,
-                "joint_limit_hit": False, "jerk_m2_s6": nan, "ink_start_mm": None, "ink_end_mm": None}  # fmt: skip
-    seen = meter.measure(look(robot), aimed_start)
-    d = seen.end_mm - seen.start_mm
-    rel = seen.points_mm - seen.start_mm
-    off = np.abs(d[0] * rel[:, 1] - d[1] * rel[:, 0]) / max(seen.length_mm, 1e-9)
-    return {
-        "trace_mm": seen.points_mm,
-        "angle_deg": seen.angle_deg,
-        "length_mm": seen.length_mm,
-        "straightness_mm": float(off.max()) if len(off) else nan,  # includes half the ink's width
-        "joint_limit_hit": False,
-        "jerk_m2_s6": nan,  # a camera sees no motion
-        # the seen line's ends, the one nearer the aimed start first (the board's ink, through the markers)
-        "ink_start_mm": seen.start_mm.tolist() if np.isfinite(seen.length_mm) else None,
-        "ink_end_mm": seen.end_mm.tolist() if np.isfinite(seen.length_mm) else None,
-    }

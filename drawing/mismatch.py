@@ -11,7 +11,12 @@ For one robot variant (envs.RobotSpec, seen only by the simulator), everything l
   refined for straightness), curves as polylines (no arc map learned from nothing);
 - ik_identified: IK with the planar arm model fitted to the calibration's observations;
 - cpg_identified_starts: fine_tuned with its starts placed by that arm model (the ablation that splits the
-  start error from the map error).
+  start error from the map error);
+- draw_default: what `cpgdraw draw` does with the robot's calibration: the simulation's map, each line rehearsed
+  in the nominal simulator (drawing.planner) and each start corrected from the ink of the strokes before
+  (drawing.starts); it learns nothing beyond the calibration;
+- fine_tuned_ink_starts: fine_tuned with the starts corrected from the ink (a map learned on the robot is not
+  rehearsed).
 Accuracy is measured from the ink the simulated pen laid (physics truth), never from the learner's record.
 """
 
@@ -23,13 +28,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drawing.arcs import mean_squared_jerk
+from assets import DEFAULT_SHEET_MM
 from drawing.calibrate import calibrate
-from drawing.figure import DrawConfig, draw_figure
+from drawing.figure import DrawConfig, Drawer, draw_figure
 from drawing.identify import ArmModel, identify_arm
 from drawing.robot_learning import BoardExecutor, BudgetSpent, CountingRobot, RobotCost
 from drawing.shipped import default_map
 from drawing.sim_robot import SimRobot
+from envs.measure import mean_squared_jerk
 from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
@@ -43,7 +49,8 @@ from transfer.fine_tune import FineTuneConfig, fine_tune
 from transfer.learning import LearnConfig, Learner
 from transfer.secant import acquire_secant
 
-CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts")
+CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts",
+               "draw_default", "fine_tuned_ink_starts")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -89,9 +96,7 @@ def learn_scratch(executor: BoardExecutor, max_strokes: int, seed: int) -> Coord
     acquired = acquire_secant(executor, first, learner.targets).alpha_star  # finished whatever it costs
     executor.max_strokes = budget_end
     try:
-        learner.records.append(learner.refine(first, acquired, "secant"))
-        for index in range(1, 100_000):
-            learner.learn_sample(index)
+        learner.learn_map(100_000, (first, acquired, "secant"))
     except BudgetSpent:
         if not learner.starts:  # the first start's refinement was cut short: its acquired lines, timing 0
             learner.add_sample(first, np.column_stack([acquired, np.zeros((len(acquired), 2))]))
@@ -177,17 +182,21 @@ AS_DEFINED = DrawConfig(rehearse="off", correct_starts=False)
 
 
 def drawer_options(controller: str, learned: Learned) -> dict:
-    sheet = (60.0, 60.0)
-    return {
-        "ik_nominal": {"controller": "ik", "ik_model": make_sheet(), "config": AS_DEFINED},
-        "paper_recipe": {"cmap": default_map(), "calibration": learned.calibration, "config": AS_DEFINED},
-        "fine_tuned": {"cmap": learned.fine_map, "calibration": learned.calibration, "config": AS_DEFINED},
-        "scratch": {"cmap": learned.scratch_map, "calibration": learned.calibration,
-                    "config": DrawConfig(curves="lines", rehearse="off", correct_starts=False)},
-        "ik_identified": {"controller": "ik", "ik_model": learned.arm, "config": AS_DEFINED},
-        "cpg_identified_starts": {"cmap": learned.fine_map, "calibration": ArmCalibration(learned.arm, sheet),
-                                  "config": AS_DEFINED},
+    """draw_figure's drawer and config for one of the study's drawers."""
+    sheet = DEFAULT_SHEET_MM
+    fine, cal, ink_starts = learned.fine_map, learned.calibration, DrawConfig(rehearse="off")
+    drawer, config = {
+        "ik_nominal": (Drawer("ik", ik_model=make_sheet()), AS_DEFINED),
+        "paper_recipe": (Drawer(cmap=default_map(), calibration=cal), AS_DEFINED),
+        "fine_tuned": (Drawer(cmap=fine, calibration=cal), AS_DEFINED),
+        "scratch": (Drawer(cmap=learned.scratch_map, calibration=cal),
+                    DrawConfig(curves="lines", rehearse="off", correct_starts=False)),
+        "ik_identified": (Drawer("ik", ik_model=learned.arm), AS_DEFINED),
+        "cpg_identified_starts": (Drawer(cmap=fine, calibration=ArmCalibration(learned.arm, sheet)), AS_DEFINED),
+        "draw_default": (Drawer(cmap=default_map(), calibration=cal), DrawConfig()),
+        "fine_tuned_ink_starts": (Drawer(cmap=fine, calibration=cal), ink_starts),
     }[controller]  # fmt: skip
+    return {"drawer": drawer, "config": config}
 
 
 def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: str, via_naoqi: bool = False) -> dict:
@@ -197,7 +206,7 @@ def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: st
     for name in figures:
         picture, true = figure_of(name)
         with variant_robot(spec, via_naoqi) as (robot, truth):
-            drawing = draw_figure(picture, (60.0, 60.0), robot=robot, **drawer_options(controller, learned))
+            drawing = draw_figure(picture, DEFAULT_SHEET_MM, robot=robot, **drawer_options(controller, learned))
             traces = [tip[inked] for tip, inked in truth._ink if len(inked) > 1]  # strokes, not landing dots
             dt = truth.sim.model.opt.timestep
         ink = np.concatenate(traces) if traces else np.zeros((0, 2))
@@ -222,6 +231,8 @@ COST_OF = {  # which learning stages each drawer needed on the robot
     "scratch": ("calibration", "scratch"),
     "ik_identified": ("calibration",),
     "cpg_identified_starts": ("calibration", "fine_tune"),
+    "draw_default": ("calibration",),
+    "fine_tuned_ink_starts": ("calibration", "fine_tune"),
 }
 
 

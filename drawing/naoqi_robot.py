@@ -26,8 +26,18 @@ import time
 
 import numpy as np
 
+from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
-from drawing.robot import REST_RAD, SPEED_LIMIT_RAD_S, MotorProgram, RobotFault, StrokeLog, check_joint_angles
+from drawing.robot import (
+    NAOQI_DT_S,
+    REST_RAD,
+    SPEED_LIMIT_RAD_S,
+    MotorProgram,
+    Robot,
+    RobotFault,
+    StrokeLog,
+    check_joint_angles,
+)
 from envs.kinematics import DRAWING_POSTURE, ROLL_HIGH, ROLL_LOW
 
 ROLL = ["LShoulderRoll", "LElbowRoll"]
@@ -46,12 +56,12 @@ CAMERA_FOV_DEG = {"V5": (60.9, 47.6), "V6": (56.3, 43.7)}  # (horizontal, vertic
 NONE_RETRIES, FRAME_TIMEOUT_S = 10, 3.0
 
 
-class NaoqiRobot:
+class NaoqiRobot(Robot):
     """A NAO over NAOqi. url: e.g. "tcp://nao.local:9559", "tcps://nao.local:9503" (user and password, or
     NAOQI_USER / NAOQI_PASSWORD), or what `cpgdraw serve-naoqi` prints."""
 
     def __init__(
-        self, url: str, sheet_mm=(60.0, 60.0), *, dry_run: bool = False, log=print, wipe_confirm: str = "touch",
+        self, url: str, sheet_mm=DEFAULT_SHEET_MM, *, dry_run: bool = False, log=print, wipe_confirm: str = "touch",
         wipe_timeout_s: float = 600.0, user: str | None = None, password: str | None = None,
     ):  # fmt: skip
         """wipe_confirm: how the person says the board is wiped (or the pen is in the hand): "touch" (the
@@ -63,6 +73,7 @@ class NaoqiRobot:
         self.wipes = self.calls = 0
         self.clipped_strokes = 0  # strokes whose targets passed a joint limit (held there)
         self.camera_fovy_deg = CAMERA_FOV_DEG["V6"][1]
+        self.control_dt_s = NAOQI_DT_S  # ALMotion's cycle
         self._q = np.asarray(REST_RAD, float)  # commanded roll angles
         self._pen_down = False
         self._handle = None

@@ -3,7 +3,8 @@
 plan: start joints from the calibration (corrected by the ink: `drawing.starts`), the map's action (SOM + IDW)
 or the IK baseline's waypoints; with rehearsal (`transfer.rehearse`) the map's action refined in the nominal
 simulator, and a line the model cannot draw within `DrawConfig.split_above_mm` in one action drawn in two.
-draw: `draw_planned(robot, planned)` executes one planned stroke on any `Robot`.
+draw: `draw_planned(robot, planned)` executes one planned stroke on any `Robot`; `draw_line` also measures its
+ink and gives the stroke's record (result.json's "strokes").
 """
 
 from __future__ import annotations
@@ -13,10 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drawing.arcs import to_frame
+from assets import DEFAULT_SHEET_MM
 from drawing.ik_baseline import ik_line
 from drawing.robot import CPGAction, MotorProgram, Robot, move_to_start
+from drawing.seeing import stroke_ink
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
+from envs.measure import wrap_deg
+from envs.scene import to_frame
+from perception.stroke_meter import StrokeMeter
 from transfer.coordination_map import CoordinationMap
 from transfer.rehearse import Rehearsal
 
@@ -54,7 +59,7 @@ class LinePlanner:
                  model=None, ik_model=None, rehearsal: Rehearsal | None = None):  # fmt: skip
         self.controller, self.cmap, self.calibration = controller, cmap, calibration
         self.sheet_mm = tuple(float(v) for v in sheet_mm)
-        self.cal_sheet = tuple(calibration.meta.get("sheet_mm", (60.0, 60.0)))
+        self.cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
         self.config, self.model, self.ik_model, self.rehearsal = config, model, ik_model, rehearsal
 
     def plan(self, a, b) -> tuple[list[PlannedLine], str | None]:
@@ -85,7 +90,7 @@ class LinePlanner:
         action = self.cmap.plan(map_a, float(np.degrees(np.arctan2(d[1], d[0]))), float(np.linalg.norm(d)))
         rehearsal = None
         if self.rehearsal is not None:
-            r = self.rehearsal.line(q_start, action, to_frame(b, self.sheet_mm, self.rehearsal.sheet_mm))
+            r = self._rehearse(q_start, action, a, b)
             action = r.action
             rehearsal = {
                 "strokes": r.strokes, "model_error_mm": r.error_mm, "model_end_error_mm": r.end_error_mm,
@@ -93,6 +98,18 @@ class LinePlanner:
             }  # fmt: skip
         program = CPGAction.from_action(action)  # 2 alphas (v0 map) or alphas, rho, delta (v1 map)
         return PlannedLine(a, b, q_start, program, action, time.perf_counter() - t0, rehearsal)
+
+    def _rehearse(self, q_start, action, a, b):
+        """The rehearsal of one line, aimed as `DrawConfig.rehearse_aim` says: "joints", from the start joints to
+        the joints the calibration gives for the end (where the model's pen is then: the calibration says where,
+        the model only how); "displacement", the line's own vector from wherever the model's pen lands; "end",
+        the end point itself (trusting the model's kinematics)."""
+        model, aim = self.rehearsal.sheet_mm, self.config.rehearse_aim
+        if aim == "joints":
+            q_end = self.calibration.joints_for(to_frame(b, self.sheet_mm, self.cal_sheet), extrapolate=True)
+            return self.rehearsal.line(q_start, action, self.rehearsal.model_start_mm(q_end))
+        start = None if aim == "end" else to_frame(a, self.sheet_mm, model)
+        return self.rehearsal.line(q_start, action, to_frame(b, self.sheet_mm, model), start_mm=start)
 
     def _halves(self, a, b, whole: PlannedLine) -> list[PlannedLine] | None:
         """Strokes for a line one action cannot draw well, or None. With rehearsal: the model says so (its
@@ -133,3 +150,53 @@ def draw_planned(robot: Robot, planned: PlannedLine) -> tuple[int, np.ndarray, n
     q_down = np.asarray(robot.joint_angles(), float)
     log = robot.stroke(planned.program)
     return log.commands, q_down, np.asarray(robot.joint_angles(), float)
+
+
+def draw_line(robot: Robot, planned: PlannedLine, meter: StrokeMeter | None) -> dict:
+    """One planned line drawn by the robot and measured from its ink (drawing.seeing): its stroke record, with
+    its planning time in plan_s and its drawing time in draw_s."""
+    t0 = time.perf_counter()
+    commands, q_down, q_end = draw_planned(robot, planned)
+    draw_s = time.perf_counter() - t0
+    a, b = planned.start_mm, planned.end_mm
+    seen = stroke_ink(robot, meter, a)
+    stroke = {
+        "alpha_star": None if planned.action is None else planned.action.tolist(),
+        "start_joint_rad": planned.q_start.tolist(),
+        "trace_mm": np.asarray(seen["trace_mm"]).tolist(),
+        "angle_deg": seen["angle_deg"],
+        "length_mm": seen["length_mm"],
+        "target_start_mm": a.tolist(),
+        "target_end_mm": b.tolist(),
+        "angle_error_deg": float(wrap_deg(seen["angle_deg"] - planned.angle_deg)),
+        "length_error_mm": seen["length_mm"] - planned.length_mm,
+        "straightness_mm": seen["straightness_mm"],
+        "joint_limit_hit": seen["joint_limit_hit"],
+        "commands": commands,
+        "plan_s": planned.plan_s,
+        "draw_s": draw_s,
+        "jerk_m2_s6": seen["jerk_m2_s6"],
+        "start_encoder_rad": q_down.tolist(),
+        "end_encoder_rad": q_end.tolist(),
+        "ink_start_mm": seen["ink_start_mm"],
+        "ink_end_mm": seen["ink_end_mm"],
+        **stroke_end_errors(seen["trace_mm"], a, b, ordered=bool(np.isfinite(seen["jerk_m2_s6"]))),
+    }
+    if planned.rehearsal is not None:
+        stroke["rehearsal"] = planned.rehearsal
+    return stroke
+
+
+
+def stroke_end_errors(trace_mm, start_mm, end_mm, ordered: bool) -> dict:
+    """How far the ink's two ends are from where the stroke was meant to start and end (mm): the ink's points
+    reaching least and farthest along the line (a pen that overshoots the end and comes back leaves ink past
+    the end: that is its end, as a person sees it). Only for a time-ordered trace (the simulator's): a camera's
+    ink is pixels, without an order."""
+    t = np.reshape(trace_mm, (-1, 2))
+    a, b = np.asarray(start_mm, float), np.asarray(end_mm, float)
+    if not ordered or len(t) < 2:
+        return {"start_error_mm": None, "end_error_mm": None}
+    along = (t - a) @ (b - a)
+    first, last = t[int(np.argmin(along))], t[int(np.argmax(along))]
+    return {"start_error_mm": float(np.linalg.norm(first - a)), "end_error_mm": float(np.linalg.norm(last - b))}

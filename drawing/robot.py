@@ -155,6 +155,8 @@ class Robot(Protocol):
 
     sheet_mm: tuple[float, float]  # the sheet set up in front of the robot, (W, H) mm
     camera_fovy_deg: float  # the bottom camera's vertical field of view
+    control_dt_s: float  # how often the robot samples a motor program's targets (its control rate's period)
+    dry_run: bool  # True: it only says what it would do, and senses nothing
 
     def move_to(self, q_roll) -> None:
         """Move the lifted pen to joint angles (the pen must be up)."""
@@ -179,6 +181,32 @@ class Robot(Protocol):
 
     def close(self) -> None:
         """Let the robot go: the arm to a safe rest, the connection closed."""
+
+    def __enter__(self):
+        """`with SimRobot() as robot:` closes the robot however the block ends (robots that subclass Robot)."""
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+@runtime_checkable
+class SimulatorTruth(Protocol):
+    """What only a simulated robot can tell or do: the physics' ink of the last stroke (time-ordered, sampled
+    every `control_dt_s`), the tip's true position, the board as a flat scan, a figure put on the sheet, the
+    film. Drawing code asks `isinstance(robot, SimulatorTruth)`; a real robot is measured by its camera."""
+
+    last_stroke: dict | None
+    film: object | None
+
+    def place_figure(self, picture) -> None:
+        """A fresh sheet with the picture printed on it (what a person does)."""
+
+    def pen_tip_mm(self) -> np.ndarray:
+        """Where the pen tip is, sheet mm."""
+
+    def sheet_scan(self, with_figure: bool = True) -> np.ndarray:
+        """The sheet as a flat scan, with or without the figure under the ink."""
 
 
 def check_joint_angles(q_roll) -> np.ndarray:

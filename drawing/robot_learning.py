@@ -69,13 +69,14 @@ class RobotCost:
         return {**asdict(self), "robot_minutes": self.robot_minutes}
 
 
-class CountingRobot:
+class CountingRobot(Robot):
     """A `Robot` that counts every request (`cost`) and exposes the protocol only, no simulator truth."""
 
     def __init__(self, robot: Robot):
         self._robot = robot
         self.sheet_mm = tuple(robot.sheet_mm)
         self.camera_fovy_deg = robot.camera_fovy_deg
+        self.control_dt_s, self.dry_run = robot.control_dt_s, robot.dry_run
         self.cost = RobotCost()
 
     def move_to(self, q_roll) -> None:

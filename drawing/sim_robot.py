@@ -9,7 +9,7 @@ import numpy as np
 
 from assets.errors import CpgdrawError
 from drawing.film import Film, FilmConfig
-from drawing.robot import MotorProgram, StrokeLog, check_joint_angles
+from drawing.robot import MotorProgram, Robot, StrokeLog, check_joint_angles
 from envs.episode import MAX_DURATION_S, batch_info, row_info
 from envs.render import SceneRenderer, distort
 from envs.robot_spec import RobotSpec
@@ -20,7 +20,7 @@ PEN_LIFT_MM = 12.0  # how far the lifted pen is drawn up in the hand
 CAMERA_SIZE = (640, 480)  # the NAO bottom camera's native 640 x 480 mode (resolution 2)
 
 
-class SimRobot:
+class SimRobot(Robot):
     """The simulated NAO: strokes in full physics (`envs.StrokeSimulator`), the camera rendered offscreen.
 
     Pen-up moves are kinematic (a lifted pen cannot ink); `pen_down` settles the pen on the board in
@@ -48,6 +48,8 @@ class SimRobot:
         self.sheet_mm = (self.sim.sheet.width_mm, self.sim.sheet.height_mm)
         model = self.sim.model
         self.camera_fovy_deg = float(model.cam_fovy[model.camera("nao_bottom").id])
+        self.control_dt_s = float(model.opt.timestep)  # a target per physics step
+        self.dry_run = False
         self.film = Film(self.sim, FilmConfig() if film is True else film) if film else None
         self._q = self.sim.physics.home_roll  # commanded roll angles
         self._q_sensed = self._q.copy()

@@ -11,15 +11,11 @@ import warnings
 
 import gymnasium as gym
 
-from envs.episode import ACTION_DIMS, action_bounds
+from envs.episode import ACTION_DIMS, ARC_ENV_ID, ENV_ID, ENV_ID_V1, action_bounds
 from envs.measure import PAPER_ANGLES_DEG, PENALTY, LineMeasure, measure_lines, objectives, wrap_deg
 from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, SheetFrame, load_model, make_sheet
 from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeConfig, StrokeSimulator
-
-ENV_ID = "NaoDrawLine-v0"  # the paper's action: two signed alphas
-ENV_ID_V1 = "NaoDrawLine-v1"  # straight lines: two alphas, then rho and delta (the joints' relative timing)
-ARC_ENV_ID = "NaoDrawArc-v0"  # one circular arc: a plateau and 10 quiescent chains per joint
 
 _ENTRY_POINTS = {
     ENV_ID: ("envs.nao_draw_line_v0:NaoDrawLineEnv", "envs.vector:NaoDrawLineVectorEnv"),

@@ -101,7 +101,11 @@ def check_durations(duration_s, settle_s) -> None:
             raise CpgdrawError(f"{name} must be in (0, {hi:g}] s, got {v!r}")
 
 
-ACTION_DIMS = {"NaoDrawLine-v0": 2, "NaoDrawLine-v1": 4}  # v0: the paper's two alphas; v1: + rho and delta
+# the one table of env ids and their action dimensions (envs/__init__.py registers them)
+ENV_ID = "NaoDrawLine-v0"  # the paper's action: two signed alphas
+ENV_ID_V1 = "NaoDrawLine-v1"  # straight lines: two alphas, then rho and delta (the joints' relative timing)
+ARC_ENV_ID = "NaoDrawArc-v0"  # one circular arc: a plateau and 10 quiescent chains per joint
+ACTION_DIMS = {ENV_ID: 2, ENV_ID_V1: 4}  # the line envs' actions
 
 
 def action_bounds(action_dim: int) -> np.ndarray:

@@ -37,6 +37,15 @@ class LineMeasure:
     traces: list[np.ndarray]  # n arrays (k_i, 2) of inked points, sheet mm
 
 
+def mean_squared_jerk(tip_mm, dt: float) -> float:
+    """Mean squared jerk of the pen tip, (m/s^3)^2: third differences of its positions at step dt."""
+    p = np.asarray(tip_mm, float) / 1000.0
+    if len(p) < 4:
+        return float("nan")
+    jerk = np.diff(p, n=3, axis=0) / dt**3
+    return float(np.mean(np.sum(jerk**2, axis=1)))
+
+
 def measure_lines(tip_mm: np.ndarray, inked: np.ndarray) -> LineMeasure:
     """Angle and length from the first to the last inked point of each stroke.
 

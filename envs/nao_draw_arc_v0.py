@@ -7,6 +7,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 
 from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram, arc_targets
@@ -111,8 +112,9 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
         self.program = self.PROGRAM if slow_down == 1.0 else self.PROGRAM.slowed(slow_down)
         super().__init__(render_mode=render_mode, sheet_mm=sheet_mm, duration_s=self.program.duration_s,
                          camera=camera, width=width, height=height, robot=robot)  # fmt: skip
-        self._init_kwargs = dict(render_mode=render_mode, sheet_mm=sheet_mm, camera=camera, width=width,
-                                 height=height, robot=robot, slow_down=slow_down)  # fmt: skip
+        # pickles as its own arguments, not the line env's (EzPickle, which the line env set up)
+        EzPickle.__init__(self, render_mode=render_mode, sheet_mm=sheet_mm, camera=camera, width=width,
+                          height=height, robot=robot, slow_down=slow_down)  # fmt: skip
         self._target = np.array([0.0, RADIUS_RANGE_MM[0], 90.0])
         self._start_mm = self.sheet.centre_mm
 

@@ -8,6 +8,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 
 from assets.errors import CpgdrawError
 from envs.episode import (
@@ -29,7 +30,7 @@ from envs.simulator import FULL, StrokeBatch, StrokeConfig, StrokeSimulator
 CAMERAS = ("overview", "nao_bottom", "top")
 
 
-class NaoDrawLineEnv(gym.Env):
+class NaoDrawLineEnv(gym.Env, EzPickle):
     """
     ## Description
     A NAO humanoid's left arm holds a pen on a horizontal whiteboard (MuJoCo). The pen is driven by
@@ -131,10 +132,10 @@ class NaoDrawLineEnv(gym.Env):
         height: int = 360,
         robot: RobotSpec | None = None,
     ):
-        self._init_kwargs = dict(
-            render_mode=render_mode, sheet_mm=sheet_mm, duration_s=duration_s, settle_s=settle_s, pattern=pattern,
-            lengths_mm=lengths_mm, camera=camera, width=width, height=height, robot=robot,
-        )  # fmt: skip
+        # pickles as its arguments (the simulator's thread pool and GL context cannot be): rebuilt from them
+        EzPickle.__init__(self, render_mode=render_mode, sheet_mm=sheet_mm, duration_s=duration_s, settle_s=settle_s,
+                          pattern=pattern, lengths_mm=lengths_mm, camera=camera, width=width, height=height,
+                          robot=robot)  # fmt: skip
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise CpgdrawError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
         check_durations(duration_s, settle_s)
@@ -159,12 +160,6 @@ class NaoDrawLineEnv(gym.Env):
 
     def _make_spaces(self) -> tuple[spaces.Box, spaces.Box]:
         return make_spaces(self.ACTION_DIM)
-
-    def __getstate__(self):  # the simulator's thread pool and GL context cannot be pickled: rebuild them
-        return {"init_kwargs": self._init_kwargs}
-
-    def __setstate__(self, state):
-        self.__init__(**state["init_kwargs"])
 
     # -- MujocoEnv-like access ----------------------------------------------------------------------
     @property

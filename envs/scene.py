@@ -13,10 +13,10 @@ import mujoco
 import numpy as np
 
 import assets
+from assets import DEFAULT_SHEET_MM
 from envs.kinematics import ROLL_HIGH, ROLL_JOINTS, ROLL_LOW, planar_fk, planar_ik, reachable
 
 SCENE_XML = "scene.xml"
-DEFAULT_SHEET_MM = (60.0, 60.0)
 SHEET_CENTRE_TORSO = np.array([0.175, 0.090])  # metres; the board body's position in scene.xml
 MARGIN_MM = 10.0  # random starts keep this far from the sheet's edges (the paper's 1 cm)
 MARKER_NAMES = ("marker_bl", "marker_br", "marker_tr", "marker_tl")
@@ -65,6 +65,11 @@ class SheetFrame:
     def pen_mm(self, q_roll: np.ndarray) -> np.ndarray:
         """Sheet position (mm) of the pen tip for roll angles q_roll."""
         return self.to_sheet(planar_fk(q_roll))
+
+
+def to_frame(p_mm, from_sheet, to_sheet) -> np.ndarray:
+    """Sheets are centred on the same board point: shift a point between two sheets' frames."""
+    return np.asarray(p_mm, float) + (np.subtract(to_sheet, from_sheet) / 2.0)
 
 
 def make_sheet(sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM) -> SheetFrame:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from gymnasium.utils import EzPickle
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -24,7 +25,7 @@ from envs.scene import DEFAULT_SHEET_MM, make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
 
 
-class NaoDrawLineVectorEnv(VectorEnv):
+class NaoDrawLineVectorEnv(VectorEnv, EzPickle):
     """`num_envs` NaoDrawLine-v0 strokes per step, equal to the single env's stroke for stroke.
 
     Reset options are those of NaoDrawLine-v0 with one row per env: `start_mm` (n, 2) or
@@ -51,8 +52,9 @@ class NaoDrawLineVectorEnv(VectorEnv):
     ):
         if render_mode is not None:
             raise CpgdrawError("the vector env does not render; render single NaoDrawLine-v0 envs")
-        self._init_kwargs = dict(num_envs=num_envs, sheet_mm=sheet_mm, duration_s=duration_s, settle_s=settle_s,
-                                 pattern=pattern, lengths_mm=lengths_mm, nthread=nthread, robot=robot)  # fmt: skip
+        # pickles as its arguments (mujoco's Rollout, the thread pool, cannot be): rebuilt from them
+        EzPickle.__init__(self, num_envs=num_envs, sheet_mm=sheet_mm, duration_s=duration_s, settle_s=settle_s,
+                          pattern=pattern, lengths_mm=lengths_mm, nthread=nthread, robot=robot)  # fmt: skip
         check_durations(duration_s, settle_s)
         if int(num_envs) < 1:
             raise CpgdrawError(f"num_envs must be >= 1, got {num_envs}")
@@ -74,12 +76,6 @@ class NaoDrawLineVectorEnv(VectorEnv):
         self._begin_episodes(options)
         self._started = True
         return self._obs(), {"start_joint_rad": self._q_start.copy(), "target": self._targets.copy()}
-
-    def __getstate__(self):  # mujoco's Rollout (the thread pool) cannot be pickled: rebuilt from the arguments
-        return {"init_kwargs": self._init_kwargs}
-
-    def __setstate__(self, state):
-        self.__init__(**state["init_kwargs"])
 
     def _begin_episodes(self, options: dict[str, Any] | None) -> None:
         episodes = parse_options(options, self.num_envs, self.sim, self.np_random, self.lengths_mm)

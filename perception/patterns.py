@@ -8,6 +8,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
 
 # letters and shapes in a unit box (x right, y up); scaled into the sheet by `figure_lines`
@@ -30,7 +31,7 @@ FIGURES: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
 FIGURE_SHARE = 28.0 / 60.0  # a built-in figure's box side over the sheet's shorter side: 28 mm on 60 x 60
 
 
-def figure_box(sheet_mm=(60.0, 60.0)) -> tuple[float, float, float, float]:
+def figure_box(sheet_mm=DEFAULT_SHEET_MM) -> tuple[float, float, float, float]:
     """The box (x0, y0, x1, y1) mm a built-in figure fills: a square centred on the sheet, FIGURE_SHARE of
     its shorter side (its 40 mm diagonals stay short enough for one stroke each)."""
     w, h = (float(v) for v in sheet_mm)
@@ -38,7 +39,7 @@ def figure_box(sheet_mm=(60.0, 60.0)) -> tuple[float, float, float, float]:
     return (w / 2 - half, h / 2 - half, w / 2 + half, h / 2 + half)
 
 
-def figure_lines(name: str, sheet_mm=(60.0, 60.0), box_mm=None) -> np.ndarray:
+def figure_lines(name: str, sheet_mm=DEFAULT_SHEET_MM, box_mm=None) -> np.ndarray:
     """Lines (n, 2, 2) of a built-in figure in sheet mm, scaled into box_mm = (x0, y0, x1, y1)
     (default: `figure_box(sheet_mm)`)."""
     box_mm = figure_box(sheet_mm) if box_mm is None else box_mm
@@ -51,7 +52,7 @@ def figure_lines(name: str, sheet_mm=(60.0, 60.0), box_mm=None) -> np.ndarray:
 
 
 def render_pattern(
-    lines_mm: np.ndarray, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, width_mm: float = 1.2
+    lines_mm: np.ndarray, sheet_mm=DEFAULT_SHEET_MM, px_per_mm: float = 8.0, width_mm: float = 1.2
 ) -> np.ndarray:
     """A white RGB picture covering the sheet with the lines drawn in black."""
     w, h = int(round(sheet_mm[0] * px_per_mm)), int(round(sheet_mm[1] * px_per_mm))
@@ -173,7 +174,7 @@ CURVED_FIGURES: dict[str, list] = {
 }  # fmt: skip
 
 
-def curve_figure(name: str, sheet_mm=(60.0, 60.0)) -> list:
+def curve_figure(name: str, sheet_mm=DEFAULT_SHEET_MM) -> list:
     """Primitives (perception.Line / Arc) of a built-in curved figure, scaled to the sheet's shorter side
     and centred on it."""
     from perception.primitives import Arc, make_line
@@ -193,7 +194,19 @@ def curve_figure(name: str, sheet_mm=(60.0, 60.0)) -> list:
     return out
 
 
-def render_primitives(prims, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, width_mm: float = 1.2) -> np.ndarray:
+def builtin_figure(name: str, sheet_mm=DEFAULT_SHEET_MM) -> tuple[np.ndarray, np.ndarray]:
+    """A built-in figure (FIGURES or CURVED_FIGURES) as a picture covering the sheet, and its true strokes as
+    segments (n, 2, 2) mm (arcs as fine chords). CpgdrawError for an unknown name."""
+    from perception.primitives import primitive_segments
+
+    if name in CURVED_FIGURES:
+        prims = curve_figure(name, sheet_mm)
+        return render_primitives(prims, sheet_mm), primitive_segments(prims)
+    true = figure_lines(name, sheet_mm)
+    return render_pattern(true, sheet_mm), true
+
+
+def render_primitives(prims, sheet_mm=DEFAULT_SHEET_MM, px_per_mm: float = 8.0, width_mm: float = 1.2) -> np.ndarray:
     """A white RGB picture covering the sheet with lines and arcs drawn in black."""
     from perception.primitives import primitive_points
 
@@ -206,7 +219,7 @@ def render_primitives(prims, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, widt
     return img
 
 
-def random_figure(rng: np.random.Generator, sheet_mm=(60.0, 60.0), n_lines: int = 4,
+def random_figure(rng: np.random.Generator, sheet_mm=DEFAULT_SHEET_MM, n_lines: int = 4,
                   lengths_mm=(5.0, 30.0), margin_mm: float = 6.0) -> np.ndarray:  # fmt: skip
     """Lines (n, 2, 2) mm of a random figure a person could draw in one go: a chain of n_lines straight lines,
     each lengths_mm long, turning by at least 35 deg at each corner, inside the sheet's margins, and no line
@@ -237,7 +250,7 @@ def _gap_mm(p, q, a, b) -> float:
     return float(np.min(np.linalg.norm(u[:, None] - v[None], axis=2)))
 
 
-def random_dashes(rng: np.random.Generator, sheet_mm=(60.0, 60.0), lengths_mm=(5.0, 10.0), cell_mm: float = 14.0,
+def random_dashes(rng: np.random.Generator, sheet_mm=DEFAULT_SHEET_MM, lengths_mm=(5.0, 10.0), cell_mm: float = 14.0,
                   margin_mm: float = 6.0) -> np.ndarray:  # fmt: skip
     """Lines (n, 2, 2) mm: one short line of lengths_mm, at a random angle, centred in each cell_mm square of a
     grid inside the sheet's margins (small figures' strokes: eyes, serifs), each apart from the others."""

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
 from perception.binarize import ink_mask
 from perception.homography import Rectifier, rectifier
@@ -55,7 +56,7 @@ def check_image(image_rgb) -> np.ndarray:
 
 
 def perceive(
-    image_rgb, sheet_mm=(60.0, 60.0), px_per_mm: float = 8.0, config: LineConfig = LineConfig(),
+    image_rgb, sheet_mm=DEFAULT_SHEET_MM, px_per_mm: float = 8.0, config: LineConfig = LineConfig(),
     arcs: ArcConfig | None = ArcConfig(),
 ) -> Perception:
     """Markers -> homography (eq 13) -> rectified sheet -> ink -> thinning -> segments -> lines (eq 14),
@@ -115,7 +116,7 @@ def _curved_segments(segs: list, rect: Rectifier, arcs: ArcConfig | None) -> tup
     return straight, found_arcs, curve_lines
 
 
-def perceive_pattern(pattern_rgb, sheet_mm=(60.0, 60.0), arcs: ArcConfig | None = ArcConfig()) -> Perception:
+def perceive_pattern(pattern_rgb, sheet_mm=DEFAULT_SHEET_MM, arcs: ArcConfig | None = ArcConfig()) -> Perception:
     """Perceive a flat picture that covers the sheet (no camera): put it on a page with its 4 markers."""
     from perception.patterns import with_markers
 
@@ -147,7 +148,7 @@ def check_lines(p: Perception, sheet_mm) -> None:
             )
 
 
-def extract_lines(image_rgb, sheet_mm=(60.0, 60.0)) -> list[Line]:
+def extract_lines(image_rgb, sheet_mm=DEFAULT_SHEET_MM) -> list[Line]:
     """Straight lines (start_mm, end_mm, angle_deg, length_mm) of a camera image of the sheet.
 
     ValueError for an image without exactly 4 blue markers, or that is not an 8-bit RGB image.

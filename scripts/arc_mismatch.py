@@ -24,8 +24,8 @@ from drawing.sim_robot import SimRobot
 from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
-from scripts.eval_arcs import evaluate, random_arcs
 from transfer.acquisition import default_starts
+from transfer.arc_eval import evaluate, random_arcs
 from transfer.arc_learning import ArcLearnConfig, learn_arcs
 from transfer.arc_map import NOMINAL, ArcMap
 

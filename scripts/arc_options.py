@@ -27,11 +27,11 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from cpg.arc import ArcProgram, fit_arc_action
-from drawing.arcs import mean_squared_jerk
 from envs.arc_measure import arc_points
+from envs.measure import mean_squared_jerk
 from envs.scene import make_sheet
 from envs.simulator import StrokeConfig, StrokeSimulator
-from scripts.eval_arcs import random_arcs
+from transfer.arc_eval import random_arcs
 from transfer.arc_map import minimum_jerk
 from transfer.arc_refine import ArcRefineConfig, draw_arcs, refine_arcs
 

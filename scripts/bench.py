@@ -13,9 +13,9 @@ import numpy as np
 from assets import write_json
 from envs.measure import PAPER_ANGLES_DEG
 from envs.simulator import StrokeSimulator
-from scripts.bench_env import env_speed
+from envs.speed import env_speed
 from scripts.runs import output_folder
-from transfer.acquisition import DEFAULT_STARTS_MM, load_acquisition
+from transfer.acquisition import DEFAULT_STARTS_MM, acquired_at
 
 
 def ga_speed(n_targets: int) -> dict:
@@ -37,9 +37,8 @@ def learning_speed(samples: int) -> dict:
 
     sim = StrokeSimulator()
     learner = Learner(sim, LearnConfig(method="angle+length"), seed=0)
-    entries = load_acquisition(assets.path("acquisition.json"))["entries"]
-    first = list(DEFAULT_STARTS_MM[0])
-    by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == first}
+    first = DEFAULT_STARTS_MM[0]
+    by = acquired_at(assets.path("acquisition.json"), first)
     learner.refine(np.array(first), np.array([by[tuple(t)] for t in learner.targets.tolist()]), "ga")
     t0 = time.perf_counter()
     for i in range(1, samples):
@@ -62,21 +61,30 @@ def perception_speed(letters: str = "AXYZ") -> dict:
 
 
 def draw_comparison(letters, out: Path) -> dict:
-    """Each letter drawn by the CPG and by the IK baseline (same calibration and physics), small videos."""
-    from drawing import FilmConfig
+    """Each letter drawn by the CPG (default; the v1 map alone; the v0 map alone) and by the IK baseline (same
+    calibration and physics), small videos."""
+    from drawing import DrawConfig, FilmConfig
+    from drawing.figure import Drawer, draw_builtin
+    from drawing.shipped import map_for
     from perception.patterns import figure_lines, render_pattern
-    from scripts.draw import figure_drawing, load_map, save_drawing
+    from scripts.draw import save_drawing
 
+    alone = DrawConfig(rehearse="off", correct_starts=False)  # the map alone, the paper's way
+    drawers = {  # name: controller, map, config
+        "cpg": ("cpg", "straight", DrawConfig()),  # the default: v1 map, rehearsed, starts from the ink
+        "cpg-map": ("cpg", "straight", alone),
+        "cpg-v0": ("cpg", "angle+length", alone),  # the paper's two alphas
+        "ik": ("ik", "straight", DrawConfig()),
+    }
     rows = {}
-    for controller, method in (("cpg", "straight"), ("cpg", "angle+length"), ("ik", "straight")):
+    for name, (controller, method, config) in drawers.items():
         for letter in letters:
             t0 = time.perf_counter()
-            cmap = load_map(None, method)
-            drawing = figure_drawing(letter, film=FilmConfig(160, 120), controller=controller, cmap=cmap)
-            save_drawing(out / f"{controller}_{letter}", drawing, render_pattern(figure_lines(letter)), letter)
+            drawer = Drawer(controller, map_for(None, method))
+            drawing = draw_builtin(letter, film=FilmConfig(160, 120), drawer=drawer, config=config)
+            save_drawing(out / f"{name}_{letter}", drawing, render_pattern(figure_lines(letter)), letter)
             seconds = time.perf_counter() - t0
             strokes = drawing.strokes
-            name = "cpg-v0" if method == "angle+length" else controller  # the v0 map: the paper's two alphas
             rows[f"{name}:{letter}"] = {
                 **drawing.metrics_vs_figure,
                 "jerk_m2_s6": float(np.mean([s["jerk_m2_s6"] for s in strokes])),

@@ -6,7 +6,8 @@ Each built-in curved figure is rendered on the 60 x 60 mm sheet, seen by the sim
 and drawn three times with the shipped maps: arcs as arcs ("arcs"); every perceived arc as a polyline of
 straight strokes of about 6 mm ("lines", the straight v1 map); no arcs perceived, the paper's line pipeline
 ("none"). The ink is measured against the true figure:
-coverage and precision within 1.5 mm, chamfer, strokes, and the pen tip's mean squared jerk.
+coverage and precision within 1.5 mm, chamfer, p95 and max (both directions), strokes, and the pen tip's
+mean squared jerk.
 Writes DIR/curves.json and DIR/<figure>_<mode>.png (figure | ink | both).
 """
 
@@ -20,11 +21,10 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 import assets
-from drawing.arcs import mean_squared_jerk
-from drawing.figure import DrawConfig
+from drawing.figure import DrawConfig, draw_builtin
+from envs.measure import mean_squared_jerk
 from perception.evaluate import drawing_metrics
-from perception.patterns import CURVED_FIGURES
-from scripts.draw import figure_drawing, figure_pattern
+from perception.patterns import CURVED_FIGURES, builtin_figure
 
 TOL_MM = 1.5  # the issue's tolerance for coverage and precision
 DT_S = 0.002  # the physics step the strokes' traces are sampled at
@@ -37,8 +37,8 @@ def _smoothed_jerk(stroke: dict) -> float:
 
 
 def measure(name: str, curves: str) -> dict:
-    drawing = figure_drawing(name, config=DrawConfig(curves=curves))
-    _, true = figure_pattern(name)
+    drawing = draw_builtin(name, config=DrawConfig(curves=curves))
+    _, true = builtin_figure(name)
     m = drawing_metrics(drawing.ink_mm, true, tol_mm=TOL_MM)
     measured = [s for s in drawing.strokes if np.isfinite(s.get("jerk_m2_s6", np.nan))]
     jerk = [s["jerk_m2_s6"] for s in measured]
@@ -48,16 +48,16 @@ def measure(name: str, curves: str) -> dict:
     # the same, of the trace smoothed over 10 ms: the pen's contact chatter (2 ms hops of the sliding tip)
     # dominates the raw figure; smoothed, what is left is the motion's own jerk
     smooth = [_smoothed_jerk(s) for s in measured if len(s["trace_mm"]) > 4 * SMOOTH_STEPS]
-    # the strokes that draw the curves: the arc strokes, or the chords in their place (after the figure's lines)
-    n_lines = len(drawing.lines)
+    # the strokes that draw the curves: the arc strokes, or the chords in their place
     curve = [
-        _smoothed_jerk(s) for s in measured if s.get("kind") == "arc" or (curves == "lines" and s["line"] >= n_lines)
+        _smoothed_jerk(s) for s in measured if s.get("kind") == "arc" or "chord" in s
     ]
     robot = drawing.robot
     out = {
         "figure": name, "curves": curves, "strokes": len(drawing.strokes),
         "lines": len(drawing.lines), "arcs": len(drawing.perception.arcs),
         "coverage": m["coverage"], "precision": m["precision"], "chamfer_mm": m["chamfer_mm"],
+        "p95_mm": drawing.metrics_vs_figure["p95_mm"], "max_mm": drawing.metrics_vs_figure["max_mm"],
         "jerk_mean": float(np.mean(jerk)) if jerk else float("nan"),
         "jerk_integral": float(jerk_total),
         "pen_down_s": float(pen_down_s),
@@ -103,8 +103,9 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("runs/bench_curves"))
     args = ap.parse_args()
     t0, rows = time.perf_counter(), []
-    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "msj", "int j2", "inking", "msj 10ms", "curves")
-    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>7s} {:>7s} {:>7s} {:>8s} {:>7s}".format(*head))
+    head = ("figure", "mode", "strokes", "cover", "prec", "chamfer", "p95", "max", "msj", "int j2", "inking",
+            "msj 10ms", "curves")  # fmt: skip
+    print("{:7s} {:6s} {:>7s} {:>6s} {:>6s} {:>8s} {:>6s} {:>6s} {:>7s} {:>7s} {:>7s} {:>8s} {:>7s}".format(*head))
     for name in args.figures:
         for curves in ("arcs", "lines", "none"):
             r = measure(name, curves)
@@ -117,7 +118,8 @@ def main() -> None:
             rows.append(r)
             print(
                 f"{name:7s} {curves:6s} {r['strokes']:7d} {100 * r['coverage']:5.1f}% {100 * r['precision']:5.1f}% "
-                f"{r['chamfer_mm']:6.3f}mm {r['jerk_mean']:7.0f} {r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s "
+                f"{r['chamfer_mm']:6.3f}mm {r['p95_mm']:6.2f} {r['max_mm']:6.2f} {r['jerk_mean']:7.0f} "
+                f"{r['jerk_integral']:7.0f} {r['pen_down_s']:6.1f}s "
                 f"{r['jerk_mean_smoothed']:8.1f} {r['curve_jerk_smoothed']:7.1f}",
                 flush=True,
             )

@@ -1,6 +1,11 @@
 """Perception accuracy and speed (prints its figures; not a test).
 
-    python scripts/bench_perception.py [--photos 24] [--seed 0]
+    python scripts/bench_perception.py [--photos 24] [--seed 0] [--low-res 48]
+
+The robot's camera (SimRobot at the board, 640x480) on every built-in line figure on the 60 x 60 and the
+140 x 40 mm sheets: endpoint error mean, p95 and max, angle error. Low-resolution photos (--low-res N per
+set, 320x240 hard photos, the sheet 55-75% or 40-55% of the frame, lines 1.2 or 0.8 mm): how many are
+perceived with coverage and precision >= 0.95 within 1.5 mm of the true figure.
 
 Rendered nao_bottom views (640x480) of the paper's letters A, X, Y, Z, synthetic photos of every
 built-in figure (random perspective, noise, blur, uneven light), and hard photos (rotation up to 25 deg,
@@ -16,6 +21,7 @@ import time
 
 import numpy as np
 
+from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
 from drawing import camera_view
 from perception import extract_lines
@@ -54,20 +60,71 @@ def run(cases) -> dict:
     }
 
 
+def robot_camera(sheet_mm) -> dict:
+    """Every built-in line figure seen by the simulated robot's camera, matched to its true lines."""
+    from drawing import SimRobot
+    from drawing.robot import look
+    from perception import perceive
+
+    robot = SimRobot(sheet_mm)
+    endpoint, angle, wrong = [], [], 0
+    for name in FIGURES:
+        true = figure_lines(name, sheet_mm)
+        robot.place_figure(render_pattern(true, sheet_mm))
+        m = match_lines(true, perceive(look(robot), sheet_mm).lines)
+        wrong += m["missed"] + m["spurious"]
+        endpoint += m["endpoint_mm"].tolist()
+        angle += m["angle_deg"].tolist()
+    robot.close()
+    e, a = np.array(endpoint), np.array(angle)
+    return {"missed_or_spurious": wrong, "endpoint_mean": e.mean(), "endpoint_p95": np.percentile(e, 95),
+            "endpoint_max": e.max(), "angle_mean": a.mean(), "angle_max": a.max()}  # fmt: skip
+
+
+def low_res(n: int, share, width_mm: float, seed: int) -> tuple[int, int]:
+    """(photos perceived with coverage and precision >= 0.95 within 1.5 mm, photos) at 320x240."""
+    from perception import perceive, primitive_segments
+    from perception.evaluate import drawing_metrics, sample_lines
+
+    rng, names, good = np.random.default_rng(seed), sorted(FIGURES), 0
+    for i in range(n):
+        true = figure_lines(names[i % len(names)])
+        photo, _ = hard_photo(render_pattern(true, width_mm=width_mm), DEFAULT_SHEET_MM, rng, (320, 240), share=share)
+        try:
+            seg = primitive_segments(perceive(photo, DEFAULT_SHEET_MM).primitives)
+        except CpgdrawError:
+            continue
+        m = drawing_metrics(sample_lines(seg, 0.25), true, tol_mm=1.5) if len(seg) else {"coverage": 0.0}
+        good += m["coverage"] >= 0.95 and m["precision"] >= 0.95
+    return good, n
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--photos", type=int, default=24)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--low-res", type=int, default=48, help="photos per low-resolution set")
     args = parser.parse_args()
+    for sheet in (DEFAULT_SHEET_MM, (140.0, 40.0)):
+        r = robot_camera(sheet)
+        print(f"robot camera, {sheet[0]:g} x {sheet[1]:g} mm, {len(FIGURES)} figures: missed or spurious "
+              f"{r['missed_or_spurious']}; endpoint error mean {r['endpoint_mean']:.2f} p95 "
+              f"{r['endpoint_p95']:.2f} max {r['endpoint_max']:.2f} mm; angle error mean {r['angle_mean']:.2f} "
+              f"max {r['angle_max']:.2f} deg")  # fmt: skip
+    for share in ((0.55, 0.75), (0.4, 0.55)):
+        for width in (1.2, 0.8):
+            good, n = low_res(args.low_res, share, width, args.seed)
+            print(f"320x240 hard photos, sheet {share[0]:.0%}-{share[1]:.0%} of the frame, {width} mm lines: "
+                  f"{good}/{n} with coverage and precision >= 0.95 within 1.5 mm")
     rendered = [(figure_lines(n), camera_view(render_pattern(figure_lines(n)))) for n in "AXYZ"]
     rng = np.random.default_rng(args.seed)
     names = sorted(FIGURES)
     photos = [
-        (figure_lines(n), synthetic_photo(render_pattern(figure_lines(n)), (60, 60), rng)[0])
+        (figure_lines(n), synthetic_photo(render_pattern(figure_lines(n)), DEFAULT_SHEET_MM, rng)[0])
         for n in (names[i % len(names)] for i in range(args.photos))
     ]
     hard = [
-        (figure_lines(n), hard_photo(render_pattern(figure_lines(n)), (60, 60), rng, size)[0])
+        (figure_lines(n), hard_photo(render_pattern(figure_lines(n)), DEFAULT_SHEET_MM, rng, size)[0])
         for i, n in enumerate(names[i % len(names)] for i in range(args.photos))
         for size in [((640, 480), (320, 240))[i % 2]]
     ]

@@ -382,7 +382,7 @@ def _mismatch(sub) -> None:
     from drawing.mismatch import MismatchConfig
 
     cfg = MismatchConfig()
-    p = sub.add_parser("mismatch", help="six drawers a NAO owner can choose, on NAO variants nobody has a model of")
+    p = sub.add_parser("mismatch", help="eight drawers a NAO owner can choose, on NAO variants nobody has a model of")
     p.add_argument("--robots", type=positive_int, default=5, help="sampled variants (RobotSpec.sample)")
     p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
     p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")

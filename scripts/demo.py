@@ -17,9 +17,10 @@ import numpy as np
 import assets
 import envs
 from assets.errors import CpgdrawError
+from drawing.figure import draw_builtin
 from drawing.robot import REST_RAD
-from perception.patterns import CURVED_FIGURES, figure_lines
-from scripts.draw import figure_drawing, figure_pattern, filmed, save_drawing
+from perception.patterns import CURVED_FIGURES, builtin_figure, figure_lines
+from scripts.draw import filmed, save_drawing
 from scripts.runs import output_folder
 from transfer.acquisition import load_acquisition
 
@@ -34,8 +35,8 @@ def run_demo(args: argparse.Namespace) -> int:
     with output_folder(args, "demo") as (out, work):
         for letter in args.letters:
             with filmed(work / letter, args) as (film, staging):  # the video streams to disk: memory stays flat
-                drawing = figure_drawing(letter, film=film)
-                save_drawing(work / letter, drawing, figure_pattern(letter)[0], letter, staging)
+                drawing = draw_builtin(letter, film=film)
+                save_drawing(work / letter, drawing, builtin_figure(letter)[0], letter, staging)
             rows.append((letter, drawing.metrics_vs_figure))
             print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {out / letter}")
     print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}{'p95':>10}{'max':>10}")

@@ -20,40 +20,18 @@ import numpy as np
 import assets
 from assets.errors import CpgdrawError
 from drawing import Drawing, FilmConfig, SimRobot, draw_figure
-from drawing.figure import DrawConfig
-from drawing.shipped import default_calibration, default_map
-from perception import primitive_segments
+from drawing.figure import DrawConfig, Drawer, draw_builtin
+from drawing.robot import SimulatorTruth
+from drawing.seeing import Photo, Picture, Primitives
+from drawing.shipped import default_calibration, map_for
 from perception.calibration import Calibration
 from perception.images import read_image
-from perception.patterns import CURVED_FIGURES, curve_figure, figure_lines, render_pattern, render_primitives
+from perception.patterns import builtin_figure
 from perception.svg import read_svg
 from scripts.runs import robot_spec
 from transfer.arc_map import ArcMap
-from transfer.coordination_map import CoordinationMap
 
 VIDEO_FPS = 30
-
-
-def load_map(path: Path | None, method: str, sheet_mm=(60.0, 60.0)) -> CoordinationMap:
-    """--map, or the shipped map of --method for the sheet (drawing.shipped)."""
-    return CoordinationMap.load(path) if path else default_map(sheet_mm, method)
-
-
-def figure_pattern(name: str, sheet_mm=(60.0, 60.0)) -> tuple[np.ndarray, np.ndarray]:
-    """A built-in figure's picture covering the sheet and its true strokes as segments (n, 2, 2) mm."""
-    if name in CURVED_FIGURES:
-        prims = curve_figure(name, sheet_mm)
-        return render_primitives(prims, sheet_mm), primitive_segments(prims)
-    true = figure_lines(name, sheet_mm)
-    return render_pattern(true, sheet_mm), true
-
-
-def figure_drawing(
-    name: str, sheet_mm=(60.0, 60.0), *, film: FilmConfig | None = None, controller: str = "cpg", **kwargs
-) -> Drawing:
-    """A built-in figure (lines or curves) drawn and measured against its true strokes (demo, bench, figures)."""
-    pattern, true = figure_pattern(name, sheet_mm)
-    return draw_figure(pattern, sheet_mm, figure_lines=true, record=film or False, controller=controller, **kwargs)
 
 
 @contextmanager
@@ -77,42 +55,39 @@ def run_draw(args: argparse.Namespace) -> int:
 
 
 def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) -> int:
-    cmap = load_map(args.map, args.method, args.sheet_mm)
     calibration = Calibration.load(args.calibration) if args.calibration else default_calibration(args.sheet_mm)
-    options = dict(cmap=cmap, calibration=calibration, controller=args.controller, fit=args.fit)
-    if args.arc_map is not None:
-        options["arc_map"] = ArcMap.load(args.arc_map)
-    spec = robot_spec(args)
+    drawer = Drawer(args.controller, map_for(args.map, args.method, args.sheet_mm), calibration,
+                    arc_map=None if args.arc_map is None else ArcMap.load(args.arc_map))  # fmt: skip
+    robot, spec = None, robot_spec(args)
     if args.robot is not None:  # a NAO over NAOqi: no film (nobody films a real robot from inside), camera ink
         from drawing.naoqi_robot import NaoqiRobot
 
         if spec is not None or args.fit:
             raise CpgdrawError("--robot URL takes neither --robot-seed nor --fit")
-        options["robot"] = NaoqiRobot(args.robot, tuple(args.sheet_mm), dry_run=args.dry_run)
+        robot = NaoqiRobot(args.robot, tuple(args.sheet_mm), dry_run=args.dry_run)
     elif args.dry_run:
         raise CpgdrawError("--dry-run needs --robot URL")
     elif spec is not None:  # a variant: the robot is made here, with the film
         if args.fit:
             raise CpgdrawError("--fit is for the nominal robot; a variant draws on its 60 x 60 mm sheet")
-        options["robot"] = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
+        robot = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
     sheet_mm = tuple(args.sheet_mm)
-    options["config"] = DrawConfig(curves=args.curves, progress=not args.quiet, rehearse=args.rehearse,
-                                   correct_starts=not args.fixed_starts)  # fmt: skip
+    config = DrawConfig(curves=args.curves, progress=not args.quiet, rehearse=args.rehearse,
+                        correct_starts=not args.fixed_starts)  # fmt: skip
+    options = dict(robot=robot, drawer=drawer, config=config, fit=args.fit)
     if args.figure is not None:
-        if args.figure not in CURVED_FIGURES:
-            figure_lines(args.figure)  # an unknown name fails before any work
-        drawing = figure_drawing(args.figure, sheet_mm, film=film, **options)
-        pattern = figure_pattern(args.figure, sheet_mm)[0]
+        pattern = builtin_figure(args.figure, sheet_mm)[0]  # an unknown name fails before any work
+        drawing = draw_builtin(args.figure, sheet_mm, film=film, **options)
     elif args.pattern is not None and args.pattern.suffix.lower() == ".svg":
         prims = read_svg(args.pattern, sheet_mm)  # paths straight into lines and arcs: no perception
-        drawing = draw_figure(None, sheet_mm, record=film, primitives=prims, **options)
+        drawing = draw_figure(Primitives(prims), sheet_mm, record=film, **options)
         pattern = drawing.camera
     elif args.photo is not None:
-        drawing = draw_figure(read_image(args.photo), sheet_mm, record=film, photo=True, **options)
+        drawing = draw_figure(Photo(read_image(args.photo)), sheet_mm, record=film, **options)
         pattern = drawing.perception.sheet_rgb
     else:
         pattern = read_image(args.pattern)
-        drawing = draw_figure(pattern, sheet_mm, record=film, **options)
+        drawing = draw_figure(Picture(pattern), sheet_mm, record=film, **options)
     for w in drawing.warnings:
         print(f"warning: {w}")
     save_drawing(args.out, drawing, pattern, args.figure, staging)
@@ -170,9 +145,9 @@ def drawing_files(drawing: Drawing, pattern: np.ndarray) -> dict:
     """Writers of camera.png, final.png, drawing.mp4, drawing.gif and compare.png (figure | ink | both); a
     streamed film's files are finished where they are."""
     frames = drawing.frames or []
-    film = getattr(drawing.robot, "film", None)
-    if film is not None:
-        film.finish()
+    truth = drawing.robot if isinstance(drawing.robot, SimulatorTruth) else None
+    if truth is not None and truth.film is not None:
+        truth.film.finish()
     files = {"camera.png": _png(drawing.camera)}
     if frames:
         small = [
@@ -181,9 +156,8 @@ def drawing_files(drawing: Drawing, pattern: np.ndarray) -> dict:
         files["final.png"] = _png(frames[-1])
         files["drawing.mp4"] = lambda p: imageio.mimsave(p, frames, format="FFMPEG", fps=VIDEO_FPS, macro_block_size=8)
         files["drawing.gif"] = lambda p: imageio.mimsave(p, small, format="GIF", duration=2000 / VIDEO_FPS, loop=0)
-    robot = drawing.robot
-    if hasattr(robot, "sheet_scan"):  # the simulator's board as a flat scan; a real robot has its camera
-        overlay, ink = robot.sheet_scan(with_figure=True), robot.sheet_scan(with_figure=False)
+    if truth is not None:  # the simulator's board as a flat scan; a real robot has its camera
+        overlay, ink = truth.sheet_scan(with_figure=True), truth.sheet_scan(with_figure=False)
         size = (ink.shape[1] * 2, ink.shape[0] * 2)
         panels = [cv2.resize(p, size, interpolation=cv2.INTER_AREA) for p in (pattern, ink, overlay)]
         gap = np.full((size[1], 8, 3), 160, np.uint8)

@@ -16,11 +16,12 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401  (registers the envs)
+from assets import DEFAULT_SHEET_MM
 from envs.scene import MARGIN_MM, make_sheet
 from transfer.coordination_map import CoordinationMap
 
 
-def random_lines(n: int, seed: int, sheet_mm=(60.0, 60.0), lengths=(10.0, 45.0)) -> tuple[np.ndarray, np.ndarray]:
+def random_lines(n: int, seed: int, sheet_mm=DEFAULT_SHEET_MM, lengths=(10.0, 45.0)) -> tuple[np.ndarray, np.ndarray]:
     sheet = make_sheet(sheet_mm)
     rng = np.random.default_rng(seed)
     starts, targets = [], []

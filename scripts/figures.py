@@ -39,13 +39,14 @@ def figures_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     written = ["fig2_acquisition.png", "fig4_initial_errors.png", "fig5_errors_per_angle.png", "fig6_mean_error.png"]
     if not args.no_drawing:
         from drawing import FilmConfig
+        from drawing.figure import draw_builtin
         from perception.patterns import figure_lines, render_pattern
-        from scripts.draw import figure_drawing, save_drawing
+        from scripts.draw import save_drawing
 
         panels = []
         for letter in "AXYZ":
             folder = work / "fig8" / letter
-            drawing = figure_drawing(letter, film=FilmConfig(160, 120))
+            drawing = draw_builtin(letter, film=FilmConfig(160, 120))
             save_drawing(folder, drawing, render_pattern(figure_lines(letter)), letter)
             panels.append(imageio.imread(folder / "compare.png"))
         imageio.imwrite(work / "fig8_letters.png", np.concatenate(panels, axis=0))

@@ -10,14 +10,14 @@ import numpy as np
 from tqdm import tqdm
 
 import assets
-from assets import read_json, write_json
+from assets import DEFAULT_SHEET_MM, read_json, write_json
 from assets.errors import CpgdrawError
 from envs.measure import wrap_deg
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from scripts.plots import plot_learning
 from scripts.runs import command_line, output_folder, refuse_overwrite
-from transfer.acquisition import GAConfig, acquire_line, default_starts, load_acquisition
+from transfer.acquisition import GAConfig, acquire_line, acquired_at, default_starts
 from transfer.learning import LearnConfig, Learner
 from transfer.som import SOMConfig
 
@@ -28,13 +28,7 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
     targets = [(float(a), float(length)) for a, length in learner.targets]
     by_target: dict = {}
     if acquisition is not None:
-        data = load_acquisition(acquisition)
-        entries = data.get("entries", []) if isinstance(data, dict) else []
-        by_target = {
-            (e["angle_deg"], e["length_mm"]): e["alpha_star"]
-            for e in entries
-            if isinstance(e, dict) and e.get("start_mm") == first_start
-        }
+        by_target = acquired_at(acquisition, first_start)
         if not by_target:
             raise CpgdrawError(f"{acquisition} lacks lines from {first_start}; run `cpgdraw acquire`")
     missing = [t for t in targets if t not in by_target]
@@ -81,22 +75,16 @@ def learn_into(args: argparse.Namespace, config: LearnConfig, out: Path, work: P
             raise CpgdrawError(f"--resume: no checkpoint of an earlier run in {out}")
         learner.restore(read_json(checkpoint))
         print(f"resumed at sample {len(learner.records) + 1}")
+    first = None
     if not learner.records:
-        shipped = assets.path("acquisition.json") if tuple(args.sheet_mm) == (60.0, 60.0) else None
+        shipped = assets.path("acquisition.json") if tuple(args.sheet_mm) == DEFAULT_SHEET_MM else None
         acquisition = None if args.acquisition == "none" else Path(args.acquisition) if args.acquisition else shipped
-        start, alphas, how = first_alphas(learner, acquisition, args.seed)
-        learner.records.append(learner.refine(start, alphas, how))
+        first = first_alphas(learner, acquisition, args.seed)
     meta = {"command": command_line(args), "seed": args.seed, "method": args.method}
-    for index in tqdm(
-        range(len(learner.records), args.samples),
-        desc=f"learn ({args.method})",
-        unit="sample",
-        disable=args.quiet,
-        initial=len(learner.records),
-        total=args.samples,
-    ):
-        learner.learn_sample(index)
-        write_json(checkpoint, learner.state())  # an interrupted run resumes here and loses no sample
+    bar = lambda indices: tqdm(indices, desc=f"learn ({args.method})", unit="sample", disable=args.quiet,  # noqa: E731
+                               initial=len(learner.records) or 1, total=args.samples)  # fmt: skip
+    # after each sample a checkpoint: an interrupted run resumes there and loses no sample
+    learner.learn_map(args.samples, first, progress=bar, after_sample=lambda lr: write_json(checkpoint, lr.state()))
     seconds = time.perf_counter() - t0
     meta["samples"] = len(learner.records)
     meta["strokes"] = learner.executor.strokes

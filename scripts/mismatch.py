@@ -1,4 +1,4 @@
-"""`cpgdraw mismatch`: six drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
+"""`cpgdraw mismatch`: eight drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
 
 Resumable: robots already in DIR/mismatch.json are kept and skipped; each finished robot is written at once.
 """
@@ -99,8 +99,10 @@ def plot_drawings(robots: list[dict], path: Path) -> None:
 def plot_summary(robots: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 3.4))
     x = np.arange(len(robots))
+    width = 0.8 / len(CONTROLLERS)
     for k, c in enumerate(CONTROLLERS):
-        ax.bar(x + (k - 2.5) * 0.13, [r["results"][c]["chamfer_mm"] for r in robots], 0.13, label=c)
+        ax.bar(x + (k - (len(CONTROLLERS) - 1) / 2) * width, [r["results"][c]["chamfer_mm"] for r in robots], width,
+               label=c)  # fmt: skip
     ax.set(xticks=x, xticklabels=[f"robot {r['seed']}" for r in robots], ylabel="chamfer (mm)", yscale="log")
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -14,13 +14,14 @@ import numpy as np
 from tqdm import tqdm
 
 import assets
+from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
 from drawing.robot_learning import BoardExecutor, CountingRobot
 from drawing.sim_robot import SimRobot
 from perception.calibration import Calibration
 from scripts.robot_learn import arm_model
 from scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec
-from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, load_acquisition
+from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, acquired_at
 from transfer.learning import LearnConfig, Learner
 from transfer.secant import acquire_secant
 
@@ -33,7 +34,7 @@ def executor_for(args: argparse.Namespace) -> BoardExecutor:
             f"runs/cal{args.robot_seed}` and pass --calibration runs/cal{args.robot_seed}/calibration.json"
         )
     calibration = Calibration.load(args.calibration) if args.calibration else Calibration.load_default()
-    arm = arm_model(args.calibration, (60.0, 60.0))[0] if args.calibration else None
+    arm = arm_model(args.calibration, DEFAULT_SHEET_MM)[0] if args.calibration else None
     return BoardExecutor(CountingRobot(SimRobot(robot=robot_spec(args))), calibration, arm=arm)
 
 
@@ -88,16 +89,7 @@ def acquire_into(args: argparse.Namespace, out: Path, work: Path) -> None:
 def first_lines(learner: Learner, acquisition: Path | None, first) -> np.ndarray:
     """Sample 1's alphas: from a model-free acquisition file, else by the secant method now."""
     if acquisition is not None:
-        data = load_acquisition(acquisition)
-        by = (
-            {
-                (e["angle_deg"], e["length_mm"]): e["alpha_star"]
-                for e in data.get("entries", [])
-                if e.get("start_mm") == list(first)
-            }
-            if isinstance(data, dict)
-            else {}
-        )
+        by = acquired_at(acquisition, first)
         missing = [t for t in map(tuple, learner.targets.tolist()) if t not in by]
         if missing:
             raise CpgdrawError(f"{acquisition} lacks lines {missing[:3]} ... from {list(first)}")
@@ -119,9 +111,8 @@ def learn_model_free_into(args: argparse.Namespace, out: Path, work: Path) -> No
     first = DEFAULT_STARTS_MM[0]
     t0 = time.perf_counter()
     acquisition = None if args.acquisition in (None, "none") else Path(args.acquisition)
-    learner.records.append(learner.refine(np.array(first), first_lines(learner, acquisition, first), "secant"))
-    for index in tqdm(range(1, args.samples), desc="learn (model-free)", unit="sample", disable=args.quiet):
-        learner.learn_sample(index)
+    bar = lambda indices: tqdm(indices, desc="learn (model-free)", unit="sample", disable=args.quiet)  # noqa: E731
+    learner.learn_map(args.samples, (first, first_lines(learner, acquisition, first), "secant"), progress=bar)
     strokes = learner.executor.strokes
     meta = {
         "command": command_line(args),

@@ -18,9 +18,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from assets import write_json
+from assets import DEFAULT_SHEET_MM, write_json
 from drawing import SimRobot, draw_figure
 from drawing.calibrate import calibrate
+from drawing.figure import Drawer
 from drawing.identify import identify_arm
 from drawing.mismatch import figure_of
 from drawing.naoqi_robot import NaoqiRobot
@@ -64,7 +65,7 @@ def draw(mode: str, name: str, cmap, calibration) -> np.ndarray:
     try:
         picture, _ = figure_of(name)
         served.truth.place_figure(picture)  # on the sheet, where every robot's camera sees it
-        draw_figure(None, (60.0, 60.0), robot=served.robot, cmap=cmap, calibration=calibration)
+        draw_figure(None, DEFAULT_SHEET_MM, robot=served.robot, drawer=Drawer(cmap=cmap, calibration=calibration))
         traces = [tip[inked] for tip, inked in served.truth._ink if len(inked) > 1]
     finally:
         served.close()

@@ -2,9 +2,11 @@
 
     python scripts/quality.py [--random 10] [--seed 0] [--out runs/quality] [--quick]
 
-Each case is perceived by the simulated robot's camera and drawn on the nominal NAO by three drawers:
-  cpg      the default: CPG v1 (the straight map), each line rehearsed in the nominal simulator and the starts
-           corrected from the ink of the strokes before (drawing.planner, drawing.starts);
+Each case is perceived by the simulated robot's camera and drawn on the nominal NAO by four drawers:
+  cpg      the default: CPG v1 (the straight map), each line rehearsed in the nominal simulator (aimed at the
+           calibration's joints for its end) and the starts corrected from the ink (drawing.planner, drawing.starts);
+  cpg-end  the same with the rehearsal aimed at the end point itself (trusting the nominal kinematics: exact on
+           this robot, millimetres off on others, scripts/quality_variants.py);
   cpg-map  the map alone (the paper's way: SOM + IDW plan, calibration starts), as cpgdraw drew before;
   ik       the IK baseline (nominal kinematics, waypoints), with the same start corrections as cpg.
 Cases: the built-in line figures and O, S on 60 x 60 and 140 x 40 mm (the figure box is 28/60 of the sheet's
@@ -24,8 +26,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from assets import write_json
+from assets import DEFAULT_SHEET_MM, write_json
 from drawing import DrawConfig, draw_figure
+from drawing.figure import Drawer
 from drawing.shipped import WIDE_SHEET_MM, default_calibration, default_map
 from perception import primitive_segments
 from perception.patterns import (
@@ -39,10 +42,11 @@ from perception.patterns import (
 )
 from perception.text import text_primitives
 
-SHEETS = ((60.0, 60.0), WIDE_SHEET_MM)
+SHEETS = (DEFAULT_SHEET_MM, WIDE_SHEET_MM)
 WORDS = ("MAZE", "HELLO", "DRAW", "TAXI", "NAO")
 DRAWERS = {
     "cpg": ("cpg", DrawConfig()),
+    "cpg-end": ("cpg", DrawConfig(rehearse_aim="end")),  # the rehearsal aimed at the end point: trusts the model
     "cpg-map": ("cpg", DrawConfig(rehearse="off", correct_starts=False)),
     "ik": ("ik", DrawConfig(rehearse="off")),
 }
@@ -76,8 +80,8 @@ def measure(case, drawer: str) -> dict:
     name, sheet, picture, true = case
     controller, config = DRAWERS[drawer]
     t0 = time.perf_counter()
-    drawing = draw_figure(picture, sheet, controller=controller, cmap=default_map(sheet),
-                          calibration=default_calibration(sheet), figure_lines=true, config=config)  # fmt: skip
+    drawer = Drawer(controller, default_map(sheet), default_calibration(sheet))
+    drawing = draw_figure(picture, sheet, drawer=drawer, figure_lines=true, config=config)
     drawing.robot.close()
     m = drawing.metrics_vs_figure
     return {

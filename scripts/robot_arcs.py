@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from assets import write_json
+from assets import DEFAULT_SHEET_MM, write_json
 from drawing.calibrate import calibrate
-from drawing.figure import draw_figure
+from drawing.figure import Drawer, draw_figure
 from drawing.identify import identify_arm
 from drawing.mismatch import figure_of, variant_robot
 from drawing.robot_learning import BoardExecutor, CountingRobot
@@ -41,7 +41,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 def truth_metrics(spec: RobotSpec, name: str, calibration, arc_map: ArcMap) -> dict:
     picture, true = figure_of(name)
     with variant_robot(spec) as (robot, truth):
-        draw_figure(picture, (60.0, 60.0), robot=robot, calibration=calibration, arc_map=arc_map)
+        draw_figure(picture, DEFAULT_SHEET_MM, robot=robot, drawer=Drawer(calibration=calibration, arc_map=arc_map))
         traces = [tip[inked] for tip, inked in truth._ink if len(inked) > 1]
     return {"chamfer_mm": drawing_metrics(np.concatenate(traces), true)["chamfer_mm"], **worst_places(traces, true)}
 

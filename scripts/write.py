@@ -11,18 +11,19 @@ import argparse
 
 import assets
 from drawing import DrawConfig, draw_figure
-from drawing.shipped import default_calibration
+from drawing.figure import Drawer
+from drawing.shipped import default_calibration, map_for
 from perception import primitive_segments
 from perception.patterns import render_primitives
 from perception.primitives import Arc
 from perception.text import TextLayout, text_primitives
-from scripts.draw import filmed, load_map, save_drawing, worst_line
+from scripts.draw import filmed, save_drawing, worst_line
 
 
 def run_write(args: argparse.Namespace) -> int:
     sheet_mm = tuple(args.sheet_mm)
     prims = text_primitives(args.text, sheet_mm, TextLayout(height_mm=args.height_mm), fit=args.fit)
-    cmap = load_map(args.map, args.method, sheet_mm)
+    cmap = map_for(args.map, args.method, sheet_mm)
     with assets.run_lock(args.out), filmed(args.out, args, not args.no_video) as (film, staging):
         return write_into(args, prims, cmap, film, staging)
 
@@ -32,7 +33,7 @@ def write_into(args: argparse.Namespace, prims, cmap, film, staging) -> int:
     pattern = render_primitives(prims, sheet_mm)
     truth = primitive_segments(prims)
     drawing = draw_figure(
-        pattern, sheet_mm, cmap=cmap, calibration=default_calibration(sheet_mm), figure_lines=truth,
+        pattern, sheet_mm, drawer=Drawer(cmap=cmap, calibration=default_calibration(sheet_mm)), figure_lines=truth,
         record=film or False,
         config=DrawConfig(progress=not args.quiet, rehearse=args.rehearse, correct_starts=not args.fixed_starts),
     )  # fmt: skip

@@ -20,6 +20,7 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.termination.default import DefaultMultiObjectiveTermination
 
 import cpg
+from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
 from envs.episode import action_bounds
 from envs.kinematics import planar_ik
@@ -40,6 +41,17 @@ def load_acquisition(path) -> dict:
     return d
 
 
+def acquired_at(path, start_mm) -> dict[tuple[float, float], list]:
+    """The acquired actions of an acquisition file at one start: {(angle_deg, length_mm): alpha_star} (empty
+    when the file has no line from there). The one lookup sample 1 of every learning run uses."""
+    start = [float(v) for v in start_mm]
+    return {
+        (float(e["angle_deg"]), float(e["length_mm"])): e["alpha_star"]
+        for e in load_acquisition(path)["entries"]
+        if isinstance(e, dict) and e.get("start_mm") == start
+    }
+
+
 # the sheet centre and one near a corner (every 25 mm line from it stays in reach); the first is sample 1
 DEFAULT_STARTS_MM = ((30.0, 30.0), (15.0, 45.0))
 
@@ -48,7 +60,7 @@ def default_starts(sheet_mm) -> tuple[tuple[float, float], ...]:
     """Acquisition starts of a sheet: the 60 x 60 mm sheet's DEFAULT_STARTS_MM; any other sheet its centre and
     the point halfway from it to the near-left corner's 10 mm margin (sample 1 is the first)."""
     w, h = (float(v) for v in sheet_mm)
-    if (w, h) == (60.0, 60.0):
+    if (w, h) == DEFAULT_SHEET_MM:
         return DEFAULT_STARTS_MM
     return ((w / 2, h / 2), ((w / 2 + 10.0) / 2, (h / 2 + 10.0) / 2))
 

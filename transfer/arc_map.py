@@ -25,6 +25,7 @@ from assets import load_format, write_json
 from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram, fit_arc_action
 from envs.arc_measure import arc_points, validate_arc
+from envs.episode import ARC_ENV_ID
 from transfer.idw import idw
 
 FORMAT, VERSION = "cpgdraw.arc_map", 1
@@ -117,7 +118,7 @@ class ArcMap:
         return {
             "format": FORMAT,
             "version": VERSION,
-            "env_id": "NaoDrawArc-v0",
+            "env_id": ARC_ENV_ID,
             "sheet_mm": list(self.sheet_mm),
             "param_names": list(PARAM_NAMES),
             "nodes_mm": self.nodes_mm.tolist(),

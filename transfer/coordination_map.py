@@ -10,7 +10,7 @@ import numpy as np
 import assets
 from assets import load_format, write_json
 from assets.errors import CpgdrawError
-from envs.episode import ACTION_DIMS, action_bounds
+from envs.episode import ACTION_DIMS, ENV_ID, ENV_ID_V1, action_bounds
 from transfer.idw import angle_idw, enclosing_triangle, idw
 from transfer.som import grid_neighbours
 
@@ -71,7 +71,7 @@ class CoordinationMap:
     sheet_mm: tuple[float, float]
     method: str = "paper"
     meta: dict = field(default_factory=dict)
-    env_id: str = "NaoDrawLine-v0"  # after meta: positional construction of v0 maps stays as it was
+    env_id: str = ENV_ID  # after meta: positional construction of v0 maps stays as it was
     # a fine-tuned map's corrections (neurons, lengths, angles, k) in action space, added to what the neurons
     # plan (transfer.fine_tune); None: none. The decision to draw a line in pieces stays the neurons'.
     corrections: np.ndarray | None = None
@@ -145,7 +145,7 @@ class CoordinationMap:
         """Whether one action can draw the line straight: False when a v1 map asks for more than `margin` of
         the timing the action space has (a line on which one joint would have to move out and back: near the
         bound the learned timings are few and the stroke misses its angle). Always True for v0 maps."""
-        if self.env_id != "NaoDrawLine-v1":
+        if self.env_id != ENV_ID_V1:
             return True
         timing = from_moments(self._plan_moments(start_mm, angle_deg, length_mm), clip=False)[2:]
         return bool(np.all(np.abs(timing) <= margin * action_bounds(4)[2:]))
@@ -223,7 +223,7 @@ class CoordinationMap:
                 lengths_mm=np.array(d["lengths_mm"], dtype=float),
                 sheet_mm=tuple(float(v) for v in d["sheet_mm"]),
                 method=str(d.get("method", "paper")),
-                env_id=str(d.get("env_id", "NaoDrawLine-v0")),
+                env_id=str(d.get("env_id", ENV_ID)),
                 meta=dict(d.get("meta", {})),
                 corrections=None if d.get("corrections") is None else np.array(d["corrections"], dtype=float),
             )

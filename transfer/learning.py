@@ -8,6 +8,7 @@ from typing import Protocol
 import numpy as np
 
 from assets.errors import CpgdrawError
+from envs.episode import ENV_ID, ENV_ID_V1
 from envs.measure import PAPER_ANGLES_DEG, LineMeasure, wrap_deg
 from envs.scene import MARGIN_MM
 from envs.simulator import StrokeSimulator
@@ -17,7 +18,7 @@ from transfer.som import SOM, SOMConfig
 from transfer.straighten import StraightenConfig, straighten
 
 METHODS = ("paper", "angle+length", "straight")
-ENV_OF_METHOD = {"paper": "NaoDrawLine-v0", "angle+length": "NaoDrawLine-v0", "straight": "NaoDrawLine-v1"}
+ENV_OF_METHOD = {"paper": ENV_ID, "angle+length": ENV_ID, "straight": ENV_ID_V1}
 
 
 @dataclass(frozen=True)
@@ -153,6 +154,22 @@ class Learner:
         """Draw the given lines (n, 2 alphas), meant as aims (n, 2), from start in one batch; returns (angle,
         length) drawn."""
         return self.executor.execute(np.asarray(start, dtype=float), np.asarray(alphas, dtype=float), aims=aims)
+
+    def learn_map(self, samples: int, first=None, progress=None, after_sample=None) -> None:
+        """The transfer loop (paper sec. 4): the first start's acquired lines refined (first = (start, alphas,
+        how), needed when nothing is learned yet), then new samples until `samples` starts are learned; a
+        restored learner goes on from its records. progress(indices) -> an iterable over them (a tqdm bar);
+        after_sample(learner) runs after each sample (a checkpoint)."""
+        if not self.records:
+            if first is None:
+                raise CpgdrawError("nothing is learned yet: give the first start's (start, alphas, how)")
+            start, alphas, how = first
+            self.records.append(self.refine(np.asarray(start, float), alphas, how))
+        indices = range(len(self.records), samples)
+        for index in progress(indices) if progress else indices:
+            self.learn_sample(index)
+            if after_sample is not None:
+                after_sample(self)
 
     def learn_sample(self, index: int) -> dict:
         """Estimate at a new random start, refine every line, add it to the SOM; returns the log record."""

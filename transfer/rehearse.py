@@ -76,11 +76,14 @@ class Rehearsal:
         _, tip, _ = self.sim.settle(np.asarray(q_start, float)[None], readout=True)
         return tip[0]
 
-    def line(self, q_start, action, end_mm) -> Rehearsed:
-        """Refine `action` (k,) so that the model's stroke from q_start ends at end_mm (map-frame mm), straight."""
+    def line(self, q_start, action, end_mm, start_mm=None) -> Rehearsed:
+        """Refine `action` (k,) so that the model's stroke from q_start is straight and ends at end_mm (map-frame
+        mm), or with start_mm given draws the line start_mm -> end_mm from wherever the model's pen lands
+        (its displacement: the model's kinematics are not trusted to place the stroke)."""
         q = np.asarray(q_start, float).reshape(2)
         start = self.model_start_mm(q)
-        d = np.asarray(end_mm, float) - start
+        d = np.asarray(end_mm, float) - (start if start_mm is None else np.asarray(start_mm, float))
+        end_mm = start + d
         length = float(np.hypot(*d))
         if length < 1e-6:
             raise CpgdrawError("the line's end is where its start lands: nothing to rehearse")

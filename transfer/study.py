@@ -16,7 +16,7 @@ import assets
 from assets.errors import CpgdrawError
 from envs.robot_spec import RobotSpec
 from envs.simulator import StrokeSimulator
-from transfer.acquisition import DEFAULT_STARTS_MM, load_acquisition
+from transfer.acquisition import DEFAULT_STARTS_MM, acquired_at
 from transfer.learning import METHODS, LearnConfig, Learner, SimulatorExecutor
 from transfer.secant import acquire_secant
 
@@ -38,9 +38,7 @@ class RunSpec:
 
 def shipped_first_alphas(targets: np.ndarray) -> np.ndarray | None:
     """Sample 1's alphas from the shipped GA acquisition at the first start, or None if it lacks a line."""
-    entries = load_acquisition(assets.path("acquisition.json"))["entries"]
-    first = list(DEFAULT_STARTS_MM[0])
-    by = {(e["angle_deg"], e["length_mm"]): e["alpha_star"] for e in entries if e["start_mm"] == first}
+    by = acquired_at(assets.path("acquisition.json"), DEFAULT_STARTS_MM[0])
     rows = [by.get((float(a), float(length))) for a, length in targets]
     return None if any(r is None for r in rows) else np.array(rows)
 
@@ -65,9 +63,7 @@ def learning_run(spec: RunSpec) -> dict:
     how = "ga"
     if alphas is None:
         alphas, how = acquire_secant(executor, first, learner.targets).alpha_star, "secant"
-    learner.records.append(learner.refine(first, alphas, how))
-    for index in range(1, spec.samples):
-        learner.learn_sample(index)
+    learner.learn_map(spec.samples, (first, alphas, how))
     sim.close()
     return {
         **asdict(spec),

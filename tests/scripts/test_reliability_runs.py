@@ -10,12 +10,12 @@ import time
 
 import numpy as np
 import pytest
+from helpers import cpgdraw, in_process
 from PIL import Image
 
 import assets
 from assets.errors import CpgdrawError
 from perception.images import read_image
-from tests.test_reliability import cpgdraw, in_process
 
 
 # -- output folders ----------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 import ast
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -10,11 +11,13 @@ import drawing
 from assets.errors import CpgdrawError
 from drawing import CPGAction, FilmConfig, JointTrajectory, Robot, SimRobot, draw_figure, ik_line, order_strokes
 from drawing.calibrate import _new_dot
+from drawing.figure import Drawer
+from drawing.seeing import Photo
 from envs.simulator import StrokeSimulator
 from perception import make_line
 from perception.patterns import figure_lines, hard_photo, render_pattern
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def test_sim_robot_is_a_robot_and_its_stroke_is_the_env_stroke():
@@ -94,7 +97,7 @@ def test_draw_figure_from_python_without_the_cli():
 def test_draw_figure_copies_a_hard_perspective_photo():
     true = figure_lines("Z")
     photo, _ = hard_photo(render_pattern(true), (60, 60), np.random.default_rng(3), (320, 240))
-    result = draw_figure(photo, (60, 60), photo=True, figure_lines=true)
+    result = draw_figure(Photo(photo), (60, 60), figure_lines=true)
     # Z's top bar needs the elbow to reverse: drawn in pieces, each one CPG command
     assert len(result.lines) == 3 and len(result.strokes) > 3 and all(s["commands"] == 1 for s in result.strokes)
     assert result.metrics_vs_figure["coverage"] > 0.95 and result.metrics_vs_figure["chamfer_mm"] < 1.2
@@ -103,7 +106,7 @@ def test_draw_figure_copies_a_hard_perspective_photo():
 
 def test_draw_figure_bad_input():
     with pytest.raises(CpgdrawError, match="controller"):
-        draw_figure(render_pattern(figure_lines("T")), controller="spline")
+        draw_figure(render_pattern(figure_lines("T")), drawer=Drawer("spline"))
     with pytest.raises(CpgdrawError, match="--fit"):
         draw_figure(render_pattern(figure_lines("T")), (120, 120))
 
@@ -144,6 +147,23 @@ def test_the_library_never_imports_the_app_and_no_subcommand_imports_the_cli():
         assert not {m for m in _imports(path) if m.split(".")[0] in ("mujoco", "envs")}, path
     for path in (ROOT / "perception").glob("*.py"):
         assert not {m for m in _imports(path) if m.split(".")[0] in ("cpg", "transfer", "drawing")}, path
+
+
+def test_experiment_scripts_import_no_other_script():
+    """A script run as `python scripts/X.py` (not a `cpgdraw` subcommand's module) shares code through the
+    library only."""
+    for path in (ROOT / "scripts").glob("*.py"):
+        if path.stem == "cli" or '__name__ == "__main__"' not in path.read_text():
+            continue
+        bad = {m for m in _imports(path) if m.startswith("scripts.")}
+        assert not bad, f"scripts/{path.name} imports {bad}"
+
+
+def test_drawing_code_asks_robots_nothing_outside_the_protocols():
+    """No hasattr/getattr probing of robots and no reach into a SimRobot's simulator in the drawing pipeline."""
+    for name in ("figure.py", "planner.py", "seeing.py", "arcs.py", "starts.py"):
+        text = (ROOT / "drawing" / name).read_text()
+        assert not re.search(r"hasattr\(|getattr\(|robot\.sim\b", text), name
 
 
 def test_figure_metrics_report_the_worst_places_and_the_strokes_that_land_off():

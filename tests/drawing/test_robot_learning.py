@@ -28,12 +28,13 @@ from transfer.fine_tune import FineTuneConfig, fine_tune
 class ProtocolOnly:
     """A Robot that exposes the protocol's methods and nothing else: no attribute leads to the simulator."""
 
-    __slots__ = ("sheet_mm", "camera_fovy_deg", "move_to", "pen_down", "pen_up", "stroke", "joint_angles",
-                 "camera_image", "request_wipe", "close")  # fmt: skip
+    __slots__ = ("sheet_mm", "camera_fovy_deg", "control_dt_s", "dry_run", "move_to", "pen_down", "pen_up", "stroke",
+                 "joint_angles", "camera_image", "request_wipe", "close")  # fmt: skip
 
     def __init__(self, robot):
         self.sheet_mm, self.camera_fovy_deg = robot.sheet_mm, robot.camera_fovy_deg
-        for name in self.__slots__[2:]:
+        self.control_dt_s, self.dry_run = robot.control_dt_s, robot.dry_run
+        for name in self.__slots__[4:]:
             method = getattr(robot, name)
             setattr(self, name, lambda *args, _m=method: _m(*args))  # no attribute of this object is the robot
 

@@ -1,39 +1,14 @@
 """Issue 16: every bad input answered, nothing half-written, nothing bad passed off as good."""
 
-import os
 import pickle
-import subprocess
-import sys
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from helpers import cpgdraw, in_process
 
 import envs  # noqa: F401
 from assets.errors import CpgdrawError
-
-
-def in_process(*args) -> tuple[int, str]:
-    """The CLI's main() in this process (exit status, stderr): for checks of argument errors, without the
-    second of start-up each subprocess costs."""
-    import contextlib
-    import io
-
-    from scripts.cli import main
-
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = main(list(args))
-        except SystemExit as e:  # argparse's errors
-            code = e.code
-    return code, err.getvalue()
-
-
-def cpgdraw(*args, cwd=None):
-    env = {**os.environ, "MUJOCO_GL": "egl"}
-    return subprocess.run([sys.executable, "-m", "scripts.cli", *args], capture_output=True, text=True, env=env,
-                          cwd=cwd, timeout=300)  # fmt: skip
 
 
 @pytest.mark.parametrize("mode", ["sync", "async"])

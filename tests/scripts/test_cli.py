@@ -1,22 +1,8 @@
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
+from helpers import cpgdraw
 from PIL import Image
-
-
-def cpgdraw(*args, cwd=None):
-    env = {**os.environ, "MUJOCO_GL": "egl"}
-    return subprocess.run(
-        [sys.executable, "-m", "scripts.cli", *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=cwd or os.getcwd(),
-        timeout=300,
-    )
 
 
 def test_acquire_one_target_budget(tmp_path):
@@ -212,7 +198,7 @@ def test_bench_quick(tmp_path):
     assert r.returncode == 0, r.stderr
     bench = json.loads((tmp_path / "bench.json").read_text())
     assert bench["env"]["vector_to_raw_ratio"] > 0.3  # sanity only; the figure itself is reported, not tested
-    assert set(bench["drawing"]) == {"cpg:A", "cpg-v0:A", "ik:A"}
+    assert set(bench["drawing"]) == {"cpg:A", "cpg-map:A", "cpg-v0:A", "ik:A"}
     assert bench["drawing"]["ik:A"]["commands_per_line"] > 1 and bench["drawing"]["cpg:A"]["commands_per_stroke"] == 1
     assert "ratio to raw" in r.stdout and "jerk" in r.stdout
 
@@ -287,7 +273,7 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
     doc = json.loads((tmp_path / "mismatch.json").read_text())
     (robot,) = doc["robots"]
     assert set(robot["results"]) == {"ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified",
-                                     "cpg_identified_starts"}  # fmt: skip
+                                     "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts"}  # fmt: skip
     for result in robot["results"].values():
         assert set(result) >= {"coverage", "precision", "chamfer_mm", "p95_mm", "jerk", "cost"}
         assert set(result["cost"]) >= {"strokes", "postures", "wipes", "robot_minutes"}

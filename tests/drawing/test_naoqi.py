@@ -4,16 +4,16 @@ import json
 import os
 import subprocess
 import sys
-import time
-from contextlib import contextmanager
 
 import numpy as np
 import pytest
 
 qi = pytest.importorskip("qi")
 
+from helpers import cpgdraw, served_cli  # noqa: E402
+
 from assets.errors import CpgdrawError  # noqa: E402
-from drawing import SimRobot, draw_figure  # noqa: E402
+from drawing import Primitives, SimRobot, draw_figure  # noqa: E402
 from drawing.naoqi_robot import NaoqiRobot  # noqa: E402
 from drawing.naoqi_server import serve  # noqa: E402
 from perception.patterns import figure_lines, render_pattern  # noqa: E402
@@ -114,7 +114,7 @@ def test_an_arc_drawn_over_naoqi_is_one_command(served):
     robot.place_figure(None)
     circle = [Arc((30.0, 30.0), 10.0, 90.0, 360.0)]
     nao = NaoqiRobot(url)
-    over_naoqi = draw_figure(None, (60, 60), nao, primitives=circle, figure_lines=primitive_segments(circle))
+    over_naoqi = draw_figure(Primitives(circle), (60, 60), nao, figure_lines=primitive_segments(circle))
     nao.close()
     (stroke,) = over_naoqi.strokes
     assert stroke["kind"] == "arc" and stroke["commands"] == 1  # one angleInterpolation for the whole circle
@@ -134,23 +134,6 @@ def test_dry_run_prints_the_calls_and_sends_none():
     assert all(x.startswith("AL") for x in lines)
 
 
-@contextmanager
-def served_cli(tmp_path, *options):
-    """`cpgdraw serve-naoqi` in a subprocess on a free port; yields its URL, stops it afterwards."""
-    url_file = tmp_path / "url"
-    server = subprocess.Popen(
-        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file), *options],
-        env={**os.environ, "MUJOCO_GL": "egl"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    try:
-        for _ in range(300):
-            if url_file.exists() or server.poll() is not None:
-                break
-            time.sleep(0.1)
-        yield url_file.read_text().strip()
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
 
 
 def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
@@ -172,10 +155,6 @@ def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
         assert r.returncode == 2 and "cannot connect" in r.stderr
 
 
-def _cli(*args, timeout=240):
-    env = {**os.environ, "MUJOCO_GL": "egl"}
-    return subprocess.run([sys.executable, "-m", "scripts.cli", *args], env=env, capture_output=True, text=True,
-                          timeout=timeout)  # fmt: skip
 
 
 @pytest.mark.slow
@@ -188,17 +167,17 @@ def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
             client.service("CpgdrawSimulator")  # a real NAO has no simulator truth
         client.close()
         cal = tmp_path / "cal"
-        r = _cli("calibrate", "--robot", url, "--samples", "14", "--out", str(cal))
+        r = cpgdraw("calibrate", "--robot", url, "--samples", "14", "--out", str(cal))
         assert r.returncode == 0, r.stderr
-        r = _cli("learn", "--robot", url, "--out", str(tmp_path / "l"))
+        r = cpgdraw("learn", "--robot", url, "--out", str(tmp_path / "l"))
         assert r.returncode == 2 and "cpgdraw calibrate --robot" in r.stderr  # no calibration: refused, how to
-        r = _cli("learn", "--robot", url, "--calibration", str(cal / "calibration.json"), "--max-strokes", "4",
+        r = cpgdraw("learn", "--robot", url, "--calibration", str(cal / "calibration.json"), "--max-strokes", "4",
                  "--max-wipes", "1", "--arc-strokes", "2", "--out", str(tmp_path / "l"))  # fmt: skip
         assert r.returncode == 0, r.stderr
         doc = json.loads((tmp_path / "l" / "learning.json").read_text())
         assert doc["cost"]["strokes"] == 6 and doc["cost"]["looks"] >= 7 and doc["cost"]["robot_minutes"] > 0
         assert sum(r["arcs"] for r in doc["fine_tune"]["arcs"]["rounds"]) == 2
-        r = _cli("draw", "--robot", url, "--figure", "D", "--map", str(tmp_path / "l" / "map.json"),
+        r = cpgdraw("draw", "--robot", url, "--figure", "D", "--map", str(tmp_path / "l" / "map.json"),
                  "--arc-map", str(tmp_path / "l" / "arc_map.json"), "--calibration", str(cal / "calibration.json"),
                  "--out", str(tmp_path / "d"))  # fmt: skip
         assert r.returncode == 0, r.stderr

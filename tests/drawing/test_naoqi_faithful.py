@@ -11,13 +11,14 @@ import pytest
 
 qi = pytest.importorskip("qi")
 
+from helpers import cpgdraw, served_cli  # noqa: E402
+
 from assets.errors import CpgdrawError  # noqa: E402
 from drawing import CPGAction, RobotFault, SimRobot  # noqa: E402
 from drawing.naoqi_robot import ARM, NaoqiRobot  # noqa: E402
 from drawing.naoqi_server import serve  # noqa: E402
 from drawing.naoqi_timing import FAST, REST_POSTURE, STAND_INIT, TIMINGS, joint_trajectory, keyframe_curve  # noqa: E402
 from envs.kinematics import DRAWING_POSTURE  # noqa: E402
-from tests.test_naoqi import _cli, served_cli  # noqa: E402
 
 
 @pytest.fixture
@@ -199,7 +200,7 @@ def test_a_killed_client_leaves_the_server_serving(tmp_path):
 def test_a_stiffness_drop_while_learning_keeps_what_was_learned(tmp_path):
     calibration = "assets/calibration.json"  # the nominal NAO's: this test is about the fault, not accuracy
     with served_cli(tmp_path, "--no-truth", "--fast", "--fault-after", "110") as url:
-        r = _cli("learn", "--robot", url, "--calibration", calibration, "--max-strokes", "20",
+        r = cpgdraw("learn", "--robot", url, "--calibration", calibration, "--max-strokes", "20",
                  "--quiet", "--out", str(tmp_path / "l"))  # fmt: skip
     assert r.returncode == 2 and "stiffness dropped" in r.stderr and "l-stopped" in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1  # one line, no traceback
@@ -230,5 +231,5 @@ def test_latency_is_added_to_every_call_and_bad_servers_are_refused_in_one_line(
         session.close()
         robot.close()
     for bad in (("--port", "70000"), ("--port", "-1"), ("--flaky", "1.5"), ("--naoqi", "3.0")):
-        r = _cli("serve-naoqi", *bad, timeout=60)
+        r = cpgdraw("serve-naoqi", *bad, timeout=60)
         assert r.returncode == 2 and "error:" in r.stderr and "Traceback" not in r.stderr, bad

@@ -1,0 +1,51 @@
+"""What tests share: the CLI in a subprocess or in this process, and `serve-naoqi` in a subprocess."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import subprocess
+import sys
+import time
+
+ENV = {**os.environ, "MUJOCO_GL": "egl"}
+
+
+def cpgdraw(*args, cwd=None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """`cpgdraw ARGS` in a subprocess (a fresh interpreter, as a user runs it): returncode, stdout, stderr."""
+    return subprocess.run([sys.executable, "-m", "scripts.cli", *args], capture_output=True, text=True, env=ENV,
+                          cwd=cwd or os.getcwd(), timeout=timeout)  # fmt: skip
+
+
+def in_process(*args) -> tuple[int, str]:
+    """The CLI's main() in this process (exit status, stderr): for checks of argument errors, without the
+    second of start-up each subprocess costs."""
+    from scripts.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as e:  # argparse's errors
+            code = e.code
+    return code, err.getvalue()
+
+
+@contextlib.contextmanager
+def served_cli(tmp_path, *options):
+    """`cpgdraw serve-naoqi` in a subprocess on a free port; yields its URL, stops it afterwards."""
+    url_file = tmp_path / "url"
+    server = subprocess.Popen(
+        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file), *options],
+        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        for _ in range(300):
+            if url_file.exists() or server.poll() is not None:
+                break
+            time.sleep(0.1)
+        yield url_file.read_text().strip()
+    finally:
+        server.terminate()
+        server.wait(timeout=10)

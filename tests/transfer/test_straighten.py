@@ -1,0 +1,58 @@
+"""NaoDrawLine-v1: the retimed CPG, chord deviations, the straightening refinement, v1 maps (issue 13)."""
+
+
+import numpy as np
+import pytest
+
+import envs
+from envs.simulator import StrokeSimulator
+from transfer.acquisition import ik_guess
+from transfer.coordination_map import CoordinationMap
+from transfer.straighten import StraightenConfig, straighten
+
+
+def test_straighten_makes_a_bowed_line_straight():
+    sim = StrokeSimulator()
+    start = np.array([30.0, 30.0])
+    q = sim.sheet.joints_for(start)
+    targets = np.array([[45.0, 25.0], [135.0, 25.0]])
+    first = np.array([np.concatenate([ik_guess(sim, q, start, a, L), [0, 0]]) for a, L in targets])
+
+    def measure(s, actions, aims=None):
+        return sim.evaluate(np.repeat(q[None], len(actions), 0), actions).measure
+
+    r = straighten(measure, start, targets, first, np.ones(2, bool), StraightenConfig(max_trials=12))
+    assert np.all(r.initial.straightness_mm > 0.8)  # the paper's action bows these lines
+    assert np.all(r.straightness_mm < 0.2)
+    assert np.all(np.abs(r.angle_deg - targets[:, 0]) < 1.0) and np.all(np.abs(r.length_mm - 25.0) < 0.5)
+    assert np.all(r.trials <= 12)
+
+
+def test_shipped_default_map_plans_v1_actions_and_old_files_load_as_v0(tmp_path):
+    cmap = CoordinationMap.load_default()
+    assert cmap.env_id == envs.ENV_ID_V1 and cmap.method == "straight"
+    assert cmap.plan((30, 30), 45.0, 25.0).shape == (4,)
+    cmap.save(tmp_path / "m.json")
+    assert CoordinationMap.load(tmp_path / "m.json").env_id == envs.ENV_ID_V1
+    import json
+
+    old = json.loads((tmp_path / "m.json").read_text())
+    old["version"] = 1
+    del old["env_id"]
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    with pytest.raises(ValueError, match="shapes"):  # a 4-component map cannot claim to be v0
+        CoordinationMap.load(tmp_path / "old.json")
+    paper = CoordinationMap.load(envs.__file__.replace("envs/__init__.py", "assets/coordination_map_paper.json"))
+    assert paper.env_id == envs.ENV_ID and paper.plan((30, 30), 45.0, 25.0).shape == (2,)
+
+
+def test_timing_moments_round_trip_and_clip():
+    from transfer.coordination_map import from_moments, to_moments
+
+    a = np.array([[0.05, -0.08, 0.3, 0.02], [0.04, 0.03, -0.5, -0.01]])
+    assert np.allclose(from_moments(to_moments(a)), a)
+    assert np.array_equal(to_moments(a[:, :2]), a[:, :2])  # v0 actions pass unchanged
+    m = to_moments(np.array([[0.05, 0.05, 0.5, 0.05]]))
+    m[0, :2] = [0.05, 0.005]  # the elbow barely moves: the same bend needs ~5x the timing
+    assert np.allclose(from_moments(m)[0, 2:], [1.0, 0.1])  # clipped to the action space
+    assert np.all(np.abs(from_moments(m, clip=False)[0, 2:]) > [1.0, 0.1])
