@@ -80,8 +80,8 @@ def measure(case, drawer: str) -> dict:
     name, sheet, picture, true = case
     controller, config = DRAWERS[drawer]
     t0 = time.perf_counter()
-    drawer = Drawer(controller, default_map(sheet), default_calibration(sheet))
-    drawing = draw_figure(picture, sheet, drawer=drawer, figure_lines=true, config=config)
+    planner = Drawer(controller, default_map(sheet), default_calibration(sheet))
+    drawing = draw_figure(picture, sheet, drawer=planner, figure_lines=true, config=config)
     drawing.robot.close()
     m = drawing.metrics_vs_figure
     return {
