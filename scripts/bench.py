@@ -60,9 +60,9 @@ def perception_speed(letters: str = "AXYZ") -> dict:
     return {"images": len(times), "ms_per_image_median": 1000 * float(np.median(times)), "size": "640x480"}
 
 
-def draw_comparison(letters, out: Path) -> dict:
+def draw_comparison(letters, out: Path, film: bool = True) -> dict:
     """Each letter drawn by the CPG (default; the v1 map alone; the v0 map alone) and by the IK baseline (same
-    calibration and physics), small videos."""
+    calibration and physics), small videos (film=False: none)."""
     from drawing import DrawConfig, FilmConfig
     from drawing.figure import Drawer, draw_builtin
     from drawing.shipped import map_for
@@ -81,7 +81,7 @@ def draw_comparison(letters, out: Path) -> dict:
         for letter in letters:
             t0 = time.perf_counter()
             drawer = Drawer(controller, map_for(None, method))
-            drawing = draw_builtin(letter, film=FilmConfig(160, 120), drawer=drawer, config=config)
+            drawing = draw_builtin(letter, film=FilmConfig(160, 120) if film else None, drawer=drawer, config=config)
             save_drawing(out / f"{name}_{letter}", drawing, render_pattern(figure_lines(letter)), letter)
             seconds = time.perf_counter() - t0
             strokes = drawing.strokes
@@ -116,7 +116,7 @@ def bench_into(args: argparse.Namespace, out: Path, work: Path, t_start: float) 
     print("perception ...", flush=True)
     result["perception"] = perception_speed("A" if quick else "AXYZ")
     print("drawing (CPG and IK) ...", flush=True)
-    result["drawing"] = draw_comparison(letters, work / "draw")
+    result["drawing"] = draw_comparison(letters, work / "draw", film=not quick)  # --quick: no videos
     result["peak_memory_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     result["duration_s"] = time.perf_counter() - t_start
     write_json(work / "bench.json", result)
@@ -141,7 +141,8 @@ def print_table(r: dict, letters) -> None:
     print(f"learning                    {r['learning']['seconds_per_sample']:>12.3f} s/sample")
     print(f"extract_lines               {r['perception']['ms_per_image_median']:>12.1f} ms/image (640x480)")
     cpg_s = np.mean([r["drawing"][f"cpg:{x}"]["seconds"] for x in letters])
-    print(f"drawing one letter (CPG)    {cpg_s:>12.2f} s (small video)")
+    video = "no video: --quick" if r["quick"] else "small video"
+    print(f"drawing one letter (CPG)    {cpg_s:>12.2f} s ({video})")
     print(f"peak memory                 {r['peak_memory_mb']:>12.0f} MB; whole bench {r['duration_s']:.0f} s")
     print(
         f"\n{'letter':7}{'ctrl':7}{'coverage':>9}{'precision':>10}{'chamfer':>9}{'p95':>8}{'max':>8}{'max bow':>9}"

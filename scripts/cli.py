@@ -344,7 +344,7 @@ def _write(sub) -> None:
 
 def _others(sub) -> None:
     p = sub.add_parser("bench", help="speed and accuracy figures in one run; CPG vs IK drawing")
-    p.add_argument("--quick", action="store_true", help="a CI-sized run (under a minute)")
+    p.add_argument("--quick", action="store_true", help="a CI-sized run (under a minute, no videos)")
     p.add_argument("--out", type=out_path, default=Path("runs/bench"))
     p.set_defaults(func=command("scripts.bench", "run_bench"))
 

@@ -28,6 +28,7 @@ def test_write_cli_tiny(tmp_path):
     assert r.returncode == 2 and "no glyph for '?'" in r.stderr and not (tmp_path / "bad").exists()
 
 
+@pytest.mark.slow  # over 7 s; still run by make test
 def test_learn_and_acquire_on_the_wide_sheet_tiny(tmp_path):
     r = cpgdraw(
         "learn", "--sheet-mm", "140", "40", "--som-grid", "3", "13", "--angles", "0", "180", "--lengths", "15",
