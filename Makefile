@@ -25,8 +25,9 @@ test: setup
 	$(BIN)/ruff check .
 	@# the pages and the API reference from the docstrings: a broken link or reference fails the build
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
-	@# both cores: a test file's tests stay on one worker (module fixtures, one served NAO per file)
-	$(BIN)/python -m pytest -n auto --dist loadfile
+	@# both cores; an idle worker takes tests from the busy one (a file's module fixtures, such as a served
+	@# NAO, may then start once per worker: 2 min 18 s against loadfile's 2 min 37 s on 2 cores)
+	$(BIN)/python -m pytest -n auto --dist worksteal
 
 docs: setup
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
