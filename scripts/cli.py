@@ -4,8 +4,6 @@ under --out. Subcommand modules are imported only when run (so --help is fast) a
 from __future__ import annotations
 
 import argparse
-import importlib
-import math
 import signal
 import sys
 import threading
@@ -15,100 +13,20 @@ from assets.errors import CpgdrawError
 from envs.measure import PAPER_ANGLES_DEG
 from envs.scene import DEFAULT_SHEET_MM
 from perception.calibration import TrainConfig
+from scripts.arguments import (
+    command,
+    model_free,
+    number,
+    out_path,
+    positive_float,
+    positive_int,
+    run_folder,
+    sheet_size,
+    variant,
+)
+from scripts.cli_robots import mismatch, naoqi, study
 from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig
 from transfer.learning import METHODS, LearnConfig
-
-
-def command(module: str, function: str):
-    """A subcommand's entry point, imported when the command runs."""
-
-    def run(args: argparse.Namespace) -> int:
-        return getattr(importlib.import_module(module), function)(args)
-
-    return run
-
-
-def positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
-
-
-def number(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
-    return value
-
-
-def positive_float(text: str) -> float:
-    value = float(text)
-    if not (value > 0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text}")
-    return value
-
-
-def in_range(kind, low, high, *, closed: bool = True, note: str = ""):
-    """An argparse type: a `kind` (int or float) in [low, high] ([low, high) unless closed)."""
-
-    def parse(text: str):
-        value = kind(text)
-        if not (low <= value <= high if closed else low <= value < high):
-            raise argparse.ArgumentTypeError(f"must be in [{low:g}, {high:g}{']' if closed else ')'}{note}, got {text}")
-        return value
-
-    return parse
-
-
-tcp_port = in_range(int, 0, 65535, note=" (0: a free one)")
-share = in_range(float, 0.0, 1.0, closed=False)
-latency_ms = in_range(float, 0.0, 10_000.0, note=" ms")
-
-
-def out_path(text: str) -> Path:
-    """An output folder a run may write to, checked before any work (assets.outputs.check_out)."""
-    from assets.outputs import check_out
-
-    if not text.strip() or text.strip() == ".":
-        raise argparse.ArgumentTypeError("must name a folder (not empty, not the current folder)")
-    try:
-        return check_out(Path(text))
-    except CpgdrawError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
-
-
-def sheet_size(text: str) -> float:
-    """One side of a sheet in mm: finite, positive, at most MAX_SHEET_MM (perception's image limit)."""
-    from perception.pipeline import MAX_SHEET_MM
-
-    value = float(text)
-    if not (value > 0 and value <= MAX_SHEET_MM):  # also refuses nan and inf
-        raise argparse.ArgumentTypeError(f"must be in (0, {MAX_SHEET_MM:g}] mm, got {text}")
-    return value
-
-
-def _variant(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--robot-seed", type=int, default=None, help="run on the NAO variant RobotSpec.sample(S) (default: nominal)"
-    )
-
-
-def _model_free(p: argparse.ArgumentParser, what: str) -> None:
-    p.add_argument(
-        "--model-free",
-        action="store_true",
-        help=f"{what} from encoders and camera only: starts by --calibration, lines seen by the camera",
-    )
-    p.add_argument("--calibration", type=Path, default=None, help="calibration.json of this robot (default: shipped)")
-
-
-def _run_folder(p: argparse.ArgumentParser, command: str) -> None:
-    """--resume, --force, --out and --quiet of a long, resumable command."""
-    p.add_argument("--resume", action="store_true", help="continue an interrupted (or finished) run in --out")
-    p.add_argument("--force", action="store_true", help="replace a finished run in --out")
-    p.add_argument("--out", type=out_path, default=None, help=f"output folder (default runs/{command}__SEED__TIME)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _acquire(sub) -> None:
@@ -141,9 +59,9 @@ def _acquire(sub) -> None:
     )
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument("--pop-size", type=positive_int, default=ga.pop_size, help="GA population (gamultiobj's 50)")
-    _run_folder(p, "acquire")
-    _variant(p)
-    _model_free(p, "the secant method instead of the GA,")
+    run_folder(p, "acquire")
+    variant(p)
+    model_free(p, "the secant method instead of the GA,")
     p.set_defaults(func=command("scripts.acquire", "run_acquire"))
 
 
@@ -177,9 +95,9 @@ def _learn(sub) -> None:
         "--acquisition", default=None, help="acquisition.json for sample 1 (default: the shipped one; 'none': the GA)"
     )
     p.add_argument("--seed", type=int, default=0)
-    _run_folder(p, "learn")
-    _variant(p)
-    _model_free(p, "learn")
+    run_folder(p, "learn")
+    variant(p)
+    model_free(p, "learn")
     on_robot = "learn on this NAO (tcp://IP:9559) through NAOqi; with --robot-seed alone: on that variant"
     p.add_argument("--robot", default=None, metavar="URL", help=on_robot)
     start = "on a robot: fine-tune this map (default: the shipped one), or 'none': learn from nothing"
@@ -205,7 +123,7 @@ def _calibrate(sub) -> None:
     p.add_argument("--focus", action="store_true", help="draw later postures near those seen over the sheet")
     p.add_argument("--robot", default=None, metavar="URL", help="calibrate a NAO over NAOqi (tcp://HOST:PORT)")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
-    _variant(p)
+    variant(p)
     p.set_defaults(func=command("scripts.calibrate", "run_calibrate"))
 
 
@@ -238,7 +156,7 @@ def _learn_arcs(sub) -> None:
     p.add_argument("--force", action="store_true", help="replace a finished run in --out")
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/learn-arcs__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    _variant(p)
+    variant(p)
     p.set_defaults(func=command("scripts.learn_arcs", "run_learn_arcs"))
 
 
@@ -298,7 +216,7 @@ def _draw(sub) -> None:
     p.add_argument("--dry-run", action="store_true", help="with --robot: print the NAOqi calls, send none")
     p.add_argument("--no-video", action="store_true", help="no drawing.mp4, drawing.gif, final.png")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    _variant(p)
+    variant(p)
     p.set_defaults(func=command("scripts.draw", "run_draw"))
 
 
@@ -378,77 +296,10 @@ def _others(sub) -> None:
     p.set_defaults(func=command("scripts.demo", "run_demo"))
 
 
-def _mismatch(sub) -> None:
-    from drawing.mismatch import MismatchConfig
-
-    cfg = MismatchConfig()
-    p = sub.add_parser("mismatch", help="eight drawers a NAO owner can choose, on NAO variants nobody has a model of")
-    p.add_argument("--robots", type=positive_int, default=5, help="sampled variants (RobotSpec.sample)")
-    p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
-    p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
-    p.add_argument("--fine-tune-strokes", type=positive_int, default=cfg.fine_tune_strokes,
-                   help="robot strokes of the fine-tuning")  # fmt: skip
-    p.add_argument("--fine-tune-wipes", type=int, default=cfg.fine_tune_wipes, help="wipes it may ask for")
-    p.add_argument("--scratch-strokes", type=positive_int, default=cfg.scratch_strokes,
-                   help="robot strokes of the learning from nothing")  # fmt: skip
-    p.add_argument("--figures", default=cfg.figures, help="built-in figures to draw, one character each (A X Y Z O S)")
-    p.add_argument("--via-naoqi", action="store_true",
-                   help="drive each variant over NAOqi, served as `serve-naoqi --no-truth` serves it")  # fmt: skip
-    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
-
-
-def _study(sub) -> None:
-    p = sub.add_parser("study", help="seeds x methods x robots of learning runs as Dask tasks (local or a cluster)")
-    p.add_argument("--seeds", type=positive_int, default=20, help="learning seeds per method and robot")
-    p.add_argument("--samples", type=positive_int, default=100, help="samples per learning run")
-    p.add_argument(
-        "--methods", nargs="+", default=["paper", "angle+length"], help=f"transfer methods ({', '.join(METHODS)})"
-    )
-    p.add_argument("--robots", type=int, default=0, help="NAO variants (seeds 0..M-1) beside the nominal robot")
-    p.add_argument("--lengths", type=number, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
-    p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
-    p.add_argument("--wait-workers", type=positive_float, default=60.0, metavar="S",
-                   help="with --scheduler: fail when no worker has joined after S seconds")  # fmt: skip
-    p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
-    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/study__0__TIME)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=command("scripts.study", "run_study_command"))
-
-
-def _naoqi(sub) -> None:
-    p = sub.add_parser(
-        "serve-naoqi",
-        help="serve the simulated NAO as NAOqi services (ALMotion, ALVideoDevice, ...), as a NAO answers",
-        epilog="By default the robot behaves as a NAO V6 with NAOqi 2.8 does: it starts resting, wakeUp leaves "
-        "it standing (not drawing), Autonomous Life and Smart Stiffness are on, keyframes are followed smoothly "
-        "at ALMotion's cycle behind the DCM's delay, camera frames come from a buffer. --fast: the unit tests' "
-        "robot (already drawing, keyframes reached at once, every frame fresh).",
-    )
-    p.add_argument("--port", type=tcp_port, default=9559, help="TCP port (0: a free one, printed)")
-    p.add_argument("--host", default="127.0.0.1", help="listen address (default loopback: NAOqi has no auth)")
-    p.add_argument("--url-file", type=Path, default=None, help="write tcp://HOST:PORT here once serving")
-    p.add_argument("--realtime", action="store_true", help="motions take their wall-clock time")
-    timing = p.add_mutually_exclusive_group()
-    timing.add_argument("--naoqi", choices=["2.1", "2.8"], default="2.8", help="timings: 2.1 (a V5) or 2.8 (a V6)")
-    timing.add_argument("--fast", action="store_true", help="the unit tests' robot (see below)")
-    p.add_argument("--latency-ms", type=latency_ms, default=0.0, help="added to every call (a network's)")
-    p.add_argument("--flaky", type=share, default=0.0, help="share of camera calls that return None (seeded)")
-    p.add_argument("--seed", type=int, default=0, help="seeds Autonomous Life's idle motion and --flaky")
-    p.add_argument("--fault-after", type=positive_int, default=None, metavar="N",
-                   help="a fault, to test a client: every arm joint goes limp after N motion calls")  # fmt: skip
-    p.add_argument("--no-truth", action="store_true", help="serve only what a real NAO has (no CpgdrawSimulator)")
-    p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
-    _variant(p)
-    p.set_defaults(func=command("scripts.serve_naoqi", "run_serve_naoqi"))
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    commands = (_acquire, _learn, _learn_arcs, _calibrate, _perceive, _draw, _write, _mismatch, _study, _naoqi)
+    commands = (_acquire, _learn, _learn_arcs, _calibrate, _perceive, _draw, _write, mismatch, study, naoqi)
     for add in (*commands, _others):
         add(sub)
     return parser

@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import time
+from types import SimpleNamespace
 
 ENV = {**os.environ, "MUJOCO_GL": "egl"}
 
@@ -30,6 +31,20 @@ def in_process(*args) -> tuple[int, str]:
         except SystemExit as e:  # argparse's errors
             code = e.code
     return code, err.getvalue()
+
+
+def cli(*args) -> SimpleNamespace:
+    """`cpgdraw ARGS` run in this process, as `cpgdraw` would give it (returncode, stdout, stderr): for the runs
+    that end early (a refused input), without the second a subprocess costs to start."""
+    from scripts.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as e:  # argparse's errors
+            code = e.code
+    return SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 @contextlib.contextmanager

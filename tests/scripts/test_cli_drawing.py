@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import cpgdraw
+from helpers import cli, cpgdraw
 from PIL import Image
 
 
@@ -134,7 +134,7 @@ def test_figures_from_shipped_data(tmp_path):
     assert r.returncode == 0, r.stderr
     for name in ("fig2_acquisition", "fig4_initial_errors", "fig5_errors_per_angle", "fig6_mean_error"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
-    r = cpgdraw("figures", "--no-drawing", "--learning", str(tmp_path / "none.json"), "--out", str(tmp_path))
+    r = cli("figures", "--no-drawing", "--learning", str(tmp_path / "none.json"), "--out", str(tmp_path))
     assert r.returncode == 2 and "does not exist" in r.stderr
 
 
@@ -168,7 +168,7 @@ def test_draw_a_perspective_photo(tmp_path):
     assert len(res["lines_detected"]) == 2 and {s["line"] for s in res["strokes"]} == {0, 1}
     assert all(s["commands"] == 1 for s in res["strokes"])  # a line drawn in pieces: one command each
     assert res["metrics"]["coverage"] > 0.95
-    r = cpgdraw("draw", "--photo", str(tmp_path / "photo.jpg"), "--figure", "X", "--out", str(tmp_path / "b"))
+    r = cli("draw", "--photo", str(tmp_path / "photo.jpg"), "--figure", "X", "--out", str(tmp_path / "b"))
     assert r.returncode == 2 and "one of" in r.stderr
 
 

@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from helpers import cpgdraw
+from helpers import cli, cpgdraw
 
 
 def test_acquire_one_target_budget(tmp_path):
@@ -34,10 +34,10 @@ def test_acquire_one_target_budget(tmp_path):
 
 
 def test_acquire_bad_input_is_one_line_and_non_zero(tmp_path):
-    r = cpgdraw("acquire", "--lengths", "80", "--out", str(tmp_path))
+    r = cli("acquire", "--lengths", "80", "--out", str(tmp_path))
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "lengths" in r.stderr
-    r = cpgdraw("acquire", "--start-mm", "-5", "30", "--out", str(tmp_path))
+    r = cli("acquire", "--start-mm", "-5", "30", "--out", str(tmp_path))
     assert r.returncode == 2 and "outside the sheet" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -64,14 +64,14 @@ def test_learn_short_run_and_resume(tmp_path):
     r = cpgdraw("learn", "--samples", "4", "--seed", "3", "--quiet", "--resume", "--out", str(part))
     assert r.returncode == 0, r.stderr
     assert json.loads((part / "learning.json").read_text())["records"] == records
-    r = cpgdraw("learn", "--samples", "4", "--seed", "4", "--quiet", "--resume", "--out", str(part))
+    r = cli("learn", "--samples", "4", "--seed", "4", "--quiet", "--resume", "--out", str(part))
     assert r.returncode == 2 and "other settings" in r.stderr
 
 
 def test_learn_bad_acquisition_file(tmp_path):
     bad = tmp_path / "a.json"
     bad.write_text("[]")
-    r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
+    r = cli("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "not a cpgdraw acquisition" in r.stderr, r.stderr
     bad.write_text(json.dumps({"format": "cpgdraw.acquisition", "version": 1, "entries": []}))
     r = cpgdraw("learn", "--samples", "2", "--acquisition", str(bad), "--out", str(tmp_path / "o"))
@@ -101,7 +101,7 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
     assert learning["strokes"] > 8 and len(learning["records"]) == 2 and "ms per stroke" in r.stdout
     assert learning["cost"]["strokes"] == learning["strokes"] and learning["cost"]["robot_minutes"] > 0
     for cmd in (("learn",), ("learn", "--model-free"), ("acquire", "--model-free")):  # a variant needs its own
-        r = cpgdraw(*cmd, "--robot-seed", "2", "--out", str(tmp_path / "x"))
+        r = cli(*cmd, "--robot-seed", "2", "--out", str(tmp_path / "x"))
         assert r.returncode == 2 and "cpgdraw calibrate --robot-seed 2" in r.stderr, r.stderr
 
 
@@ -149,9 +149,9 @@ def test_learn_arcs_and_draw_an_svg_with_arcs(tmp_path):
     assert kinds == ["arc", "line"] and len(res["arcs_detected"]) == 1
     arc = next(s for s in res["strokes"] if s.get("kind") == "arc")
     assert arc["commands"] == 1 and arc["chamfer_mm"] < 0.8 and abs(arc["radius_mm"] - 10) < 1
-    r = cpgdraw("draw", str(tmp_path / "none.svg"), "--out", str(tmp_path / "o2"))
+    r = cli("draw", str(tmp_path / "none.svg"), "--out", str(tmp_path / "o2"))
     assert r.returncode != 0 and "does not exist" in r.stderr and len(r.stderr.strip().splitlines()) == 1
-    from test_reliability import in_process
+    from helpers import in_process
 
     code, err = in_process("learn-arcs", "--robot-seed", "2", "--out", str(tmp_path / "v"))
     assert code == 2 and "its own calibration" in err and not (tmp_path / "v").exists()

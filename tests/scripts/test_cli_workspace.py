@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from helpers import cpgdraw
+from helpers import cli, cpgdraw
 
 from drawing.shipped import WIDE_SHEET_MM
 from scripts.plots import learning_figures
@@ -24,7 +24,7 @@ def test_write_cli_tiny(tmp_path):
     assert res["sheet_mm"] == list(WIDE_SHEET_MM) and res["figure"] == "HI"
     assert res["metrics_vs_figure"]["coverage"] > 0.9 and res["metrics_vs_figure"]["chamfer_mm"] < 1.0
     assert (tmp_path / "w" / "drawing.mp4").exists()
-    r = cpgdraw("write", "HELL?", "--out", str(tmp_path / "bad"))
+    r = cli("write", "HELL?", "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "no glyph for '?'" in r.stderr and not (tmp_path / "bad").exists()
 
 

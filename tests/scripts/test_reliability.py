@@ -5,7 +5,7 @@ import pickle
 import gymnasium as gym
 import numpy as np
 import pytest
-from helpers import cpgdraw, in_process
+from helpers import cli, cpgdraw, in_process
 
 import envs  # noqa: F401
 from assets.errors import CpgdrawError
@@ -98,7 +98,7 @@ def test_pictures_of_another_aspect_are_refused_not_stretched(tmp_path):
     import imageio.v2 as imageio
 
     imageio.imwrite(tmp_path / "wide.png", np.full((240, 480, 3), 255, np.uint8))
-    r = cpgdraw("draw", str(tmp_path / "wide.png"), "--out", str(tmp_path / "o"))
+    r = cli("draw", str(tmp_path / "wide.png"), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "aspect" in r.stderr and not (tmp_path / "o").exists()
 
 
@@ -162,7 +162,7 @@ def test_a_failed_command_leaves_the_output_folder_as_it_was(tmp_path):
 def test_learn_does_not_overwrite_a_finished_run(tmp_path):
     args = ("learn", "--samples", "2", "--quiet", "--out", str(tmp_path / "l"))
     assert cpgdraw(*args).returncode == 0
-    r = cpgdraw(*args)
+    r = cli(*args)
     assert r.returncode == 2 and "--force" in r.stderr
     assert cpgdraw(*args, "--force").returncode == 0
 

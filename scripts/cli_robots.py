@@ -1,0 +1,86 @@
+"""The subcommands that study or serve robots: `cpgdraw mismatch`, `study` and `serve-naoqi` (their parsers;
+`scripts.cli` builds the command line from them)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from scripts.arguments import (
+    command,
+    latency_ms,
+    number,
+    out_path,
+    positive_float,
+    positive_int,
+    share,
+    tcp_port,
+    variant,
+)
+from transfer.learning import METHODS, LearnConfig
+
+
+def mismatch(sub) -> None:
+    from drawing.mismatch import MismatchConfig
+
+    cfg = MismatchConfig()
+    p = sub.add_parser("mismatch", help="eight drawers a NAO owner can choose, on NAO variants nobody has a model of")
+    p.add_argument("--robots", type=positive_int, default=5, help="sampled variants (RobotSpec.sample)")
+    p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
+    p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
+    p.add_argument("--fine-tune-strokes", type=positive_int, default=cfg.fine_tune_strokes,
+                   help="robot strokes of the fine-tuning")  # fmt: skip
+    p.add_argument("--fine-tune-wipes", type=int, default=cfg.fine_tune_wipes, help="wipes it may ask for")
+    p.add_argument("--scratch-strokes", type=positive_int, default=cfg.scratch_strokes,
+                   help="robot strokes of the learning from nothing")  # fmt: skip
+    p.add_argument("--figures", default=cfg.figures, help="built-in figures to draw, one character each (A X Y Z O S)")
+    p.add_argument("--via-naoqi", action="store_true",
+                   help="drive each variant over NAOqi, served as `serve-naoqi --no-truth` serves it")  # fmt: skip
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
+
+
+def study(sub) -> None:
+    p = sub.add_parser("study", help="seeds x methods x robots of learning runs as Dask tasks (local or a cluster)")
+    p.add_argument("--seeds", type=positive_int, default=20, help="learning seeds per method and robot")
+    p.add_argument("--samples", type=positive_int, default=100, help="samples per learning run")
+    p.add_argument(
+        "--methods", nargs="+", default=["paper", "angle+length"], help=f"transfer methods ({', '.join(METHODS)})"
+    )
+    p.add_argument("--robots", type=int, default=0, help="NAO variants (seeds 0..M-1) beside the nominal robot")
+    p.add_argument("--lengths", type=number, nargs="+", default=list(LearnConfig().lengths_mm), help="lengths, mm")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
+    p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
+    p.add_argument("--wait-workers", type=positive_float, default=60.0, metavar="S",
+                   help="with --scheduler: fail when no worker has joined after S seconds")  # fmt: skip
+    p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
+    p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/study__0__TIME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=command("scripts.study", "run_study_command"))
+
+
+def naoqi(sub) -> None:
+    p = sub.add_parser(
+        "serve-naoqi",
+        help="serve the simulated NAO as NAOqi services (ALMotion, ALVideoDevice, ...), as a NAO answers",
+        epilog="By default the robot behaves as a NAO V6 with NAOqi 2.8 does: it starts resting, wakeUp leaves "
+        "it standing (not drawing), Autonomous Life and Smart Stiffness are on, keyframes are followed smoothly "
+        "at ALMotion's cycle behind the DCM's delay, camera frames come from a buffer. --fast: the unit tests' "
+        "robot (already drawing, keyframes reached at once, every frame fresh).",
+    )
+    p.add_argument("--port", type=tcp_port, default=9559, help="TCP port (0: a free one, printed)")
+    p.add_argument("--host", default="127.0.0.1", help="listen address (default loopback: NAOqi has no auth)")
+    p.add_argument("--url-file", type=Path, default=None, help="write tcp://HOST:PORT here once serving")
+    p.add_argument("--realtime", action="store_true", help="motions take their wall-clock time")
+    timing = p.add_mutually_exclusive_group()
+    timing.add_argument("--naoqi", choices=["2.1", "2.8"], default="2.8", help="timings: 2.1 (a V5) or 2.8 (a V6)")
+    timing.add_argument("--fast", action="store_true", help="the unit tests' robot (see below)")
+    p.add_argument("--latency-ms", type=latency_ms, default=0.0, help="added to every call (a network's)")
+    p.add_argument("--flaky", type=share, default=0.0, help="share of camera calls that return None (seeded)")
+    p.add_argument("--seed", type=int, default=0, help="seeds Autonomous Life's idle motion and --flaky")
+    p.add_argument("--fault-after", type=positive_int, default=None, metavar="N",
+                   help="a fault, to test a client: every arm joint goes limp after N motion calls")  # fmt: skip
+    p.add_argument("--no-truth", action="store_true", help="serve only what a real NAO has (no CpgdrawSimulator)")
+    p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
+    variant(p)
+    p.set_defaults(func=command("scripts.serve_naoqi", "run_serve_naoqi"))
