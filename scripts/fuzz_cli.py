@@ -44,7 +44,7 @@ TINY = {  # small budgets, so that a case that succeeds does so in seconds
     "figures": ["--no-drawing"],
     "demo": ["--letters", "T", "--width", "96", "--height", "72"],
 }  # fmt: skip
-SKIP = {"serve-naoqi"}  # serves forever by design (its options are fuzzed by tests/test_naoqi_faithful.py)
+SKIP = {"serve-naoqi"}  # serves forever by design (its options are fuzzed by tests/drawing/test_naoqi_faithful.py)
 VALUES = ["", "nan", "inf", "-inf", "-1", "0", "1e308", "-1e308", "999999999999", "abc", "3.5", "/", "@empty",
           "@text", "@huge", "@cmyk", "@truncated", "/dev/zero", "@folder", "tcp://127.0.0.1:1", "garbage://x"]
 OUTCOMES = ("ok", "clear error", "crash", "hang")

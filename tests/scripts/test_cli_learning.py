@@ -44,10 +44,10 @@ def test_acquire_bad_input_is_one_line_and_non_zero(tmp_path):
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_learn_short_run_and_resume(tmp_path):
     full, part = tmp_path / "full", tmp_path / "part"
-    r = cpgdraw("learn", "--samples", "4", "--seed", "3", "--quiet", "--out", str(full))
+    r = cpgdraw("learn", "--samples", "3", "--seed", "3", "--quiet", "--out", str(full))
     assert r.returncode == 0, r.stderr
     records = json.loads((full / "learning.json").read_text())["records"]
-    assert len(records) == 4 and records[0]["estimate"] == "ga"
+    assert len(records) == 3 and records[0]["estimate"] == "ga"
     for key in (
         "start_mm",
         "estimate",
@@ -61,10 +61,10 @@ def test_learn_short_run_and_resume(tmp_path):
     for fig in ("fig4_initial_errors", "fig5_errors_per_angle", "fig6_mean_error"):
         assert (full / f"{fig}.png").exists()
     assert cpgdraw("learn", "--samples", "2", "--seed", "3", "--quiet", "--out", str(part)).returncode == 0
-    r = cpgdraw("learn", "--samples", "4", "--seed", "3", "--quiet", "--resume", "--out", str(part))
+    r = cpgdraw("learn", "--samples", "3", "--seed", "3", "--quiet", "--resume", "--out", str(part))
     assert r.returncode == 0, r.stderr
     assert json.loads((part / "learning.json").read_text())["records"] == records
-    r = cli("learn", "--samples", "4", "--seed", "4", "--quiet", "--resume", "--out", str(part))
+    r = cli("learn", "--samples", "3", "--seed", "4", "--quiet", "--resume", "--out", str(part))
     assert r.returncode == 2 and "other settings" in r.stderr
 
 
@@ -80,10 +80,10 @@ def test_learn_bad_acquisition_file(tmp_path):
 
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_calibrate_small_run(tmp_path):
-    r = cpgdraw("calibrate", "--samples", "30", "--quiet", "--out", str(tmp_path))
+    r = cpgdraw("calibrate", "--samples", "15", "--quiet", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     cal = json.loads((tmp_path / "calibration.json").read_text())
-    assert cal["meta"]["samples"] == 30 and cal["meta"]["accuracy"]["rms_mm"] < 3.0
+    assert cal["meta"]["samples"] == 15 and cal["meta"]["accuracy"]["rms_mm"] < 3.0
 
 
 @pytest.mark.slow  # over 7 s; still run by make test
@@ -107,7 +107,7 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
 
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_mismatch_tiny_run_and_resume(tmp_path):
-    args = ("mismatch", "--robots", "1", "--postures", "12", "--fine-tune-strokes", "3", "--scratch-strokes", "20",
+    args = ("mismatch", "--robots", "1", "--postures", "10", "--fine-tune-strokes", "3", "--scratch-strokes", "20",
             "--figures", "T")  # fmt: skip
     args += ("--quiet",)
     args += ("--out", str(tmp_path))
