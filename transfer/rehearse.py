@@ -81,7 +81,8 @@ class Rehearsal:
         mm), or with start_mm given draws the line start_mm -> end_mm from wherever the model's pen lands
         (its displacement: the model's kinematics are not trusted to place the stroke)."""
         q = np.asarray(q_start, float).reshape(2)
-        start = self.model_start_mm(q)
+        settled, tip, _ = self.sim.settle(q[None], readout=True)  # once: every model stroke starts from here
+        start = tip[0]
         d = np.asarray(end_mm, float) - (start if start_mm is None else np.asarray(start_mm, float))
         end_mm = start + d
         length = float(np.hypot(*d))
@@ -97,7 +98,8 @@ class Rehearsal:
         )
 
         def measure(_start, actions, _aims):
-            return farthest_reach(self.sim.evaluate(np.repeat(q[None], len(actions), 0), actions).measure)
+            n = len(actions)
+            return farthest_reach(self.sim.run(np.repeat(settled, n, 0), np.repeat(q[None], n, 0), actions).measure)
 
         out = straighten(measure, start, target, np.asarray(action, float)[None], np.array([c.max_strokes > 1]), fit)
         first = out.initial
