@@ -31,7 +31,7 @@ class RehearsalConfig:
     """max_strokes: model strokes per line at most (probes included); end_tol_mm, straight_tol_mm: the model's
     stroke is good enough when its end is this close to the line's end and its ink this close to its chord."""
 
-    max_strokes: int = 20
+    max_strokes: int = 12
     end_tol_mm: float = 0.05
     straight_tol_mm: float = 0.05
 

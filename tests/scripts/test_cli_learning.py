@@ -122,7 +122,7 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
         assert set(result["cost"]) >= {"strokes", "postures", "wipes", "robot_minutes"}
     costs = {name: result["cost"] for name, result in robot["results"].items()}
     assert costs["ik_nominal"]["strokes"] == 0 and costs["fine_tuned"]["strokes"] == 3
-    assert costs["scratch"]["strokes"] > 20 and costs["paper_recipe"]["postures"] >= 12
+    assert costs["scratch"]["strokes"] > 20 and costs["paper_recipe"]["postures"] >= 10
     assert robot["fk_shift_mm"] > 0.5
     assert (tmp_path / "mismatch_drawings.png").exists() and "fine_tuned" in r.stdout
     r = cpgdraw(*args)  # resumed: nothing left to do
