@@ -203,12 +203,12 @@ def draw_figure(
     calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
     sheet_mm, figure_lines, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), figure_lines)
+    plan = _Plan(drawer, cmap, calibration, sheet_mm, config)  # refuses a bad config before anything is made
     own_robot = robot is None
-    robot = robot or SimRobot(sheet_mm, film=record or None)
-    if tuple(np.round(robot.sheet_mm, 6)) != tuple(np.round(sheet_mm, 6)):
-        raise CpgdrawError(f"the robot's sheet is {robot.sheet_mm} mm, the figure's {sheet_mm} mm")
-    plan = _Plan(drawer, cmap, calibration, sheet_mm, config)
     try:
+        robot = robot or SimRobot(sheet_mm, film=record or None)
+        if tuple(np.round(robot.sheet_mm, 6)) != tuple(np.round(sheet_mm, 6)):
+            raise CpgdrawError(f"the robot's sheet is {robot.sheet_mm} mm, the figure's {sheet_mm} mm")
         t0 = time.perf_counter()
         camera, seen = see(robot, figure, sheet_mm, None if config.curves == "none" else ArcConfig())
         check_lines(seen, sheet_mm)
@@ -218,7 +218,7 @@ def draw_figure(
         robot.pen_up()
         robot.move_to(REST_RAD)
     except BaseException:
-        if own_robot:
+        if own_robot and robot is not None:
             robot.close()
         raise
     finally:
