@@ -239,7 +239,6 @@ class _Plan:
 
     def __init__(self, drawer: Drawer, cmap, calibration, sheet_mm, config: DrawConfig):
         self.drawer, self.sheet_mm, self.config = drawer, sheet_mm, config
-        self.cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
         self.corrected = InkCorrectedCalibration(calibration) if config.correct_starts else None
         self.calibration = self.corrected or calibration
         self.as_arcs = drawer.controller == "cpg" and config.curves == "arcs"
@@ -248,6 +247,11 @@ class _Plan:
             ik_model=drawer.ik_model, rehearsal=_rehearsal(drawer.controller, cmap, config),
         )  # fmt: skip
         self._arc_map = drawer.arc_map
+
+    @property
+    def cal_sheet(self) -> tuple[float, float]:
+        """The sheet the calibration was learned on (the line planner's, one source)."""
+        return self.lines.cal_sheet
 
     @property
     def arc_map(self) -> ArcMap:
