@@ -8,6 +8,7 @@ lines: the map, rehearsal, ink-corrected starts; drawing.arcs for arcs) -> robot
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -184,6 +185,7 @@ def draw_figure(
     record: bool | FilmConfig = False,
     fit: bool = False,
     figure_lines: np.ndarray | None = None,
+    watch: Callable[[str, dict], None] | None = None,
 ) -> Drawing:
     """Copy a figure of lines and arcs, one CPG action per line or arc (or the IK baseline: `drawer`).
 
@@ -192,6 +194,9 @@ def draw_figure(
     robot: a `Robot` (default: a new SimRobot, filmed when record is True or a FilmConfig).
     fit: a sheet larger than the maps and calibration learned is scaled into it (else CpgdrawError).
     figure_lines (n, 2, 2) mm, when the true figure is known: metrics_vs_figure.
+    watch(event, info), told as the drawing goes (a page showing it live): "perceived" {lines, arcs (their
+    to_dict()), primitives: how many will be drawn}, then "stroke" {done, of, stroke: its result.json record}
+    after each stroke; an exception it raises (a cancel) stops the drawing, and a robot made here is closed.
     """
     if config.curves not in CURVES:
         raise CpgdrawError(f"curves must be one of {', '.join(CURVES)}, got {config.curves!r}")
@@ -203,7 +208,7 @@ def draw_figure(
     calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
     sheet_mm, figure_lines, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), figure_lines)
-    plan = _Plan(drawer, cmap, calibration, sheet_mm, config)  # refuses a bad config before anything is made
+    plan = _Plan(drawer, cmap, calibration, sheet_mm, config, watch)  # refuses a bad config before anything is made
     own_robot = robot is None
     try:
         robot = robot or SimRobot(sheet_mm, film=record or None)
@@ -237,8 +242,9 @@ def draw_builtin(name: str, sheet_mm=DEFAULT_SHEET_MM, *, film: FilmConfig | Non
 class _Plan:
     """One drawing's planning state: the planner of lines, the ink-corrected calibration, the arc map."""
 
-    def __init__(self, drawer: Drawer, cmap, calibration, sheet_mm, config: DrawConfig):
+    def __init__(self, drawer: Drawer, cmap, calibration, sheet_mm, config: DrawConfig, watch=None):
         self.drawer, self.sheet_mm, self.config = drawer, sheet_mm, config
+        self.watch = watch or (lambda event, info: None)
         self.corrected = InkCorrectedCalibration(calibration) if config.correct_starts else None
         self.calibration = self.corrected or calibration
         self.as_arcs = drawer.controller == "cpg" and config.curves == "arcs"
@@ -277,34 +283,47 @@ def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], 
     if plan.as_arcs:
         keys += [{"arc": k} for k in range(len(seen.arcs))]
         to_draw += seen.arcs
-    for i, a, b in tqdm(order_strokes(to_draw, tour_start_mm(plan.sheet_mm)), desc="draw", unit="line",
-                        disable=not config.progress):  # fmt: skip
-        if isinstance(to_draw[i], Arc):
-            stroke = draw_arc(robot, plan.arc_map, plan.calibration, plan.sheet_mm, plan.cal_sheet,
-                              oriented(to_draw[i], a), lambda start: stroke_ink(robot, meter, start))  # fmt: skip
-            strokes.append({**keys[i], **stroke})
+    tour = order_strokes(to_draw, tour_start_mm(plan.sheet_mm))
+    plan.watch("perceived", {"lines": [ln.to_dict() for ln in seen.lines], "arcs": [a.to_dict() for a in seen.arcs],
+                             "primitives": len(tour)})  # fmt: skip
+    for done, (i, a, b) in enumerate(tqdm(tour, desc="draw", unit="line", disable=not config.progress), start=1):
+
+        def drawn(stroke: dict, key=keys[i], done=done) -> int:
+            strokes.append({**key, **stroke})
             plan.learn(stroke)
-            continue
-        name, length = _name(keys[i]), float(np.linalg.norm(b - a))
-        if length < config.min_stroke_mm:
-            warnings.append(f"{name} ({length:.1f} mm) is shorter than the shortest drawable stroke "
-                            f"({config.min_stroke_mm:g} mm): skipped")  # fmt: skip
-            continue
-        if length > config.max_stroke_mm:
-            warnings.append(f"{name} ({length:.1f} mm) is longer than the longest stroke drawn well "
-                            f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end")  # fmt: skip
-        pieces, why = plan.lines.plan(a, b)
-        if why:
-            warnings.append(f"{name} {why}")
-        for piece in pieces:
-            stroke = draw_line(robot, piece, meter)
-            strokes.append({**keys[i], **stroke})
-            plan.learn(stroke)
-            off = _end_error_mm(stroke)
-            if off > config.max_end_error_mm:
-                warnings.append(f"{name} was drawn {off:.1f} mm off its end (see strokes[{len(strokes) - 1}])")
+            plan.watch("stroke", {"done": done, "of": len(tour), "stroke": strokes[-1]})
+            return len(strokes) - 1
+
+        warnings += _draw_one(robot, to_draw[i], _name(keys[i]), a, b, plan, meter, drawn)
     timing = {"plan": sum(s["plan_s"] for s in strokes), "simulate": sum(s["draw_s"] for s in strokes)}
     return strokes, warnings, timing
+
+
+def _draw_one(robot, primitive, name: str, a, b, plan: _Plan, meter, drawn: Callable[[dict], int]) -> list[str]:
+    """One line (in one or more pieces) or arc, drawn from a to b, each stroke handed to `drawn` (which gives
+    its index in result.json's strokes); its warnings."""
+    config, warnings = plan.config, []
+    if isinstance(primitive, Arc):
+        drawn(draw_arc(robot, plan.arc_map, plan.calibration, plan.sheet_mm, plan.cal_sheet,
+                       oriented(primitive, a), lambda start: stroke_ink(robot, meter, start)))  # fmt: skip
+        return warnings
+    length = float(np.linalg.norm(b - a))
+    if length < config.min_stroke_mm:
+        return [f"{name} ({length:.1f} mm) is shorter than the shortest drawable stroke "
+                f"({config.min_stroke_mm:g} mm): skipped"]  # fmt: skip
+    if length > config.max_stroke_mm:
+        warnings.append(f"{name} ({length:.1f} mm) is longer than the longest stroke drawn well "
+                        f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end")  # fmt: skip
+    pieces, why = plan.lines.plan(a, b)
+    if why:
+        warnings.append(f"{name} {why}")
+    for piece in pieces:
+        stroke = draw_line(robot, piece, meter)
+        index = drawn(stroke)
+        off = _end_error_mm(stroke)
+        if off > config.max_end_error_mm:
+            warnings.append(f"{name} was drawn {off:.1f} mm off its end (see strokes[{index}])")
+    return warnings
 
 
 def _name(key: dict) -> str:

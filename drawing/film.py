@@ -94,6 +94,13 @@ class Film:
         else:
             self.frames.append(frame)
 
+    @property
+    def last_frame(self) -> np.ndarray | None:
+        """The newest frame (streamed or kept), or None before the first: what a live view shows."""
+        if self.video is not None:
+            return self.video.last
+        return self.frames[-1] if self.frames else None
+
     def finish(self) -> list[str]:
         """Close a streamed film's files (once); their names in config.folder."""
         if self.video is not None:

@@ -65,9 +65,9 @@ def draw_comparison(letters, out: Path, film: bool = True) -> dict:
     calibration and physics), small videos (film=False: none)."""
     from drawing import DrawConfig, FilmConfig
     from drawing.figure import Drawer, draw_builtin
+    from drawing.output import save_drawing
     from drawing.shipped import map_for
     from perception.patterns import figure_lines, render_pattern
-    from scripts.draw import save_drawing
 
     alone = DrawConfig(rehearse="off", correct_starts=False)  # the map alone, the paper's way
     drawers = {  # name: controller, map, config

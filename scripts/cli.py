@@ -24,7 +24,7 @@ from scripts.arguments import (
     sheet_size,
     variant,
 )
-from scripts.cli_robots import mismatch, naoqi, study
+from scripts.cli_robots import mismatch, naoqi, study, web
 from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig
 from transfer.learning import METHODS, LearnConfig
 
@@ -299,7 +299,7 @@ def _others(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgdraw", description="CPG-based robot drawing on a simulated NAO arm.")
     sub = parser.add_subparsers(dest="command", required=True)
-    commands = (_acquire, _learn, _learn_arcs, _calibrate, _perceive, _draw, _write, mismatch, study, naoqi)
+    commands = (_acquire, _learn, _learn_arcs, _calibrate, _perceive, _draw, _write, mismatch, study, naoqi, web)
     for add in (*commands, _others):
         add(sub)
     return parser

@@ -1,5 +1,5 @@
-"""The subcommands that study or serve robots: `cpgdraw mismatch`, `study` and `serve-naoqi` (their parsers;
-`scripts.cli` builds the command line from them)."""
+"""The subcommands that study or serve robots: `cpgdraw mismatch`, `study`, `serve-naoqi` and `serve-web`
+(their parsers; `scripts.cli` builds the command line from them)."""
 
 from __future__ import annotations
 
@@ -84,3 +84,27 @@ def naoqi(sub) -> None:
     p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
     variant(p)
     p.set_defaults(func=command("scripts.serve_naoqi", "run_serve_naoqi"))
+
+
+def web(sub) -> None:
+    p = sub.add_parser(
+        "serve-web",
+        help="a page to sketch or upload a figure and watch the robot copy it (needs the [web] extra)",
+        epilog="The page and its HTTP API (POST /api/drawings, GET /api/drawings/{id}, .../events, .../files/NAME, "
+        "DELETE) are described in the README. It listens on loopback; with --host ADDRESS (e.g. 0.0.0.0) every "
+        "request needs the token printed at start: a robot arm must not be driven by whoever is on the network.",
+    )
+    p.add_argument("--port", type=tcp_port, default=8000, help="TCP port (0: a free one, printed)")
+    p.add_argument("--host", default="127.0.0.1", help="listen address (default loopback; any other needs the token)")
+    p.add_argument("--url-file", type=Path, default=None, help="write the page's URL (and token) here once serving")
+    p.add_argument("--robot", default=None, metavar="URL", help="draw on the NAO at URL over NAOqi (e.g. "
+                   "tcp://nao.local:9559, or what serve-naoqi prints); default: a simulated NAO, filmed")  # fmt: skip
+    p.add_argument("--map", type=Path, default=None, help="map.json to draw with (default: the shipped map)")
+    p.add_argument("--arc-map", type=Path, default=None, help="arc_map.json (default: the shipped arc map)")
+    p.add_argument("--calibration", type=Path, default=None,
+                   help="calibration.json of that robot (default: the shipped one, the simulated NAO's)")  # fmt: skip
+    p.add_argument("--out", type=out_path, default=Path("runs/web"),
+                   help="a folder per drawing; the earlier ones are the page's gallery (default runs/web)")  # fmt: skip
+    p.add_argument("--video-size", type=positive_int, nargs=2, default=(480, 360), metavar=("W", "H"),
+                   help="one panel of the film, px (default 480 360)")  # fmt: skip
+    p.set_defaults(func=command("scripts.serve_web", "run_serve_web"))

@@ -18,9 +18,10 @@ import assets
 import envs
 from assets.errors import CpgdrawError
 from drawing.figure import draw_builtin
+from drawing.output import save_drawing
 from drawing.robot import REST_RAD
 from perception.patterns import CURVED_FIGURES, builtin_figure, figure_lines
-from scripts.draw import filmed, save_drawing
+from scripts.draw import filmed
 from scripts.runs import output_folder
 from transfer.acquisition import load_acquisition
 

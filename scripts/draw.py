@@ -9,19 +9,14 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import time
 from contextlib import contextmanager
 from pathlib import Path
 
-import cv2
-import imageio.v2 as imageio
-import numpy as np
-
 import assets
 from assets.errors import CpgdrawError
-from drawing import Drawing, FilmConfig, SimRobot, draw_figure
+from drawing import FilmConfig, SimRobot, draw_figure
 from drawing.figure import DrawConfig, Drawer, draw_builtin
-from drawing.robot import SimulatorTruth
+from drawing.output import VIDEO_FPS, save_drawing
 from drawing.seeing import Photo, Picture, Primitives
 from drawing.shipped import default_calibration, map_for
 from perception.calibration import Calibration
@@ -31,7 +26,7 @@ from perception.svg import read_svg
 from scripts.runs import robot_spec
 from transfer.arc_map import ArcMap
 
-VIDEO_FPS = 30
+__all__ = ["filmed", "run_draw", "save_drawing", "worst_line"]  # save_drawing: drawing.output's
 
 
 @contextmanager
@@ -109,57 +104,3 @@ def worst_line(m: dict) -> str:
     if m.get("strokes_off"):
         text += f"; {m['strokes_off']} stroke(s) start or end over 1 mm off (see result.json)"
     return text
-
-
-def save_drawing(
-    out: Path, drawing: Drawing, pattern: np.ndarray, figure: str | None = None, staging: Path | None = None
-) -> None:
-    """Publish result.json, the videos and pictures into `out` together (all new or none), then close
-    the drawing's robot. result.json is written last: its timing includes writing the videos. staging: the
-    folder a streamed film was written into (`filmed`)."""
-    t0 = time.perf_counter()
-
-    def result(path: Path) -> None:
-        drawing.timing_s["render"] = time.perf_counter() - t0
-        drawing.timing_s["total"] += drawing.timing_s["render"]
-        assets.write_json(path, result_document(drawing, figure))
-
-    try:
-        assets.publish(out, {**drawing_files(drawing, pattern), "result.json": result}, staging=staging)
-    finally:
-        drawing.robot.close()
-
-
-def result_document(drawing: Drawing, figure: str | None) -> dict:
-    doc = drawing.to_dict()
-    if figure is not None:
-        doc["figure"] = figure
-    return doc
-
-
-def _png(image: np.ndarray):
-    return lambda path: imageio.imwrite(path, image, format="png")
-
-
-def drawing_files(drawing: Drawing, pattern: np.ndarray) -> dict:
-    """Writers of camera.png, final.png, drawing.mp4, drawing.gif and compare.png (figure | ink | both); a
-    streamed film's files are finished where they are."""
-    frames = drawing.frames or []
-    truth = drawing.robot if isinstance(drawing.robot, SimulatorTruth) else None
-    if truth is not None and truth.film is not None:
-        truth.film.finish()
-    files = {"camera.png": _png(drawing.camera)}
-    if frames:
-        small = [
-            cv2.resize(f, (f.shape[1] * 2 // 3, f.shape[0] * 2 // 3), interpolation=cv2.INTER_AREA) for f in frames[::2]
-        ]
-        files["final.png"] = _png(frames[-1])
-        files["drawing.mp4"] = lambda p: imageio.mimsave(p, frames, format="FFMPEG", fps=VIDEO_FPS, macro_block_size=8)
-        files["drawing.gif"] = lambda p: imageio.mimsave(p, small, format="GIF", duration=2000 / VIDEO_FPS, loop=0)
-    if truth is not None:  # the simulator's board as a flat scan; a real robot has its camera
-        overlay, ink = truth.sheet_scan(with_figure=True), truth.sheet_scan(with_figure=False)
-        size = (ink.shape[1] * 2, ink.shape[0] * 2)
-        panels = [cv2.resize(p, size, interpolation=cv2.INTER_AREA) for p in (pattern, ink, overlay)]
-        gap = np.full((size[1], 8, 3), 160, np.uint8)
-        files["compare.png"] = _png(np.concatenate([panels[0], gap, panels[1], gap, panels[2]], axis=1))
-    return files

@@ -40,8 +40,8 @@ def figures_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     if not args.no_drawing:
         from drawing import FilmConfig
         from drawing.figure import draw_builtin
+        from drawing.output import save_drawing
         from perception.patterns import figure_lines, render_pattern
-        from scripts.draw import save_drawing
 
         panels = []
         for letter in "AXYZ":

@@ -12,12 +12,13 @@ import argparse
 import assets
 from drawing import DrawConfig, draw_figure
 from drawing.figure import Drawer
+from drawing.output import save_drawing
 from drawing.shipped import default_calibration, map_for
 from perception import primitive_segments
 from perception.patterns import render_primitives
 from perception.primitives import Arc
 from perception.text import TextLayout, text_primitives
-from scripts.draw import filmed, save_drawing, worst_line
+from scripts.draw import filmed, worst_line
 
 
 def run_write(args: argparse.Namespace) -> int:

@@ -1,0 +1,156 @@
+"""The HTTP API under the page, in this process (Starlette's TestClient), with a real drawing worker."""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+pytest.importorskip("starlette", reason="the [web] extra is not installed")
+from starlette.testclient import TestClient
+
+from perception.patterns import render_pattern
+from web import Jobs, WorkerConfig, create_app
+from web.uploads import MAX_UPLOAD_BYTES
+
+L_MM = np.array([[[15, 45], [15, 15]], [[15, 15], [42, 15]]], float)
+
+
+def png(image: np.ndarray) -> bytes:
+    out = io.BytesIO()
+    Image.fromarray(image).save(out, format="PNG")
+    return out.getvalue()
+
+
+def post(client, data: bytes, name="figure.png", **fields):
+    return client.post("/api/drawings", files={"image": (name, data, "image/png")}, data=fields)
+
+
+def wait(client, job_id: str, statuses=("done", "failed", "cancelled"), timeout_s=90.0) -> dict:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        doc = client.get(f"/api/drawings/{job_id}").json()
+        if doc["status"] in statuses:
+            return doc
+        time.sleep(0.1)
+    raise AssertionError(f"drawing {job_id} still {doc['status']} after {timeout_s} s")
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """The app with its worker process (small film), and the folder the drawings go into."""
+    out = tmp_path_factory.mktemp("web")
+    jobs = Jobs(out, WorkerConfig(film_width=320, film_height=240))
+    with TestClient(create_app(jobs)) as client:
+        assert jobs.ready.wait(60), "the drawing worker did not start"
+        yield client, jobs, out
+
+
+def test_an_l_is_drawn_and_its_files_and_events_are_served(served):
+    client, jobs, out = served
+    r = post(client, png(render_pattern(L_MM)), sheet_mm="60,60", curves="arcs", controller="cpg")
+    assert r.status_code == 202 and r.headers["location"] == f"/api/drawings/{r.json()['id']}"
+    job_id = r.json()["id"]
+    doc = wait(client, job_id)
+    assert doc["status"] == "done", doc
+    assert doc["metrics"]["coverage"] >= 0.9 and doc["metrics"]["p95_mm"] < 1.0
+    assert {"result.json", "drawing.mp4", "compare.png", "camera.png", "figure.png", "job.json"} <= set(doc["files"])
+    result = client.get(f"/api/drawings/{job_id}/files/result.json").json()
+    assert result["format"] == "cpgdraw.drawing" and len(result["strokes"]) >= 2
+    assert client.get(f"/api/drawings/{job_id}/files/drawing.mp4").content[4:8] == b"ftyp"  # an MP4
+    # the events, replayed after the end: in order, each stroke's ink on the sheet, the summary last
+    stream = client.get(f"/api/drawings/{job_id}/events")
+    assert stream.headers["content-type"].startswith("text/event-stream")
+    events = [line[7:] for line in stream.text.splitlines() if line.startswith("event: ")]
+    assert events[:2] == ["running", "perceived"] and events[-1] == "done"
+    assert events.count("stroke") == len(result["strokes"]) and "frame" in events
+    data = [json.loads(line[6:]) for line in stream.text.splitlines() if line.startswith("data: ")]
+    strokes = [d for e, d in zip(events, data) if e == "stroke"]
+    assert strokes[-1]["done"] == strokes[-1]["of"] == 2 and strokes[-1]["progress"] == 1.0
+    ink = np.concatenate([np.array(s["trace_mm"]) for s in strokes])
+    assert ink.min() > 10 and ink.max() < 50  # the L's ink, in sheet mm
+    assert client.delete(f"/api/drawings/{job_id}").status_code == 409  # it has ended
+    gallery = client.get("/api/drawings").json()["drawings"]
+    assert job_id in [d["id"] for d in gallery]
+    assert json.loads((out / job_id / "job.json").read_text())["status"] == "done"
+
+
+@pytest.mark.parametrize(
+    "data, fields, status, says",
+    [
+        (b"", {}, 400, "empty"),
+        (b"hello, not a picture", {}, 400, "not an image"),
+        (b"<svg xmlns='http://www.w3.org/2000/svg'><broken", {}, 422, "svg"),
+        (b"x" * (MAX_UPLOAD_BYTES + 10), {}, 413, "MB"),
+        ("wide", {}, 422, "aspect"),
+        ("blank", {}, 422, "no lines"),
+        ("off", {}, 422, "runs off"),
+        ("L", {"sheet_mm": "80,80"}, 400, "sheet_mm must be one of"),
+        ("L", {"curves": "splines"}, 400, "curves must be one of"),
+        ("L", {"controller": "rl"}, 400, "controller must be one of"),
+    ],
+)
+def test_bad_uploads_get_a_4xx_with_one_line_and_nothing_is_queued(served, data, fields, status, says):
+    client, jobs, out = served
+    pictures = {"wide": np.full((100, 300, 3), 255, np.uint8), "blank": np.full((400, 400, 3), 255, np.uint8),
+                "off": render_pattern(np.array([[[0.5, 30], [30, 30]]])), "L": render_pattern(L_MM)}  # fmt: skip
+    before = set(p.name for p in out.iterdir())
+    r = post(client, png(pictures[data]) if isinstance(data, str) else data, **fields)
+    assert r.status_code == status, r.text
+    message = r.json()["error"]
+    assert says.lower() in message.lower() and "\n" not in message
+    assert set(p.name for p in out.iterdir()) == before  # no folder left for a refused upload
+    assert client.get("/api/info").status_code == 200  # the server is still up
+
+
+def test_requests_that_are_no_drawing_are_refused_in_one_line(served):
+    client, _, _ = served
+    assert client.post("/api/drawings", data={"sheet_mm": "60,60"}).status_code == 400  # no image field
+    r = client.post("/api/drawings", content=b"{}", headers={"content-type": "application/json"})
+    assert r.status_code == 400 and "multipart" in r.json()["error"]
+    assert client.get("/api/drawings/20990101-000000-abcd").status_code == 404
+    assert client.get("/api/drawings/../../etc/passwd").status_code == 404
+    assert "error" in client.get("/api/nothing").json()
+    r = client.post("/api/drawings", content=b"x" * (MAX_UPLOAD_BYTES + 200_000),
+                    headers={"content-type": "multipart/form-data; boundary=b"})  # fmt: skip
+    assert r.status_code == 413 and "MB" in r.json()["error"]
+
+
+def test_a_queued_drawing_and_a_running_one_are_cancelled(served):
+    client, jobs, _ = served
+    picture = png(render_pattern(L_MM))
+    first, second = (post(client, picture).json()["id"] for _ in range(2))
+    r = client.delete(f"/api/drawings/{second}")
+    assert r.status_code == 200 and r.json()["status"] == "cancelled"  # it was waiting: cancelled at once
+    wait(client, first, statuses=("running",))
+    assert client.delete(f"/api/drawings/{first}").json()["status"] == "cancelling"
+    assert wait(client, first)["status"] == "cancelled"  # at its next stroke, the worker still up
+    assert client.get(f"/api/drawings/{second}").json()["status"] == "cancelled"
+
+
+def test_a_token_is_required_of_every_request_when_one_is_set(tmp_path):
+    client = TestClient(create_app(Jobs(tmp_path), token="s3cret"))  # no lifespan: no worker for these requests
+    r = client.get("/api/info")
+    assert r.status_code == 401 and "token" in r.json()["error"]
+    assert client.get("/api/info", headers={"Authorization": "Bearer wrong"}).status_code == 401
+    assert client.get("/api/info", headers={"Authorization": "Bearer s3cret"}).status_code == 200
+    page = client.get("/?token=s3cret")
+    assert page.status_code == 200 and "<canvas" in page.text and "cpgdraw_token" in page.headers["set-cookie"]
+    assert client.get("/api/drawings").status_code == 200  # the cookie the page set
+
+
+def test_earlier_drawings_are_the_gallery_and_an_unfinished_one_failed(tmp_path):
+    for name, status in (("20261201-100000-aaaa", "done"), ("20261201-110000-bbbb", "running")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "job.json").write_text(json.dumps({"status": status, "created": 1.0, "metrics": None,
+            "request": {"sheet_mm": [60, 60], "curves": "arcs", "controller": "cpg", "kind": "picture"}}))  # fmt: skip
+    (tmp_path / "not-a-drawing").mkdir()
+    client = TestClient(create_app(Jobs(tmp_path)))
+    gallery = {d["id"]: d for d in client.get("/api/drawings").json()["drawings"]}
+    assert set(gallery) == {"20261201-100000-aaaa", "20261201-110000-bbbb"}
+    unfinished = gallery["20261201-110000-bbbb"]
+    assert unfinished["status"] == "failed" and "stopped" in unfinished["error"]
