@@ -9,13 +9,18 @@ export MUJOCO_GL ?= egl
 
 setup: $(STAMP)
 
+# what the machine lacks from Debian: Mesa's EGL (MuJoCo renders offscreen on the CPU) and a headless Chromium
+# (the page's browser tests; Playwright drives the distribution's, never a download of its own)
+SYSTEM_PACKAGES = $(if $(shell ldconfig -p 2>/dev/null | grep libEGL_mesa),,libegl1 libegl-mesa0 libgl1-mesa-dri) \
+	$(if $(wildcard /usr/bin/chromium-headless-shell /usr/bin/chromium),,chromium-headless-shell)
+
 $(STAMP): pyproject.toml
-	@# EGL through Mesa renders offscreen on the CPU; install it when the machine lacks it
-	@if ! ldconfig -p 2>/dev/null | grep -q libEGL_mesa; then \
-		(apt-get update -qq && apt-get install -y -qq libegl1 libegl-mesa0 libgl1-mesa-dri) || \
-		echo "warning: could not install Mesa EGL; rendering will fail"; fi
-	$(PY) -m venv $(VENV)
-	$(BIN)/pip install -q -e ".[dev,nao,docs]"
+	@# apt installs while pip does (25 s of the set-up's 60 s); each is waited for before the stamp
+	@if [ -n "$(strip $(SYSTEM_PACKAGES))" ]; then \
+		( (apt-get update -qq && apt-get install -y -qq $(SYSTEM_PACKAGES) >/dev/null) || \
+		  echo "warning: could not install $(strip $(SYSTEM_PACKAGES)): rendering or the browser tests will fail" ) & \
+	fi; \
+	$(PY) -m venv $(VENV) && $(BIN)/pip install -q -e ".[dev,nao,docs,web]"; status=$$?; wait; exit $$status
 	@touch $(STAMP)
 
 demo: setup

@@ -1,0 +1,107 @@
+"""The page in a real browser: `cpgdraw serve-web` in a subprocess, the distribution's headless Chromium driven by
+Playwright. An L drawn with the mouse is copied by the robot; a bad upload shows its reason."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from urllib.parse import urlsplit
+
+import pytest
+
+pytest.importorskip("starlette", reason="the [web] extra is not installed")
+playwright = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (the dev extra)")
+
+from tests.helpers import ENV
+from web.browser import find_chromium, launch
+
+pytestmark = pytest.mark.slow  # a server, a worker and a browser: ~10 s; still run by make test
+
+
+@pytest.fixture(scope="module")
+def page_url(tmp_path_factory):
+    """serve-web on every address (so with its token), small film; yields the page's URL on loopback."""
+    if find_chromium() is None:
+        pytest.skip("no Chromium on this machine: `make setup` installs Debian's chromium-headless-shell")
+    tmp = tmp_path_factory.mktemp("page")
+    url_file = tmp / "url"
+    server = subprocess.Popen(
+        [sys.executable, "-m", "scripts.cli", "serve-web", "--host", "0.0.0.0", "--port", "0", "--url-file",
+         str(url_file), "--video-size", "320", "240", "--out", str(tmp / "out")],
+        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    try:
+        for _ in range(300):
+            if url_file.exists() or server.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert url_file.exists(), server.stdout.read() if server.poll() is not None else "no URL after 30 s"
+        url = urlsplit(url_file.read_text().strip())
+        yield f"http://127.0.0.1:{url.port}/?{url.query}"
+    finally:
+        server.terminate()
+        server.wait(timeout=15)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with playwright.sync_playwright() as p:
+        b = launch(p)
+        yield b
+        b.close()
+
+
+def sketch_l(page) -> None:
+    """An L (down 30 mm, right 25 mm) drawn on the 60 x 60 mm canvas with the mouse."""
+    box = page.locator("#sketch").bounding_box()
+
+    def at(x_mm, y_mm):
+        return box["x"] + box["width"] * x_mm / 60, box["y"] + box["height"] * (60 - y_mm) / 60
+
+    page.mouse.move(*at(15, 45))
+    page.mouse.down()
+    for t in range(1, 16):
+        page.mouse.move(*at(15, 45 - 30 * t / 15))
+    for t in range(1, 16):
+        page.mouse.move(*at(15 + 25 * t / 15, 15))
+    page.mouse.up()
+
+
+def test_an_l_sketched_with_the_mouse_is_drawn_and_measured_on_the_page(page_url, browser):
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    assert page.goto(page_url.split("?")[0]).status == 401  # without its token the server refuses the page
+    page.goto(page_url)
+    page.wait_for_selector("body[data-ready='1']")
+    sketch_l(page)
+    page.click("#draw")
+    page.wait_for_selector("#timing[data-first-stroke-s]", timeout=60_000)
+    assert page.locator("#cancel").is_enabled()  # still drawing: the page answers while the worker draws
+    page.wait_for_selector("#timing[data-finished-s]", timeout=90_000)
+    assert page.locator("#status").text_content() == "drawn.", page.locator("#error").text_content()
+    assert float(page.locator("#metric-coverage").text_content()) >= 0.9
+    assert int(page.locator("#live").get_attribute("data-strokes")) >= 2  # each stroke's ink, as it was laid
+    assert page.locator("#frame").is_visible() and page.locator("#video").get_attribute("src").endswith("drawing.mp4")
+    assert page.locator("#gallery .card").count() >= 1
+    timing = page.locator("#timing")
+    first, finished = (float(timing.get_attribute(a)) for a in ("data-first-stroke-s", "data-finished-s"))
+    assert 0 < first < finished
+    assert not errors
+    page.close()
+
+
+def test_a_bad_upload_shows_its_reason_and_the_page_carries_on(page_url, browser):
+    page = browser.new_page()
+    page.goto(page_url)
+    page.wait_for_selector("body[data-ready='1']")
+    page.set_input_files("#upload", files=[{"name": "notes.png", "mimeType": "image/png", "buffer": b"not a png"}])
+    page.click("#draw")
+    page.wait_for_selector("#error:not([hidden])")
+    assert "not an image" in page.locator("#error").text_content()
+    assert page.locator("#draw").is_enabled()
+    page.click("#clear")  # back to sketching: nothing was queued
+    page.click("#draw")
+    assert "sketch a figure first" in page.locator("#error").text_content()
+    page.close()
