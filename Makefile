@@ -3,6 +3,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+EXTRAS := dev,nao,docs,web
 export MUJOCO_GL ?= egl
 
 .PHONY: setup demo test docs lint bench assets clean
@@ -15,12 +16,15 @@ SYSTEM_PACKAGES = $(if $(shell ldconfig -p 2>/dev/null | grep libEGL_mesa),,libe
 	$(if $(wildcard /usr/bin/chromium-headless-shell /usr/bin/chromium),,chromium-headless-shell)
 
 $(STAMP): pyproject.toml
-	@# apt installs while pip does (25 s of the set-up's 60 s); each is waited for before the stamp
+	@# apt installs while the Python packages do; each is waited for before the stamp. uv (from PyPI) installs
+	@# them in 13 s where pip takes 54 s; pip is the fallback when uv cannot be had
 	@if [ -n "$(strip $(SYSTEM_PACKAGES))" ]; then \
 		( (apt-get update -qq && apt-get install -y -qq $(SYSTEM_PACKAGES) >/dev/null) || \
 		  echo "warning: could not install $(strip $(SYSTEM_PACKAGES)): rendering or the browser tests will fail" ) & \
 	fi; \
-	$(PY) -m venv $(VENV) && $(BIN)/pip install -q -e ".[dev,nao,docs,web]"; status=$$?; wait; exit $$status
+	$(PY) -m venv $(VENV) && \
+	{ ($(BIN)/pip install -q uv && $(BIN)/uv pip install -q --python $(BIN)/python -e ".[$(EXTRAS)]") || \
+	  $(BIN)/pip install -q -e ".[$(EXTRAS)]"; }; status=$$?; wait; exit $$status
 	@touch $(STAMP)
 
 demo: setup

@@ -294,12 +294,12 @@ def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], 
             plan.watch("stroke", {"done": done, "of": len(tour), "stroke": strokes[-1]})
             return len(strokes) - 1
 
-        warnings += _draw_one(robot, to_draw[i], _name(keys[i]), a, b, plan, meter, drawn)
+        warnings += _draw_one(robot, to_draw[i], keys[i], a, b, plan, meter, drawn)
     timing = {"plan": sum(s["plan_s"] for s in strokes), "simulate": sum(s["draw_s"] for s in strokes)}
     return strokes, warnings, timing
 
 
-def _draw_one(robot, primitive, name: str, a, b, plan: _Plan, meter, drawn: Callable[[dict], int]) -> list[str]:
+def _draw_one(robot, primitive, key: dict, a, b, plan: _Plan, meter, drawn: Callable[[dict], int]) -> list[str]:
     """One line (in one or more pieces) or arc, drawn from a to b, each stroke handed to `drawn` (which gives
     its index in result.json's strokes); its warnings."""
     config, warnings = plan.config, []
@@ -307,7 +307,7 @@ def _draw_one(robot, primitive, name: str, a, b, plan: _Plan, meter, drawn: Call
         drawn(draw_arc(robot, plan.arc_map, plan.calibration, plan.sheet_mm, plan.cal_sheet,
                        oriented(primitive, a), lambda start: stroke_ink(robot, meter, start)))  # fmt: skip
         return warnings
-    length = float(np.linalg.norm(b - a))
+    name, length = _name(key), float(np.linalg.norm(b - a))
     if length < config.min_stroke_mm:
         return [f"{name} ({length:.1f} mm) is shorter than the shortest drawable stroke "
                 f"({config.min_stroke_mm:g} mm): skipped"]  # fmt: skip
