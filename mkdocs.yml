@@ -13,6 +13,7 @@ nav:
   - Drawing quality: quality.md
   - Learning on the robot: robot-learning.md
   - A NAO: nao.md
+  - The page: web.md
   - Studies: studies.md
   - Reliability: reliability.md
   - Findings: findings.md
@@ -23,6 +24,7 @@ nav:
       - envs: api/envs.md
       - perception: api/perception.md
       - cpg: api/cpg.md
+      - web: api/web.md
 plugins:
   - search
   - mkdocstrings:

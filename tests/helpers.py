@@ -8,15 +8,23 @@ import os
 import subprocess
 import sys
 import time
+import traceback
 from types import SimpleNamespace
 
 ENV = {**os.environ, "MUJOCO_GL": "egl"}
 
 
-def cpgdraw(*args, cwd=None, timeout: float = 300) -> subprocess.CompletedProcess:
-    """`cpgdraw ARGS` in a subprocess (a fresh interpreter, as a user runs it): returncode, stdout, stderr."""
-    return subprocess.run([sys.executable, "-m", "scripts.cli", *args], capture_output=True, text=True, env=ENV,
-                          cwd=cwd or os.getcwd(), timeout=timeout)  # fmt: skip
+def cpgdraw(*args, cwd=None, timeout: float = 300, fresh: bool = False) -> SimpleNamespace:
+    """`cpgdraw ARGS` (returncode, stdout, stderr): in this process by default, through the same main() the
+    console script calls (the 1.2 s of imports a subprocess pays is paid once per test worker), an unexpected
+    exception giving returncode 1 and its traceback as a crash would; fresh=True: in a subprocess, a fresh
+    interpreter as a user runs it (the NAOqi clients, whose LibQi threads outlive a session, and the console
+    entry point itself)."""
+    if fresh:
+        return subprocess.run([sys.executable, "-m", "scripts.cli", *args], capture_output=True, text=True, env=ENV,
+                              cwd=cwd or os.getcwd(), timeout=timeout)  # fmt: skip
+    with contextlib.chdir(cwd or os.getcwd()):
+        return cli(*args)
 
 
 def in_process(*args) -> tuple[int, str]:
@@ -34,8 +42,7 @@ def in_process(*args) -> tuple[int, str]:
 
 
 def cli(*args) -> SimpleNamespace:
-    """`cpgdraw ARGS` run in this process, as `cpgdraw` would give it (returncode, stdout, stderr): for the runs
-    that end early (a refused input), without the second a subprocess costs to start."""
+    """`cpgdraw ARGS` run in this process, as `cpgdraw` would give it (returncode, stdout, stderr)."""
     from scripts.cli import main
 
     out, err = io.StringIO(), io.StringIO()
@@ -44,6 +51,9 @@ def cli(*args) -> SimpleNamespace:
             code = main(list(args))
         except SystemExit as e:  # argparse's errors
             code = e.code
+        except Exception:  # a crash: what the interpreter would print, and its exit status
+            traceback.print_exc()
+            code = 1
     return SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
 
 

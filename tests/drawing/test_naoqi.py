@@ -10,13 +10,19 @@ import pytest
 
 qi = pytest.importorskip("qi")
 
-from helpers import cpgdraw, served_cli  # noqa: E402
+from helpers import cpgdraw as _cpgdraw  # noqa: E402
+from helpers import served_cli  # noqa: E402
 
 from assets.errors import CpgdrawError  # noqa: E402
 from drawing import Primitives, SimRobot, draw_figure  # noqa: E402
 from drawing.naoqi_robot import NaoqiRobot  # noqa: E402
 from drawing.naoqi_server import serve  # noqa: E402
 from perception.patterns import figure_lines, render_pattern  # noqa: E402
+
+
+def cpgdraw(*args, **kwargs):
+    """The CLI in a subprocess: a NAOqi client's LibQi threads outlive its session."""
+    return _cpgdraw(*args, fresh=True, **kwargs)
 
 
 @pytest.fixture(scope="module")

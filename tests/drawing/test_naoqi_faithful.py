@@ -11,7 +11,8 @@ import pytest
 
 qi = pytest.importorskip("qi")
 
-from helpers import cpgdraw, served_cli  # noqa: E402
+from helpers import cpgdraw as _cpgdraw  # noqa: E402
+from helpers import served_cli  # noqa: E402
 
 from assets.errors import CpgdrawError  # noqa: E402
 from drawing import CPGAction, RobotFault, SimRobot  # noqa: E402
@@ -19,6 +20,11 @@ from drawing.naoqi_robot import ARM, NaoqiRobot  # noqa: E402
 from drawing.naoqi_server import serve  # noqa: E402
 from drawing.naoqi_timing import FAST, REST_POSTURE, STAND_INIT, TIMINGS, joint_trajectory, keyframe_curve  # noqa: E402
 from envs.kinematics import DRAWING_POSTURE  # noqa: E402
+
+
+def cpgdraw(*args, **kwargs):
+    """The CLI in a subprocess: a NAOqi client's LibQi threads outlive its session."""
+    return _cpgdraw(*args, fresh=True, **kwargs)
 
 
 @pytest.fixture

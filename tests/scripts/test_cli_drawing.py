@@ -149,7 +149,7 @@ def test_every_command_has_help(capsys):
         with pytest.raises(SystemExit) as done:
             build_parser().parse_args([command, "--help"])
         assert done.value.code == 0 and "usage: cpgdraw " + command in capsys.readouterr().out
-    r = cpgdraw("draw", "--help")  # and once as the console command
+    r = cpgdraw("draw", "--help", fresh=True)  # and once as the console command, in a fresh interpreter
     assert r.returncode == 0 and "Limits:" in r.stdout
 
 
