@@ -21,7 +21,11 @@ def run_serve_web(args: argparse.Namespace) -> int:
         raise CpgdrawError(f"--video-size {width} {height}: both must be multiples of 8 (the MP4's macroblocks)")
     worker = WorkerConfig(robot_url=args.robot, map_path=_text(args.map), arc_map_path=_text(args.arc_map),
                           calibration_path=_text(args.calibration), film_width=width, film_height=height)  # fmt: skip
-    serve(args.out, args.host, args.port, args.url_file, worker)
+    try:
+        serve(args.out, args.host, args.port, args.url_file, worker)
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM after uvicorn's own shutdown: the drawings so far are kept
+        pass
+    print(f"stopped; the drawings are in {args.out}")
     return 0
 
 

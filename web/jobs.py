@@ -81,7 +81,8 @@ class Jobs:
         self._waiting: deque[str] = deque()
         self._running: str | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
-        self._stopping = threading.Event()
+        self._stopping = threading.Event()  # the server is stopping: no job handed out, no worker restarted
+        self._pump_done = threading.Event()
         self._ctx = mp.get_context("spawn")  # a fresh interpreter: no threads or sockets of the server inherited
         self._process = self._to_worker = self._events = self._cancel = None
         self._pump: threading.Thread | None = None
@@ -104,7 +105,9 @@ class Jobs:
         self._process.start()
 
     def stop(self) -> None:
-        self._stopping.set()
+        """Fail what waits or runs, let the worker finish (the pump still reading its last events, so that no
+        pipe stays full), then stop the pump and release the queues."""
+        self._stopping.set()  # no job is handed out, no worker restarted
         with self._lock:
             for job_id in [*self._waiting, *([self._running] if self._running else [])]:
                 self._finish(self._jobs[job_id], "failed", error="the server stopped before it was drawn")
@@ -112,12 +115,22 @@ class Jobs:
         if self._process is not None:
             self._cancel.set()
             self._to_worker.put(None)
-            self._process.join(timeout=5)
+            self._process.join(timeout=10)
             if self._process.is_alive():
                 self._process.terminate()
                 self._process.join(timeout=5)
+        self._pump_done.set()
         if self._pump is not None:
             self._pump.join(timeout=5)
+        self._release_queues()
+
+    def _release_queues(self) -> None:
+        """Close the worker's queues and drop its event: their semaphores go now, not as leaks at exit."""
+        for q in (self._to_worker, self._events):
+            if q is not None:
+                q.close()
+                q.join_thread()
+        self._to_worker = self._events = self._cancel = None
 
     # -- the requests ----------------------------------------------------------------------------------
 
@@ -181,7 +194,7 @@ class Jobs:
     # -- the pump thread -------------------------------------------------------------------------------
 
     def _pump_events(self) -> None:
-        while not self._stopping.is_set():
+        while not self._pump_done.is_set():
             try:
                 job_id, event, data = self._events.get(timeout=0.25)
             except queue.Empty:
@@ -247,6 +260,7 @@ class Jobs:
             if self._process.is_alive() or self._stopping.is_set():
                 return
             code = self._process.exitcode
+            self._release_queues()
             self._start_worker()
             if running is not None:
                 self._running = None

@@ -6,6 +6,7 @@ The server (web.jobs) hands it one job at a time on `jobs` and reads what it say
   perceived  {lines, arcs, primitives}                  what the robot saw (lines' and arcs' to_dict())
   stroke     {done, of, trace_mm, start_error_mm, ...}  one stroke's ink, as the pen laid it
   frame      {jpeg: base64}                             the film's newest frame, after each stroke
+  message    {text}                                     what a NAO's client tells its user (a wipe asked)
   done       {metrics, warnings, timing}                the files are in the job's folder
   failed     {error}                                    one line
   cancelled  {}
@@ -17,6 +18,8 @@ from __future__ import annotations
 
 import base64
 import os
+import shutil
+import signal
 import traceback
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,6 +53,7 @@ class WorkerConfig:
 def serve_jobs(jobs, events, cancel, config: WorkerConfig) -> None:
     """The worker process's loop: draw each job from `jobs` until None arrives."""
     os.environ.setdefault("MUJOCO_GL", "egl")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the server stops us in order
     import drawing  # noqa: F401  (the imports cost seconds: paid once, before the first job)
 
     events.put(("", "ready", {}))
@@ -88,7 +92,10 @@ def draw_job(folder: Path, request: DrawRequest, config: WorkerConfig, emit, can
         if config.robot_url:
             from drawing.naoqi_robot import NaoqiRobot
 
-            robot = NaoqiRobot(config.robot_url, request.sheet_mm, log=lambda *a: None)
+            def say(*parts, **_) -> None:  # what the client tells its user (a wipe asked aloud): to the page
+                emit("message", {"text": " ".join(str(p) for p in parts)})
+
+            robot = NaoqiRobot(config.robot_url, request.sheet_mm, log=say)
         else:
             film = FilmConfig(width=config.film_width, height=config.film_height, fps=VIDEO_FPS, folder=str(staging))
             robot = SimRobot(request.sheet_mm, film=film)
@@ -103,8 +110,6 @@ def draw_job(folder: Path, request: DrawRequest, config: WorkerConfig, emit, can
             pattern = drawing.perception.sheet_rgb if request.kind == "photo" else drawing.camera
         save_drawing(folder, drawing, pattern, None, staging)
     finally:
-        import shutil
-
         shutil.rmtree(staging, ignore_errors=True)
     m = drawing.metrics
     return {"metrics": {k: m[k] for k in ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm") if k in m},

@@ -154,3 +154,19 @@ def test_earlier_drawings_are_the_gallery_and_an_unfinished_one_failed(tmp_path)
     assert set(gallery) == {"20261201-100000-aaaa", "20261201-110000-bbbb"}
     unfinished = gallery["20261201-110000-bbbb"]
     assert unfinished["status"] == "failed" and "stopped" in unfinished["error"]
+
+
+@pytest.mark.slow  # a served NAO, a worker and a drawing measured by the camera: ~10 s; still run by make test
+def test_with_a_robot_url_the_worker_draws_on_that_nao_over_naoqi(tmp_path):
+    pytest.importorskip("qi", reason="the [nao] extra is not installed")
+    from helpers import served_cli
+
+    with served_cli(tmp_path, "--fast", "--no-truth") as url:
+        jobs = Jobs(tmp_path / "out", WorkerConfig(robot_url=url))
+        with TestClient(create_app(jobs, robot=url)) as client:
+            assert client.get("/api/info").json()["robot"] == url
+            job_id = post(client, png(render_pattern(L_MM))).json()["id"]
+            doc = wait(client, job_id, timeout_s=120)
+    assert doc["status"] == "done", doc
+    assert doc["metrics"]["coverage"] >= 0.9  # the ink as the NAO's camera saw it after each stroke
+    assert "drawing.mp4" not in doc["files"] and "result.json" in doc["files"]  # nobody films a real NAO

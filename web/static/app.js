@@ -184,6 +184,7 @@ function watch(id) {
       t.textContent = `first stroke on screen ${t.dataset.firstStrokeS} s after Draw`;
     }
   });
+  on("message", (d) => { $("status").textContent = d.text; });
   on("frame", (d) => { $("frame").src = `data:image/jpeg;base64,${d.jpeg}`; $("frame").hidden = false; });
   const end = (summary) => {
     es.close();
