@@ -149,6 +149,8 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
         self.action_space, self.observation_space = self._make_spaces()
         self._width, self._height = width, height
         self._renderer = None
+        self._unpainted: list = []  # strokes' ink not yet painted into the renderer's texture
+        self._renderer_inked = False
         self._frames: list[np.ndarray] = []
         self._data = mujoco.MjData(self.model)
         centre = self.sheet.centre_mm  # until the first reset: the pen at the sheet's centre
@@ -180,8 +182,11 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
         states, tip, q = self.sim.settle(self._q_start[None], readout=True)
         self._state, self._tip, self._qroll = states[0], tip[0], q[0]
         self._frames = []
-        if self._renderer is not None and not episode.keep_ink:
-            self._renderer.clear_ink()
+        if not episode.keep_ink:
+            self._unpainted = []
+            if self._renderer is not None and self._renderer_inked:
+                self._renderer.clear_ink()
+                self._renderer_inked = False
         if self.render_mode == "rgb_array_list":
             self._frames.append(self._render_state(self._state))
         self._awaiting_step = True
@@ -246,8 +251,12 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
 
     def _paint_stroke(self, batch: StrokeBatch) -> None:
         tip, inked, states = batch.tip_mm[0], batch.inked[0], batch.states[0]
-        if self.render_mode != "rgb_array_list":
-            self.renderer.paint_ink(tip, inked)
+        if self.render_mode != "rgb_array_list":  # painted when a frame is asked for (SB3's make_vec_env sets
+            self._unpainted.append((tip, inked))  # rgb_array for video recorders: most steps are never seen)
+            if len(self._unpainted) > 64:  # kept ink over many unrendered episodes: into the texture, memory flat
+                for t, k in self._unpainted:
+                    self.renderer.paint_ink(t, k, upload=False)
+                self._unpainted, self._renderer_inked = [], True
             return
         stride = max(1, int(round(1.0 / (self.metadata["render_fps"] * self.model.opt.timestep))))
         self._frames += [f[0] for f in self.renderer.film_stroke(states, tip, inked, stride, (self.camera,))]
@@ -257,6 +266,12 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
         if self.render_mode == "rgb_array":
+            for tip, inked in self._unpainted:
+                self.renderer.paint_ink(tip, inked, upload=False)
+            if self._unpainted or self._renderer_inked:
+                self.renderer.upload()
+                self._renderer_inked = True
+            self._unpainted = []
             return self._render_state(self._state)
         frames, self._frames = self._frames, []
         return frames

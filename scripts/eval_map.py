@@ -17,22 +17,14 @@ import numpy as np
 
 import envs  # noqa: F401  (registers the envs)
 from assets import DEFAULT_SHEET_MM
-from envs.scene import MARGIN_MM, make_sheet
+from envs.goal import random_lines as goal_lines
+from envs.scene import make_sheet
 from transfer.coordination_map import CoordinationMap
 
 
 def random_lines(n: int, seed: int, sheet_mm=DEFAULT_SHEET_MM, lengths=(10.0, 45.0)) -> tuple[np.ndarray, np.ndarray]:
-    sheet = make_sheet(sheet_mm)
-    rng = np.random.default_rng(seed)
-    starts, targets = [], []
-    while len(starts) < n:
-        s = rng.uniform(MARGIN_MM, np.array(sheet_mm) - MARGIN_MM)
-        a, length = rng.uniform(-180.0, 180.0), rng.uniform(*lengths)
-        end = s + length * np.array([np.cos(np.radians(a)), np.sin(np.radians(a))])
-        if sheet.contains(end) and not np.isnan(sheet.joints_for(end)).any():
-            starts.append(s)
-            targets.append((a, length))
-    return np.array(starts), np.array(targets)
+    """The seed's n random lines (envs.goal.random_lines, the lines every learner is evaluated on)."""
+    return goal_lines(n, seed, make_sheet(sheet_mm), lengths)
 
 
 def evaluate(cmap: CoordinationMap, starts: np.ndarray, targets: np.ndarray) -> dict:
