@@ -14,6 +14,7 @@ nav:
   - Learning on the robot: robot-learning.md
   - A NAO: nao.md
   - The page: web.md
+  - RL baseline: rl.md
   - Studies: studies.md
   - Reliability: reliability.md
   - Findings: findings.md

@@ -27,7 +27,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from perception.patterns import builtin_figure  # noqa: E402
-from web.browser import launch  # noqa: E402
+from web.browser import launch, sketch  # noqa: E402
+
+L_MM = [[(15, 45), (15, 15), (40, 15)]]  # an L: down 30 mm, right 25 mm
 
 
 @dataclass(frozen=True)
@@ -64,27 +66,12 @@ def serve(folder: Path) -> tuple[subprocess.Popen, str]:
     return server, f"http://127.0.0.1:{url.port}/"
 
 
-def sketch_l(page) -> None:
-    box = page.locator("#sketch").bounding_box()
-
-    def at(x_mm, y_mm):
-        return box["x"] + box["width"] * x_mm / 60, box["y"] + box["height"] * (60 - y_mm) / 60
-
-    page.mouse.move(*at(15, 45))
-    page.mouse.down()
-    for t in range(1, 21):
-        page.mouse.move(*at(15, 45 - 30 * t / 20))
-    for t in range(1, 21):
-        page.mouse.move(*at(15 + 25 * t / 20, 15))
-    page.mouse.up()
-
-
 def draw_once(page, url: str, figure: str | None, folder: Path) -> dict:
     """One drawing through the page: the sketched L (figure None) or the built-in figure's PNG."""
     page.goto(url)
     page.wait_for_selector("body[data-ready='1']")
     if figure is None:
-        sketch_l(page)
+        sketch(page, L_MM, steps=20)
     else:
         path = folder / f"{figure}.png"
         imageio.imwrite(path, builtin_figure(figure, (60, 60))[0])

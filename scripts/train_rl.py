@@ -89,7 +89,8 @@ def parse() -> Args:
 def label(args: Args) -> str:
     if args.algo in MAP_METHODS:
         return f"som_idw_{args.algo}"
-    return f"{args.algo}_{args.env}" + ("_prior" if args.prior else "")
+    utd = "" if args.updates_per_stroke == Args.updates_per_stroke else f"_utd{args.updates_per_stroke:g}"
+    return f"{args.algo}_{args.env}" + ("_prior" if args.prior else "") + utd
 
 
 class Curve:
@@ -278,8 +279,10 @@ def report(out: Path) -> None:
             row[f"at_{n}"] = {k: float(np.mean([p[k] for p in points])) for k in
                               ("angle_mean", "length_mean", "straight_p95")} if points else None  # fmt: skip
             if points:
+                row[f"at_{n}"]["seeds"] = len(points)
+                some = "" if len(points) == len(docs) else f" ({len(points)}/{len(docs)})"
                 cells.append(f"{row[f'at_{n}']['angle_mean']:.2f} deg / {row[f'at_{n}']['length_mean']:.2f} / "
-                             f"{row[f'at_{n}']['straight_p95']:.2f} mm")  # fmt: skip
+                             f"{row[f'at_{n}']['straight_p95']:.2f} mm{some}")  # fmt: skip
             else:
                 cells.append("-")
         finals = [d["curve"][-1] for d in docs]

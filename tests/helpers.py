@@ -58,19 +58,26 @@ def cli(*args) -> SimpleNamespace:
 
 
 @contextlib.contextmanager
-def served_cli(tmp_path, *options):
-    """`cpgdraw serve-naoqi` in a subprocess on a free port; yields its URL, stops it afterwards."""
-    url_file = tmp_path / "url"
+def served_command(tmp_path, command: str, *options):
+    """`cpgdraw COMMAND --port 0 --url-file F OPTIONS` (a server) in a subprocess; yields the URL it wrote once
+    serving (its output if it died first), stops it afterwards."""
+    url_file = tmp_path / f"{command}.url"
     server = subprocess.Popen(
-        [sys.executable, "-m", "scripts.cli", "serve-naoqi", "--port", "0", "--url-file", str(url_file), *options],
-        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [sys.executable, "-m", "scripts.cli", command, "--port", "0", "--url-file", str(url_file), *options],
+        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
     try:
         for _ in range(300):
             if url_file.exists() or server.poll() is not None:
                 break
             time.sleep(0.1)
+        assert url_file.exists(), server.stdout.read() if server.poll() is not None else f"{command}: no URL after 30 s"
         yield url_file.read_text().strip()
     finally:
         server.terminate()
-        server.wait(timeout=10)
+        server.wait(timeout=15)
+
+
+def served_cli(tmp_path, *options):
+    """`cpgdraw serve-naoqi` in a subprocess on a free port; yields its URL, stops it afterwards."""
+    return served_command(tmp_path, "serve-naoqi", *options)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 import shutil
 
-__all__ = ["CHROMIUM_ARGS", "find_chromium", "launch"]
+__all__ = ["CHROMIUM_ARGS", "find_chromium", "launch", "sketch"]
 
 CANDIDATES = ("chromium-headless-shell", "chromium", "chromium-browser", "google-chrome")
 # no sandbox (tests may run as root), no GPU, and none of the background calls a closed network refuses
@@ -35,3 +35,20 @@ def launch(playwright, executable: str | None = None):
     if executable is None:
         raise RuntimeError("no Chromium found: `make setup` installs Debian's chromium-headless-shell")
     return playwright.chromium.launch(executable_path=executable, headless=True, args=list(CHROMIUM_ARGS))
+
+
+def sketch(page, strokes_mm, sheet_mm=(60.0, 60.0), steps: int = 15) -> None:
+    """Draw polylines (each a list of (x, y) sheet mm; y away from the robot, up on the page) on the page's
+    canvas with the mouse, as a person would: press, move in `steps` per segment, release."""
+    box = page.locator("#sketch").bounding_box()
+
+    def at(p):
+        return box["x"] + box["width"] * p[0] / sheet_mm[0], box["y"] + box["height"] * (1 - p[1] / sheet_mm[1])
+
+    for stroke in strokes_mm:
+        page.mouse.move(*at(stroke[0]))
+        page.mouse.down()
+        for a, b in zip(stroke[:-1], stroke[1:]):
+            for t in range(1, steps + 1):
+                page.mouse.move(*at((a[0] + (b[0] - a[0]) * t / steps, a[1] + (b[1] - a[1]) * t / steps)))
+        page.mouse.up()

@@ -170,3 +170,14 @@ def test_with_a_robot_url_the_worker_draws_on_that_nao_over_naoqi(tmp_path):
     assert doc["status"] == "done", doc
     assert doc["metrics"]["coverage"] >= 0.9  # the ink as the NAO's camera saw it after each stroke
     assert "drawing.mp4" not in doc["files"] and "result.json" in doc["files"]  # nobody films a real NAO
+
+
+def test_serve_web_refuses_bad_options_in_one_line(tmp_path):
+    from helpers import cli
+
+    r = cli("serve-web", "--video-size", "100", "101", "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "multiples of 8" in r.stderr
+    r = cli("serve-web", "--map", str(tmp_path / "missing.json"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "is not a file" in r.stderr
+    r = cli("serve-web", "--port", "70000")
+    assert r.returncode == 2 and "port" in r.stderr

@@ -3,9 +3,6 @@ Playwright. An L drawn with the mouse is copied by the robot; a bad upload shows
 
 from __future__ import annotations
 
-import subprocess
-import sys
-import time
 from urllib.parse import urlsplit
 
 import pytest
@@ -13,8 +10,9 @@ import pytest
 pytest.importorskip("starlette", reason="the [web] extra is not installed")
 playwright = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (the dev extra)")
 
-from tests.helpers import ENV
-from web.browser import find_chromium, launch
+from helpers import served_command
+
+from web.browser import find_chromium, launch, sketch
 
 pytestmark = pytest.mark.slow  # a server, a worker and a browser: ~10 s; still run by make test
 
@@ -25,23 +23,10 @@ def page_url(tmp_path_factory):
     if find_chromium() is None:
         pytest.skip("no Chromium on this machine: `make setup` installs Debian's chromium-headless-shell")
     tmp = tmp_path_factory.mktemp("page")
-    url_file = tmp / "url"
-    server = subprocess.Popen(
-        [sys.executable, "-m", "scripts.cli", "serve-web", "--host", "0.0.0.0", "--port", "0", "--url-file",
-         str(url_file), "--video-size", "320", "240", "--out", str(tmp / "out")],
-        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )  # fmt: skip
-    try:
-        for _ in range(300):
-            if url_file.exists() or server.poll() is not None:
-                break
-            time.sleep(0.1)
-        assert url_file.exists(), server.stdout.read() if server.poll() is not None else "no URL after 30 s"
-        url = urlsplit(url_file.read_text().strip())
+    options = ("--host", "0.0.0.0", "--video-size", "320", "240", "--out", str(tmp / "out"))
+    with served_command(tmp, "serve-web", *options) as url:
+        url = urlsplit(url)
         yield f"http://127.0.0.1:{url.port}/?{url.query}"
-    finally:
-        server.terminate()
-        server.wait(timeout=15)
 
 
 @pytest.fixture(scope="module")
@@ -52,22 +37,6 @@ def browser():
         b.close()
 
 
-def sketch_l(page) -> None:
-    """An L (down 30 mm, right 25 mm) drawn on the 60 x 60 mm canvas with the mouse."""
-    box = page.locator("#sketch").bounding_box()
-
-    def at(x_mm, y_mm):
-        return box["x"] + box["width"] * x_mm / 60, box["y"] + box["height"] * (60 - y_mm) / 60
-
-    page.mouse.move(*at(15, 45))
-    page.mouse.down()
-    for t in range(1, 16):
-        page.mouse.move(*at(15, 45 - 30 * t / 15))
-    for t in range(1, 16):
-        page.mouse.move(*at(15 + 25 * t / 15, 15))
-    page.mouse.up()
-
-
 def test_an_l_sketched_with_the_mouse_is_drawn_and_measured_on_the_page(page_url, browser):
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     errors = []
@@ -75,7 +44,7 @@ def test_an_l_sketched_with_the_mouse_is_drawn_and_measured_on_the_page(page_url
     assert page.goto(page_url.split("?")[0]).status == 401  # without its token the server refuses the page
     page.goto(page_url)
     page.wait_for_selector("body[data-ready='1']")
-    sketch_l(page)
+    sketch(page, [[(15, 45), (15, 15), (40, 15)]])  # an L: down 30 mm, right 25 mm
     page.click("#draw")
     page.wait_for_selector("#timing[data-first-stroke-s]", timeout=60_000)
     assert page.locator("#cancel").is_enabled()  # still drawing: the page answers while the worker draws
