@@ -29,6 +29,9 @@ __all__ = ["GOAL_ENV_ID", "GOAL_ENV_ID_V1", "GOAL_LENGTHS_MM", "GoalConditionedL
 GOAL_ENV_ID, GOAL_ENV_ID_V1 = "NaoDrawLineGoal-v0", "NaoDrawLineGoal-v1"
 GOAL_OF = {GOAL_ENV_ID: ENV_ID, GOAL_ENV_ID_V1: ENV_ID_V1}
 GOAL_LENGTHS_MM = (10.0, 40.0)  # the lines a figure is made of (shorter ones are skipped, longer ones bow)
+# a residual policy's reach around a prior's action, as a share of the bounds: +-0.02 on an alpha, whose map values
+# are 0.03-0.05 on average (0.17 at most); a quarter of the bounds let the untrained policy spoil the prior (17 deg)
+RESIDUAL_SCALE = 0.05
 
 
 def sample_lines(rng: np.random.Generator, n: int, sheet: SheetFrame, lengths_mm=GOAL_LENGTHS_MM):
@@ -92,7 +95,7 @@ class GoalConditionedLine(gym.Wrapper):
     * v0 wraps NaoDrawLine-v0, v1 wraps NaoDrawLine-v1.
     """
 
-    def __init__(self, env: gym.Env, lengths_mm=GOAL_LENGTHS_MM, prior=None, residual_scale: float = 0.25):
+    def __init__(self, env: gym.Env, lengths_mm=GOAL_LENGTHS_MM, prior=None, residual_scale: float = RESIDUAL_SCALE):
         """prior(start_mm, angle_deg, length_mm) -> the line env's action (a map's plan, `CoordinationMap.plan`):
         with one, the policy's action is a residual, action = prior + residual_scale * bounds * policy's."""
         super().__init__(env)
@@ -148,7 +151,7 @@ class GoalConditionedLine(gym.Wrapper):
         return self._goal.copy(), float(reward), terminated, truncated, info
 
 
-def make_goal_env(line_env_id: str, lengths_mm=GOAL_LENGTHS_MM, prior=None, residual_scale: float = 0.25,
+def make_goal_env(line_env_id: str, lengths_mm=GOAL_LENGTHS_MM, prior=None, residual_scale: float = RESIDUAL_SCALE,
                   **kwargs) -> GoalConditionedLine:  # fmt: skip
     """The entry point of NaoDrawLineGoal-v0 / -v1: the line env (kwargs go to it) inside the wrapper."""
     if line_env_id not in ACTION_DIMS:

@@ -183,6 +183,9 @@ def _eval_observations(goal, line_env: str, starts, targets):
 
 def _map_strokes(cmap: CoordinationMap) -> int:
     """What a shipped map cost: its learning's strokes, and the first sample's GA evaluations."""
+    if "strokes" not in cmap.meta:
+        print(f"note: the map ({cmap.meta.get('command', '?')}) does not record its learning's strokes: only the "
+              "GA's are counted, a lower bound", flush=True)  # fmt: skip
     return int(cmap.meta.get("strokes", 0)) + _acquisition_strokes()
 
 
