@@ -138,6 +138,9 @@ def train_rl(args: Args, seed: int, starts: np.ndarray, targets: np.ndarray) -> 
         steps = max(1, round(args.updates_per_stroke * args.n_envs))
         model = algo("MlpPolicy", venv, seed=seed, learning_starts=200, train_freq=1, gradient_steps=steps,
                      policy_kwargs=net, verbose=0)  # fmt: skip
+    if prior_map is not None and args.algo == "sac":  # residual RL starts at the prior: a zero mean action
+        model.actor.mu.weight.data.zero_()
+        model.actor.mu.bias.data.zero_()
     line_env = GOAL_OF[GOAL_IDS[args.env]]
 
     def evaluate(strokes: int) -> None:
