@@ -26,11 +26,16 @@ def test_the_paper_method_gives_a_curve_in_strokes_and_the_report_its_table(tmp_
                                                                                   "length_mean": 0.5}  # fmt: skip
 
 
-def test_bad_budgets_are_refused_in_one_line(tmp_path):
-    r = train("--total-strokes", "0", "--out", str(tmp_path))
-    assert r.returncode == 2 and "--total-strokes must be at least 1" in r.stderr
-    r = train("--algo", "paper", "--prior", "--out", str(tmp_path))
-    assert r.returncode == 2 and "--prior is for an RL algorithm" in r.stderr
+@pytest.mark.parametrize("argv, says", [(["--total-strokes", "0"], "--total-strokes must be at least 1"),
+                                         (["--algo", "paper", "--prior"], "--prior is for an RL algorithm"),
+                                         (["--updates-per-stroke", "9"], "--updates-per-stroke must be in (0, 4]")])
+def test_bad_budgets_are_refused_in_one_line(monkeypatch, capsys, argv, says):
+    import scripts.train_rl as train_rl  # its argument parser, in this process
+
+    monkeypatch.setattr(sys, "argv", ["train_rl.py", *argv])
+    with pytest.raises(SystemExit) as exit_:
+        train_rl.parse()
+    assert exit_.value.code == 2 and says in capsys.readouterr().err
 
 
 def test_sac_trains_on_the_goal_env_and_is_evaluated_in_strokes(tmp_path):
