@@ -32,11 +32,12 @@ demo: setup
 
 test: setup
 	$(BIN)/ruff check .
-	@# the pages and the API reference from the docstrings: a broken link or reference fails the build
-	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
-	@# both cores; an idle worker takes tests from the busy one (a file's module fixtures, such as a served
-	@# NAO, may then start once per worker: 2 min 18 s against loadfile's 2 min 37 s on 2 cores)
-	$(BIN)/python -m pytest -n auto --dist worksteal
+	@# the pages and the API reference from the docstrings (a broken link or reference fails the build), built
+	@# beside the suite; the suite on both cores, an idle worker taking tests from the busy one (a file's module
+	@# fixtures, such as a served NAO, may then start once per worker: 2 min 18 s against loadfile's 2 min 37 s)
+	@NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet & docs=$$!; \
+	$(BIN)/python -m pytest -n auto --dist worksteal; tests=$$?; \
+	wait $$docs || { echo "mkdocs build --strict failed"; exit 1; }; exit $$tests
 
 docs: setup
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
