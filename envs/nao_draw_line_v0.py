@@ -149,8 +149,9 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
         self.action_space, self.observation_space = self._make_spaces()
         self._width, self._height = width, height
         self._renderer = None
-        self._unpainted: list = []  # strokes' ink not yet painted into the renderer's texture
-        self._renderer_inked = False
+        self._unpainted: list = []  # strokes' ink not yet painted into the renderer's paper
+        self._renderer_inked = False  # the renderer's paper has ink (a reset must clear it)
+        self._upload_due = False  # the paper has ink the texture on the GPU has not
         self._frames: list[np.ndarray] = []
         self._data = mujoco.MjData(self.model)
         centre = self.sheet.centre_mm  # until the first reset: the pen at the sheet's centre
@@ -185,8 +186,8 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
         if not episode.keep_ink:
             self._unpainted = []
             if self._renderer is not None and self._renderer_inked:
-                self._renderer.clear_ink()
-                self._renderer_inked = False
+                self._renderer.clear_ink()  # uploads the blank paper
+                self._renderer_inked = self._upload_due = False
         if self.render_mode == "rgb_array_list":
             self._frames.append(self._render_state(self._state))
         self._awaiting_step = True
@@ -256,7 +257,7 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
             if len(self._unpainted) > 64:  # kept ink over many unrendered episodes: into the texture, memory flat
                 for t, k in self._unpainted:
                     self.renderer.paint_ink(t, k, upload=False)
-                self._unpainted, self._renderer_inked = [], True
+                self._unpainted, self._renderer_inked, self._upload_due = [], True, True
             return
         stride = max(1, int(round(1.0 / (self.metadata["render_fps"] * self.model.opt.timestep))))
         self._frames += [f[0] for f in self.renderer.film_stroke(states, tip, inked, stride, (self.camera,))]
@@ -268,10 +269,10 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
         if self.render_mode == "rgb_array":
             for tip, inked in self._unpainted:
                 self.renderer.paint_ink(tip, inked, upload=False)
-            if self._unpainted or self._renderer_inked:
+            if self._unpainted or self._upload_due:
                 self.renderer.upload()
                 self._renderer_inked = True
-            self._unpainted = []
+            self._unpainted, self._upload_due = [], False
             return self._render_state(self._state)
         frames, self._frames = self._frames, []
         return frames

@@ -168,6 +168,13 @@ def test_rgb_array_shows_ink():
     assert before.shape == (120, 160, 3)
     darker = (before.sum(axis=2) - after.sum(axis=2)) > 150
     assert darker.sum() > 20  # a visible line appeared
+    e.reset(options={"start_mm": (30.0, 30.0)})
+    e.step(np.array([0.012, -0.02]))  # a stroke nobody looked at (its ink is painted only for a frame)
+    e.reset(options={"start_mm": (30.0, 30.0)})
+    assert np.abs(e.render().astype(int) - before).max() <= 2  # the reset wiped both strokes
+    e.step(np.array([0.012, -0.02]))
+    e.reset(options={"start_mm": (30.0, 30.0), "keep_ink": True})
+    assert ((before.sum(axis=2) - e.render().astype(int).sum(axis=2)) > 150).sum() > 10  # kept ink (the pen on part)
     e.close()
 
 
