@@ -143,8 +143,9 @@ def train_rl(args: Args, seed: int, starts: np.ndarray, targets: np.ndarray) -> 
         model.actor.mu.bias.data.zero_()
     line_env = GOAL_OF[GOAL_IDS[args.env]]
 
+    obs, _ = _eval_observations(goal, line_env, starts, targets)  # fixed lines: their observations are too
+
     def evaluate(strokes: int) -> None:
-        obs, _ = _eval_observations(goal, line_env, starts, targets)
         scaled, _ = model.predict(obs, deterministic=True)
         actions = np.array([goal.line_action(a, s, t) for a, s, t in zip(scaled, starts, targets)])
         curve.add(offset + strokes, line_errors(line_env, SHEET_MM, starts, targets, actions))
@@ -277,8 +278,7 @@ def report(out: Path) -> None:
         cells = []
         for name, keys in (("to_1deg", THRESHOLDS[:1]), ("to_0.5mm", THRESHOLDS[1:]), ("to_both", THRESHOLDS)):
             reached = np.array([first_reaching(d["curve"], keys) for d in docs])
-            row[name] = {"mean": _nan_mean(reached), "min": _nan_min(reached), "max": _nan_max(reached),
-                         "reached": int(np.isfinite(reached).sum())}  # fmt: skip
+            row[name] = {**_spread_of(reached), "reached": int(np.isfinite(reached).sum())}
             cells.append(_spread(row[name], len(docs)))
         for n in (10_000, 100_000):
             points = [p for p in (at_strokes(d["curve"], n) for d in docs) if p is not None]
@@ -305,16 +305,12 @@ def report(out: Path) -> None:
     print(f"wrote {out / 'comparison.json'} and {out / 'learning_curves.png'}")
 
 
-def _nan_mean(v):
-    return float(np.nanmean(v)) if np.isfinite(v).any() else None
-
-
-def _nan_min(v):
-    return float(np.nanmin(v)) if np.isfinite(v).any() else None
-
-
-def _nan_max(v):
-    return float(np.nanmax(v)) if np.isfinite(v).any() else None
+def _spread_of(values: np.ndarray) -> dict:
+    """Mean, min and max of the finite values (None for each when none is: never reached)."""
+    finite = values[np.isfinite(values)]
+    if not len(finite):
+        return {"mean": None, "min": None, "max": None}
+    return {"mean": float(finite.mean()), "min": float(finite.min()), "max": float(finite.max())}
 
 
 def _spread(cell: dict, n: int) -> str:
