@@ -6,7 +6,8 @@ import time
 
 import numpy as np
 
-from drawing.robot import CPGArcAction, Robot, SimulatorTruth, move_to_start
+from drawing.executor import execute_stroke, seen_arc_ends
+from drawing.robot import CPGArcAction, Robot, SimulatorTruth
 from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from envs.scene import to_frame
@@ -34,10 +35,12 @@ def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarr
     return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
 
 
-def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, stroke_ink) -> dict:
-    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action.
-    stroke_ink(aimed_start) -> the stroke's ink (drawing.seeing: simulator truth, or the camera). The stroke's
-    record has its planning time in plan_s and its drawing time in draw_s."""
+def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, meter) -> dict:
+    """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action, drawn
+    and measured by the one executor (`drawing.executor`: the camera's `meter`, or None for a dry run). The
+    top-level measures are the camera's (its ink is unordered pixels: a circle fitted, the ends across the
+    widest gap); a simulated robot's physics ink is kept apart under "truth". The stroke's record has its
+    planning time in plan_s and its drawing and looking time in draw_s."""
     t0 = time.perf_counter()
 
     def joints_for(p_mm):
@@ -52,27 +55,34 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, stroke_
     program = CPGArcAction(tuple(float(v) for v in alphas), arc_program)
     plan_s = time.perf_counter() - t0
     t0 = time.perf_counter()
-    robot.pen_up()
-    move_to_start(robot, np.clip(q_start, ROLL_LOW, ROLL_HIGH), program)
-    robot.pen_down()
-    q_down = np.asarray(robot.joint_angles(), float)
-    log = robot.stroke(program)
-    q_end = np.asarray(robot.joint_angles(), float)
+    done = execute_stroke(robot, np.clip(q_start, ROLL_LOW, ROLL_HIGH), program, meter, start)
     draw_s = time.perf_counter() - t0
-    ink = stroke_ink(start)
-    trace = np.asarray(ink["trace_mm"], float).reshape(-1, 2)
-    target = arc.points(400)
+    pixels = np.zeros((0, 2)) if done.seen is None else np.asarray(done.seen.points_mm, float).reshape(-1, 2)
     out = {"kind": "arc", "target_arc": arc.to_dict(), "alphas": list(program.alphas),
-           "start_joint_rad": q_start.tolist(), "trace_mm": trace.tolist(), "commands": log.commands,
-           "plan_s": plan_s, "draw_s": draw_s, "joint_limit_hit": bool(ink["joint_limit_hit"]),
-           "start_encoder_rad": q_down.tolist(), "end_encoder_rad": q_end.tolist()}  # fmt: skip
-    if len(trace) >= 3:
-        centre, radius = fit_circle(trace)  # a camera's ink is unordered pixels: no sweep from it
-        out.update(centre_mm=centre.tolist(), radius_mm=radius, chamfer_mm=chamfer_mm(trace, target),
-                   jerk_m2_s6=ink["jerk_m2_s6"])  # fmt: skip
-        if np.isfinite(ink["jerk_m2_s6"]):  # the simulator's time-ordered trace
-            out["sweep_deg"] = swept_deg(trace, centre)
-            out["start_error_mm"] = float(np.linalg.norm(trace[0] - arc.start_mm))
-            out["ink_start_mm"], out["ink_end_mm"] = trace[0].tolist(), trace[-1].tolist()
-            out["end_error_mm"] = float(np.linalg.norm(trace[-1] - arc.end_mm))
+           "start_joint_rad": q_start.tolist(), "trace_mm": pixels.tolist(), "commands": done.commands,
+           "plan_s": plan_s, "draw_s": draw_s, "start_encoder_rad": done.q_down.tolist(),
+           "end_encoder_rad": done.q_end.tolist(), **_arc_measures(pixels, arc, ordered=False)}  # fmt: skip
+    if done.truth is not None:
+        trace = np.reshape(done.truth["trace_mm"], (-1, 2))
+        out["truth"] = {"trace_mm": trace.tolist(), "joint_limit_hit": bool(done.truth["joint_limit_hit"]),
+                        "jerk_m2_s6": done.truth["jerk_m2_s6"], **_arc_measures(trace, arc, ordered=True)}  # fmt: skip
     return out
+
+
+def _arc_measures(ink: np.ndarray, arc: Arc, ordered: bool) -> dict:
+    """Circle, chamfer against the target arc and the ends of an arc's ink: a time-ordered trace (the physics')
+    has its own first and last points and sweep; camera pixels have the ends across their widest gap."""
+    if len(ink) < 3:
+        return {"ink_start_mm": None, "ink_end_mm": None}
+    centre, radius = fit_circle(ink)
+    out = {"centre_mm": centre.tolist(), "radius_mm": radius, "chamfer_mm": chamfer_mm(ink, arc.points(400))}
+    if ordered:
+        out["sweep_deg"] = swept_deg(ink, centre)
+        ends = (ink[0], ink[-1])
+    else:
+        ends = seen_arc_ends(ink, arc.start_mm)
+    if ends is None:
+        return {**out, "ink_start_mm": None, "ink_end_mm": None}
+    return {**out, "ink_start_mm": ends[0].tolist(), "ink_end_mm": ends[1].tolist(),
+            "start_error_mm": float(np.linalg.norm(ends[0] - arc.start_mm)),
+            "end_error_mm": float(np.linalg.norm(ends[1] - arc.end_mm))}  # fmt: skip

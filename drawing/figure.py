@@ -19,16 +19,17 @@ from drawing.arcs import draw_arc, oriented
 from drawing.film import FilmConfig
 from drawing.planner import LinePlanner, draw_line, stroke_end_errors
 from drawing.robot import REST_RAD, Robot, SimulatorTruth
-from drawing.seeing import Picture, as_figure, camera_meter, see, stroke_ink
+from drawing.seeing import Picture, Primitives, as_figure, camera_meter, see
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
 from drawing.starts import InkCorrectedCalibration
 from envs.kinematics import HOME_ROLL_RAD
 from envs.scene import DEFAULT_SHEET_MM, make_sheet, to_frame
 from perception import Arc, ArcConfig, Line, Perception, check_lines, primitive_segments
-from perception.evaluate import drawing_metrics, worst_places
+from perception.evaluate import ink_metrics
 from perception.patterns import builtin_figure
 from perception.primitives import arc_as_chords
+from perception.reference import Reference, not_drawn, picture_reference, skeleton_reference
 from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
 from transfer.rehearse import Rehearsal
@@ -37,7 +38,7 @@ __all__ = ["DrawConfig", "Drawer", "Drawing", "draw_builtin", "draw_figure", "fi
            "stroke_end_errors"]  # fmt: skip
 
 CONTROLLERS = ("cpg", "ik")
-RESULT_FORMAT, RESULT_VERSION = "cpgdraw.drawing", 1  # result.json (docs/design.md, "File formats")
+RESULT_FORMAT, RESULT_VERSION = "cpgdraw.drawing", 2  # result.json (docs/design.md, "File formats")
 CURVES = ("arcs", "lines", "none")
 REHEARSE = ("auto", "on", "off")
 REHEARSE_AIMS = ("joints", "displacement", "end")
@@ -77,8 +78,11 @@ class DrawConfig:
 
 @dataclass
 class Drawing:
-    """A finished drawing. strokes: one dict per drawn line (the keys of result.json's "strokes");
-    ink_mm: every inked point (N, 2) sheet mm, as the robot's pen laid it; frames: the film, if recorded."""
+    """A finished drawing. strokes: one dict per drawn line (the keys of result.json's "strokes": the robot's
+    own measures, and a simulated robot's physics ink under "truth"); ink_mm: every inked point (N, 2) sheet mm
+    (the physics' trace where simulated, else the camera's pixels); metrics: against `reference`, the figure as
+    given (never our reading of it); warnings: what went wrong or was not drawn; notes: how it was drawn;
+    frames: the film, if recorded."""
 
     sheet_mm: tuple[float, float]
     lines: list[Line]
@@ -91,7 +95,8 @@ class Drawing:
     method: str
     camera: np.ndarray  # the image the lines were perceived from
     perception: Perception
-    metrics_vs_figure: dict | None = None
+    reference: Reference | None = field(default=None, repr=False)
+    notes: list[str] = field(default_factory=list)
     frames: list[np.ndarray] | None = field(default=None, repr=False)
     robot: object = field(default=None, repr=False)  # the robot that drew it (one made here is left open)
 
@@ -104,15 +109,20 @@ class Drawing:
             "lines_detected": [ln.to_dict() for ln in self.lines],
             "arcs_detected": [a.to_dict() for a in self.perception.arcs],
             "strokes": self.strokes,
+            "reference": None if self.reference is None else self.reference.to_dict(),
             "metrics": self.metrics,
             "timing_s": self.timing_s,
             "controller": self.controller,
             "method": self.method,
             "warnings": self.warnings,
+            "notes": self.notes,
         }
-        if self.metrics_vs_figure is not None:
-            d["metrics_vs_figure"] = self.metrics_vs_figure
         return d
+
+    @property
+    def metrics_vs_figure(self) -> dict | None:
+        """The metrics when the reference is a built-in figure's true lines and arcs (else None)."""
+        return self.metrics if self.reference is not None and self.reference.kind == "figure" else None
 
 
 def resolve_sheet(sheet_mm, fit: bool, learned_mm) -> tuple[tuple[float, float], str | None]:
@@ -184,7 +194,7 @@ def draw_figure(
     config: DrawConfig = DrawConfig(),
     record: bool | FilmConfig = False,
     fit: bool = False,
-    figure_lines: np.ndarray | None = None,
+    reference: Reference | np.ndarray | None = None,
     watch: Callable[[str, dict], None] | None = None,
 ) -> Drawing:
     """Copy a figure of lines and arcs, one CPG action per line or arc (or the IK baseline: `drawer`).
@@ -193,7 +203,9 @@ def draw_figure(
     markers, Primitives(lines and arcs), OnSheet(); an image array is a Picture, None is OnSheet.
     robot: a `Robot` (default: a new SimRobot, filmed when record is True or a FilmConfig).
     fit: a sheet larger than the maps and calibration learned is scaled into it (else CpgdrawError).
-    figure_lines (n, 2, 2) mm, when the true figure is known: metrics_vs_figure.
+    reference: the figure as given, scored against: a `perception.reference.Reference` (an SVG file's own
+    geometry) or true segments (n, 2, 2) mm (a built-in figure's); None: a Primitives' own reference or its
+    items, a Picture's dark strokes thinned, a Photo's or the sheet's as the camera saw them.
     watch(event, info), told as the drawing goes (a page showing it live): "perceived" {lines, arcs (their
     to_dict()), primitives: how many will be drawn}, then "stroke" {done, of, stroke: its result.json record}
     after each stroke; an exception it raises (a cancel) stops the drawing, and a robot made here is closed.
@@ -207,7 +219,7 @@ def draw_figure(
     cmap = drawer.cmap or default_map(sheet_mm)
     calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
-    sheet_mm, figure_lines, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), figure_lines)
+    sheet_mm, reference, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), reference)
     plan = _Plan(drawer, cmap, calibration, sheet_mm, config, watch)  # refuses a bad config before anything is made
     own_robot = robot is None
     try:
@@ -219,6 +231,8 @@ def draw_figure(
         check_lines(seen, sheet_mm)
         meter = camera_meter(robot, camera, figure)
         perceive_s = time.perf_counter() - t0
+        reference = reference or _reference_of(figure, seen, sheet_mm)
+        warnings += not_drawn(reference, primitive_segments(seen.primitives), **_NOT_DRAWN[reference.kind])
         strokes, more, timing = _draw_all(robot, seen, plan, meter)
         robot.pen_up()
         robot.move_to(REST_RAD)
@@ -229,14 +243,15 @@ def draw_figure(
     finally:
         plan.close()
     timing = {"perceive": perceive_s, **timing, "total": time.perf_counter() - t_all}
-    return _drawing(robot, seen, camera, strokes, warnings + more, timing, cmap, drawer, figure_lines, record)
+    messages = (warnings + more[0], more[1])
+    return _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, reference, record)
 
 
 def draw_builtin(name: str, sheet_mm=DEFAULT_SHEET_MM, *, film: FilmConfig | None = None, **kwargs) -> Drawing:
     """A built-in figure (lines or curves, `perception.patterns.builtin_figure`) drawn and measured against its
     true strokes; kwargs go to draw_figure (robot, drawer, config)."""
     picture, true = builtin_figure(name, sheet_mm)
-    return draw_figure(Picture(picture), sheet_mm, figure_lines=true, record=film or False, **kwargs)
+    return draw_figure(Picture(picture), sheet_mm, reference=true, record=film or False, **kwargs)
 
 
 class _Plan:
@@ -272,10 +287,10 @@ class _Plan:
             self.lines.rehearsal.close()
 
 
-def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], list[str], dict]:
-    """Every line and arc in a greedy tour: (stroke records, warnings, plan and draw seconds). A line's strokes
+def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], tuple[list[str], list[str]], dict]:
+    """Every line and arc in a greedy tour: (stroke records, (warnings, notes), plan and draw seconds). A line's strokes
     are keyed "line" (its index in lines_detected), an arc's "arc" (in arcs_detected; a chord of it also "chord")."""
-    config, strokes, warnings = plan.config, [], []
+    config, strokes, warnings, notes = plan.config, [], [], []
     chords = [] if plan.as_arcs else [(k, c) for k, arc in enumerate(seen.arcs)
                                       for c in arc_as_chords(arc, config.chord_mm)]  # fmt: skip
     keys = [{"line": i} for i in range(len(seen.lines))] + [{"arc": k, "chord": n} for n, (k, _) in enumerate(chords)]
@@ -294,70 +309,91 @@ def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], 
             plan.watch("stroke", {"done": done, "of": len(tour), "stroke": strokes[-1]})
             return len(strokes) - 1
 
-        warnings += _draw_one(robot, to_draw[i], keys[i], a, b, plan, meter, drawn)
+        warned, noted = _draw_one(robot, to_draw[i], keys[i], a, b, plan, meter, drawn)
+        warnings, notes = warnings + warned, notes + noted
     timing = {"plan": sum(s["plan_s"] for s in strokes), "simulate": sum(s["draw_s"] for s in strokes)}
-    return strokes, warnings, timing
+    return strokes, (warnings, notes), timing
 
 
-def _draw_one(robot, primitive, key: dict, a, b, plan: _Plan, meter, drawn: Callable[[dict], int]) -> list[str]:
+def _draw_one(robot, primitive, key: dict, a, b, plan: _Plan, meter, drawn: Callable[[dict], int]):
     """One line (in one or more pieces) or arc, drawn from a to b, each stroke handed to `drawn` (which gives
-    its index in result.json's strokes); its warnings."""
+    its index in result.json's strokes); (its warnings: what went wrong or was left out, from the plan and the
+    robot's own measures; its notes: how it was drawn)."""
     config, warnings = plan.config, []
     if isinstance(primitive, Arc):
         drawn(draw_arc(robot, plan.arc_map, plan.calibration, plan.sheet_mm, plan.cal_sheet,
-                       oriented(primitive, a), lambda start: stroke_ink(robot, meter, start)))  # fmt: skip
-        return warnings
+                       oriented(primitive, a), meter))  # fmt: skip
+        return warnings, []
     name, length = _name(key), float(np.linalg.norm(b - a))
     if length < config.min_stroke_mm:
         return [f"{name} ({length:.1f} mm) is shorter than the shortest drawable stroke "
-                f"({config.min_stroke_mm:g} mm): skipped"]  # fmt: skip
+                f"({config.min_stroke_mm:g} mm): not drawn"], []  # fmt: skip
     if length > config.max_stroke_mm:
         warnings.append(f"{name} ({length:.1f} mm) is longer than the longest stroke drawn well "
                         f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end")  # fmt: skip
     pieces, why = plan.lines.plan(a, b)
-    if why:
-        warnings.append(f"{name} {why}")
+    notes = [f"{name} {why}"] if why else []
     for piece in pieces:
         stroke = draw_line(robot, piece, meter)
         index = drawn(stroke)
         off = _end_error_mm(stroke)
         if off > config.max_end_error_mm:
             warnings.append(f"{name} was drawn {off:.1f} mm off its end (see strokes[{index}])")
-    return warnings
+    return warnings, notes
 
 
 def _name(key: dict) -> str:
     return f"line {key['line']}" if "line" in key else f"arc {key['arc']}'s chord {key['chord']}"
 
 
-def _fitted(sheet_mm, fit: bool, learned_mm, figure_lines):
-    """(the sheet to draw on, the true figure scaled with it, warnings): `resolve_sheet`."""
+def _fitted(sheet_mm, fit: bool, learned_mm, reference):
+    """(the sheet to draw on, the reference as a Reference scaled with it, warnings): `resolve_sheet`."""
     given_mm = sheet_mm
     sheet_mm, message = resolve_sheet(sheet_mm, fit, learned_mm)
-    if message and figure_lines is not None:  # the picture covers the sheet: its lines shrink with it
-        figure_lines = np.asarray(figure_lines, float) * (sheet_mm[0] / float(given_mm[0]))
-    return sheet_mm, figure_lines, [message] if message else []
+    if reference is not None and not isinstance(reference, Reference):
+        reference = Reference.from_segments(reference, "figure")
+    if message and reference is not None:  # the picture covers the sheet: its figure shrinks with it
+        scale = sheet_mm[0] / float(given_mm[0])
+        reference = Reference.from_polylines([p * scale for p in reference.parts], reference.kind)
+    return sheet_mm, reference, [message] if message else []
 
 
-def _drawing(robot, seen, camera, strokes, warnings, timing, cmap, drawer, figure_lines, record) -> Drawing:
-    """The finished Drawing with its metrics against the perceived primitives and, if known, the true figure."""
-    ink = np.concatenate([np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]) if strokes else np.zeros((0, 2))
-    detected = primitive_segments([*seen.lines, *seen.arcs])
-    traces = [np.reshape(s["trace_mm"], (-1, 2)) for s in strokes]
+def _reference_of(figure, seen: Perception, sheet_mm) -> Reference:
+    """The figure as given, when no reference was: a Primitives' own (an SVG file's geometry) or its items; a
+    Picture's dark strokes, thinned; a Photo's or the sheet's, thinned as the camera saw them."""
+    if isinstance(figure, Primitives):
+        return figure.reference or Reference.from_segments(primitive_segments(figure.items), "primitives")
+    if isinstance(figure, Picture):
+        return picture_reference(np.asarray(figure.image), sheet_mm)
+    rect = seen.rectifier
+    return skeleton_reference(seen.skeleton, rect.pixel_to_mm, float(sheet_mm[0]) / seen.skeleton.shape[1])
+
+
+# how far from every stroke to be drawn, and over how much of it, a part of the figure is named as not drawn:
+# a thinned picture's corners and ends have spurs of about the line's half width
+_NOT_DRAWN = {"svg": {"tol_mm": 0.5, "min_mm": 0.5}, "figure": {"tol_mm": 0.5, "min_mm": 0.5},
+              "primitives": {"tol_mm": 0.5, "min_mm": 0.5}, "skeleton": {"tol_mm": 1.0, "min_mm": 1.5}}  # fmt: skip
+
+
+def _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, reference, record) -> Drawing:
+    """The finished Drawing with its metrics against the reference (the figure as given)."""
+    warnings, notes = messages
     film = robot.film if isinstance(robot, SimulatorTruth) else None
+    traces = [np.reshape(_ink_of(s)[0], (-1, 2)) for s in strokes]
     return Drawing(
         sheet_mm=tuple(robot.sheet_mm),
         lines=seen.lines,
         strokes=strokes,
-        ink_mm=ink,
-        metrics=figure_metrics(ink, traces, detected, strokes),
+        ink_mm=np.concatenate(traces) if traces else np.zeros((0, 2)),
+        metrics=figure_metrics(strokes, reference),
         warnings=warnings,
         timing_s=timing,
         controller=drawer.controller,
         method=cmap.method,
         camera=camera,
         perception=seen,
-        metrics_vs_figure=None if figure_lines is None else figure_metrics(ink, traces, figure_lines, strokes),
+        reference=reference,
+        notes=notes,
         frames=list(film.frames) if (record and film and film.video is None and film.frames) else None,
         robot=robot,
     )
@@ -366,13 +402,28 @@ def _drawing(robot, seen, camera, strokes, warnings, timing, cmap, drawer, figur
 LANDS_OFF_MM = 1.0  # a stroke whose start or end lands farther off is named in the summary
 
 
-def figure_metrics(ink: np.ndarray, traces: list, segments: np.ndarray, strokes: list[dict]) -> dict:
-    """Coverage, precision and chamfer (perception.evaluate.drawing_metrics), the worst places (p95 and max of
-    both directions, each stroke's ink resampled along it), and the strokes' start and end errors (mean, max,
-    and how many land more than LANDS_OFF_MM off)."""
-    ends = np.array([[s.get("start_error_mm", np.nan), s.get("end_error_mm", np.nan)] for s in strokes], float)
-    ends = ends.reshape(-1, 2)
-    out = {**drawing_metrics(ink, segments), **worst_places([t for t in traces if len(t)], segments)}
+def _ink_of(stroke: dict) -> tuple[list, bool, dict]:
+    """(a stroke's ink, whether it is time-ordered, the record its end errors are in): the physics' trace
+    where the robot is simulated (evaluation only), else what the camera saw (unordered pixels)."""
+    truth = stroke.get("truth")
+    if truth is not None:
+        return truth["trace_mm"], True, truth
+    return stroke["trace_mm"], False, stroke
+
+
+def _or_nan(v) -> float:
+    return float("nan") if v is None else float(v)
+
+
+def figure_metrics(strokes: list[dict], reference: Reference) -> dict:
+    """Every report's measure of a drawing against the figure as given (`perception.evaluate.ink_metrics`:
+    coverage, precision, chamfer, p95 and max from the ink resampled every 0.25 mm along each stroke), the
+    strokes' start and end errors (mean, max, and how many land more than LANDS_OFF_MM off), and how many
+    parts of the figure no stroke was planned for."""
+    inks = [_ink_of(s) for s in strokes]
+    out = ink_metrics([t for t, _, _ in inks], [o for _, o, _ in inks], reference.points, reference.segments)
+    ends = np.array([[_or_nan(r.get("start_error_mm")), _or_nan(r.get("end_error_mm"))] for _, _, r in inks],
+                    float).reshape(-1, 2)  # fmt: skip
     for k, name in enumerate(("start", "end")):
         e = ends[np.isfinite(ends[:, k]), k]
         out[f"{name}_error_mm"] = {"mean": float(e.mean()) if len(e) else float("nan"),
@@ -404,10 +455,7 @@ def _learn_starts(corrected: InkCorrectedCalibration | None, stroke: dict, sheet
 
 
 def _end_error_mm(stroke: dict) -> float:
-    """How far the drawn line's end is from the line's end (the drawn line from the target start, at the
-    measured angle and length)."""
-    if not np.isfinite(stroke["angle_deg"]):
-        return 0.0
-    a = np.radians(stroke["angle_deg"])
-    end = np.asarray(stroke["target_start_mm"]) + stroke["length_mm"] * np.array([np.cos(a), np.sin(a)])
-    return float(np.linalg.norm(end - np.asarray(stroke["target_end_mm"])))
+    """How far the drawn line's end, as the robot's camera saw it, is from the line's end (0: not seen clear of
+    older ink, where it may hide)."""
+    e = stroke.get("end_error_mm")
+    return 0.0 if e is None else float(e)

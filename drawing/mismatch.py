@@ -40,15 +40,17 @@ from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from perception.calibration import Calibration
-from perception.evaluate import drawing_metrics, worst_places
+from perception.evaluate import ink_metrics
 from perception.patterns import CURVED_FIGURES, curve_figure, figure_lines, render_pattern, render_primitives
 from perception.primitives import primitive_segments
+from perception.reference import Reference
 from transfer.acquisition import DEFAULT_STARTS_MM
 from transfer.coordination_map import CoordinationMap
 from transfer.fine_tune import FineTuneConfig, fine_tune
 from transfer.learning import LearnConfig, Learner
 from transfer.secant import acquire_secant
 
+METRICS = ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm")
 CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts",
                "draw_default", "fine_tuned_ink_starts")  # fmt: skip
 
@@ -61,6 +63,7 @@ class MismatchConfig:
     scratch_strokes: int = 2000
     scratch_wipes: int = 20
     figures: str = "AXYZOS"
+    robots: int = 10  # variants in a study (`cpgdraw mismatch --robots`)
 
 
 class ArmCalibration:
@@ -201,7 +204,8 @@ def drawer_options(controller: str, learned: Learned) -> dict:
 
 def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: str, via_naoqi: bool = False) -> dict:
     """The figures drawn on the variant by one drawer; metrics against the true figures from the ink the
-    simulated pen laid (every stroke's trace, physics truth), the same way whichever robot drove it."""
+    simulated pen laid (every stroke's trace, physics truth, resampled along it: `perception.evaluate.ink_metrics`,
+    the measure of every report), the same way whichever robot drove it."""
     rows = {}
     for name in figures:
         picture, true = figure_of(name)
@@ -210,15 +214,14 @@ def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: st
             traces = [tip[inked] for tip, inked in truth._ink if len(inked) > 1]  # strokes, not landing dots
             dt = truth.sim.model.opt.timestep
         ink = np.concatenate(traces) if traces else np.zeros((0, 2))
-        m = drawing_metrics(ink, true)
+        reference = Reference.from_segments(true)
+        m = ink_metrics(traces, [True] * len(traces), reference.points, reference.segments)
         jerk = [mean_squared_jerk(t, dt) for t in traces if len(t) >= 4]
         rows[name] = {
-            "coverage": m["coverage"], "precision": m["precision"], "chamfer_mm": m["chamfer_mm"],
-            **worst_places(traces, true), "jerk": float(np.nanmean(jerk)) if jerk else float("nan"),
+            **{k: m[k] for k in METRICS if k in m}, "jerk": float(np.nanmean(jerk)) if jerk else float("nan"),
             "commands": int(sum(s["commands"] for s in drawing.strokes)), "ink_mm": ink[::4].round(2).tolist(),
         }  # fmt: skip
-    keys = ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm", "jerk")
-    summary = {k: float(np.mean([r[k] for r in rows.values()])) for k in keys}
+    summary = {k: float(np.mean([r[k] for r in rows.values()])) for k in (*METRICS, "jerk")}
     summary["max_mm"] = float(max(r["max_mm"] for r in rows.values()))
     summary["coverage_min"] = float(min(r["coverage"] for r in rows.values()))
     return {**summary, "figures": rows}
@@ -261,3 +264,45 @@ def mismatch_robot(seed: int, config: MismatchConfig = MismatchConfig(), via_nao
         "identification": learned.identification,
         "fine_tune": learned.fine_tune_log,
     }
+
+
+# the comparisons the docs draw: (A, B) for the paired difference A - B
+PAIRS = (("fine_tuned", "draw_default"), ("fine_tuned", "ik_identified"), ("draw_default", "paper_recipe"),
+         ("draw_default", "ik_identified"), ("fine_tuned", "paper_recipe"), ("fine_tuned_ink_starts", "draw_default"),
+         ("ik_identified", "ik_nominal"), ("scratch", "fine_tuned"))  # fmt: skip
+
+
+def _cell(robot: dict, drawer: str, metric: str, figures) -> float:
+    """One variant's mean of a metric over its figures."""
+    return float(np.mean([robot["results"][drawer]["figures"][f][metric] for f in figures]))
+
+
+def interval(values, seed: int = 0) -> dict:
+    """The mean of per-variant values and its bootstrap 95% interval over the variants (scipy's BCa, 9999
+    resamples, a fixed seed: the same numbers on every run); a single variant has no interval."""
+    from scipy.stats import bootstrap
+
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if len(v) < 2 or np.ptp(v) == 0:
+        return {"mean": float(v.mean()) if len(v) else float("nan"), "ci95": [float("nan"), float("nan")], "n": len(v)}
+    ci = bootstrap((v,), np.mean, confidence_level=0.95, n_resamples=9999, random_state=seed).confidence_interval
+    return {"mean": float(v.mean()), "ci95": [float(ci.low), float(ci.high)], "n": len(v)}
+
+
+def summarise(robots: list[dict]) -> tuple[dict, dict]:
+    """(summary[drawer][metric], paired["A - B"][metric]), each {"mean", "ci95": [lo, hi], "n"}: a variant's
+    value is its mean over the figures (the figures of one robot share its calibration, so the variants, not
+    the figures, are the independent draws), bootstrapped over the variants; a paired difference is taken
+    variant by variant, so that what the variants share cancels. A difference stands where its ci95 excludes 0."""
+    if not robots:
+        return {}, {}
+    figures = sorted(robots[0]["results"][CONTROLLERS[0]]["figures"])
+    drawers = [c for c in CONTROLLERS if all(c in r["results"] for r in robots)]
+    summary = {c: {m: interval([_cell(r, c, m, figures) for r in robots]) for m in METRICS} for c in drawers}
+    paired = {}
+    for a, b in PAIRS:
+        if a in drawers and b in drawers:
+            paired[f"{a} - {b}"] = {m: interval([_cell(r, a, m, figures) - _cell(r, b, m, figures) for r in robots])
+                                    for m in METRICS}  # fmt: skip
+    return summary, paired

@@ -3,8 +3,8 @@
 plan: start joints from the calibration (corrected by the ink: `drawing.starts`), the map's action (SOM + IDW)
 or the IK baseline's waypoints; with rehearsal (`transfer.rehearse`) the map's action refined in the nominal
 simulator, and a line the model cannot draw within `DrawConfig.split_above_mm` in one action drawn in two.
-draw: `draw_planned(robot, planned)` executes one planned stroke on any `Robot`; `draw_line` also measures its
-ink and gives the stroke's record (result.json's "strokes").
+draw: `draw_line(robot, planned, meter)` executes one planned stroke on any `Robot` (`drawing.executor`) and
+gives the stroke's record (result.json's "strokes"), measured with the robot's senses.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from assets import DEFAULT_SHEET_MM
+from drawing.executor import execute_stroke, seen_line
 from drawing.ik_baseline import ik_line
-from drawing.robot import CPGAction, MotorProgram, Robot, move_to_start
-from drawing.seeing import stroke_ink
+from drawing.robot import CPGAction, MotorProgram, Robot
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from envs.measure import wrap_deg
 from envs.scene import to_frame
@@ -141,25 +141,16 @@ def _cuts(a, b, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
     return [(a + (b - a) * s, a + (b - a) * t) for s, t in zip(cuts[:-1], cuts[1:])]
 
 
-def draw_planned(robot: Robot, planned: PlannedLine) -> tuple[int, np.ndarray, np.ndarray]:
-    """Execute one planned stroke: pen up, to its start (gear play taken up), pen down, the program.
-    Returns (commands sent, encoders at pen-down, encoders at the stroke's end) for `drawing.starts`."""
-    robot.pen_up()
-    move_to_start(robot, planned.q_start, planned.program)
-    robot.pen_down()
-    q_down = np.asarray(robot.joint_angles(), float)
-    log = robot.stroke(planned.program)
-    return log.commands, q_down, np.asarray(robot.joint_angles(), float)
-
-
 def draw_line(robot: Robot, planned: PlannedLine, meter: StrokeMeter | None) -> dict:
-    """One planned line drawn by the robot and measured from its ink (drawing.seeing): its stroke record, with
-    its planning time in plan_s and its drawing time in draw_s."""
+    """One planned line drawn by the robot (`drawing.executor`) and measured with its senses: its stroke record
+    (result.json's "strokes"), with its planning time in plan_s and its drawing and looking time in draw_s.
+    The top-level measures are the camera's; a simulated robot's physics ink is kept apart under "truth"."""
     t0 = time.perf_counter()
-    commands, q_down, q_end = draw_planned(robot, planned)
+    done = execute_stroke(robot, planned.q_start, planned.program, meter, planned.start_mm)
     draw_s = time.perf_counter() - t0
     a, b = planned.start_mm, planned.end_mm
-    seen = stroke_ink(robot, meter, a)
+    seen = seen_line(done.seen)
+    ends = [np.asarray(e, float) if e is not None else None for e in (seen["ink_start_mm"], seen["ink_end_mm"])]
     stroke = {
         "alpha_star": None if planned.action is None else planned.action.tolist(),
         "start_joint_rad": planned.q_start.tolist(),
@@ -171,21 +162,29 @@ def draw_line(robot: Robot, planned: PlannedLine, meter: StrokeMeter | None) -> 
         "angle_error_deg": float(wrap_deg(seen["angle_deg"] - planned.angle_deg)),
         "length_error_mm": seen["length_mm"] - planned.length_mm,
         "straightness_mm": seen["straightness_mm"],
-        "joint_limit_hit": seen["joint_limit_hit"],
-        "commands": commands,
+        "commands": done.commands,
         "plan_s": planned.plan_s,
         "draw_s": draw_s,
-        "jerk_m2_s6": seen["jerk_m2_s6"],
-        "start_encoder_rad": q_down.tolist(),
-        "end_encoder_rad": q_end.tolist(),
+        "start_encoder_rad": done.q_down.tolist(),
+        "end_encoder_rad": done.q_end.tolist(),
         "ink_start_mm": seen["ink_start_mm"],
         "ink_end_mm": seen["ink_end_mm"],
-        **stroke_end_errors(seen["trace_mm"], a, b, ordered=bool(np.isfinite(seen["jerk_m2_s6"]))),
+        "start_error_mm": None if ends[0] is None else float(np.linalg.norm(ends[0] - a)),
+        "end_error_mm": None if ends[1] is None else float(np.linalg.norm(ends[1] - b)),
     }
+    if done.truth is not None:
+        stroke["truth"] = line_truth(done.truth, a, b)
     if planned.rehearsal is not None:
         stroke["rehearsal"] = planned.rehearsal
     return stroke
 
+
+def line_truth(truth: dict, a, b) -> dict:
+    """A line stroke's physics ink (for evaluation only): the trace, its measures, jerk and end errors."""
+    t = np.reshape(truth["trace_mm"], (-1, 2))
+    return {**truth, "trace_mm": t.tolist(), **stroke_end_errors(t, a, b, ordered=True),
+            "ink_start_mm": t[0].tolist() if len(t) >= 2 else None,
+            "ink_end_mm": t[-1].tolist() if len(t) >= 2 else None}  # fmt: skip
 
 
 def stroke_end_errors(trace_mm, start_mm, end_mm, ordered: bool) -> dict:

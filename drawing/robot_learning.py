@@ -21,15 +21,15 @@ import numpy as np
 
 from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram
+from drawing.executor import execute_stroke
 from drawing.robot import (
-    REST_RAD,
     SPEED_LIMIT_RAD_S,
     CPGAction,
     CPGArcAction,
     MotorProgram,
     Robot,
     StrokeLog,
-    move_to_start,
+    look,
     peak_speed,
 )
 from drawing.stroke_measures import DEVIATION_AT, SeenArc, Stroke, planned_path, seen_circle, seen_measure, stroke_of
@@ -154,11 +154,6 @@ class BoardExecutor:
         self._fresh_board(wipe=False)
 
     # -- the board ------------------------------------------------------------------------------------
-    def _look(self) -> np.ndarray:
-        self.robot.pen_up()
-        self.robot.move_to(REST_RAD)
-        return self.robot.camera_image()
-
     @property
     def may_wipe(self) -> bool:
         return self.wipe_budget is None or self.wipes - self.setup_wipes < self.wipe_budget
@@ -168,7 +163,7 @@ class BoardExecutor:
             self.robot.request_wipe()
             self.wipes += 1
             self._full = False
-        image = self._look()
+        image = look(self.robot)
         try:
             meter = StrokeMeter(image, self.sheet_mm, self.px_per_mm, margin_mm=self.placement.board_margin_mm)
         except CpgdrawError:
@@ -277,21 +272,17 @@ class BoardExecutor:
             return Stroke(a, a, np.full(len(DEVIATION_AT), np.nan), np.zeros((0, 2)), np.array([a, a]))
         p, visible = self.place(start_mm, aim)
         self.placed_mm.append(p.tolist())
-        self.robot.pen_up()
-        move_to_start(self.robot, self.start_joints(p), program)
-        self.robot.pen_down()
-        q0 = self.robot.joint_angles()
-        self.robot.stroke(program)
-        q1 = self.robot.joint_angles()
+        done = execute_stroke(self.robot, self.start_joints(p), program, self.meter, p)
+        q0, q1, seen = done.q_down, done.q_end, done.seen
         self.strokes += 1
         self.unseen += not visible
-        seen = self.meter.measure(self._look(), p, advance=True)
         stroke = stroke_of(seen, visible, None if self.arm is None else (self.arm.pen_mm(q0), self.arm.pen_mm(q1)))
         self.history.append({
             "start_mm": stroke.start_mm.tolist(), "end_mm": stroke.end_mm.tolist(), "visible": visible,
             "deviation_mm": [None if np.isnan(d) else float(d) for d in stroke.deviation_mm],
             "joints_rad": [np.asarray(q0, float).tolist(), np.asarray(q1, float).tolist()],
             "alphas": list(getattr(program, "alphas", ())), "aim": np.asarray(aim, float).round(3).tolist(),
+            **({} if done.truth is None else {"truth": _truth_ends(done.truth)}),
         })  # fmt: skip
         return stroke
 
@@ -336,3 +327,9 @@ class BoardExecutor:
         seen = np.all((ends >= -m) & (ends <= np.array(self.sheet_mm) + m), axis=1)
         q = self.calibration.joints_for(ends, extrapolate=True)
         return seen & np.all((q >= ROLL_LOW + margin_rad) & (q <= ROLL_HIGH - margin_rad), axis=1)
+
+
+def _truth_ends(truth: dict) -> dict:
+    """Where the physics' pen laid a learning stroke's ink (its first and last points), for evaluation only."""
+    t = np.reshape(truth["trace_mm"], (-1, 2))
+    return {"ink_start_mm": t[0].tolist() if len(t) else None, "ink_end_mm": t[-1].tolist() if len(t) else None}

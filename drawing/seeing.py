@@ -6,8 +6,8 @@ A figure is one of four kinds, each with its own way to primitives (lines and ar
   Photo(image)     a camera photo of a sheet with its 4 blue corner markers
   Primitives(list) lines and arcs given directly (an SVG's): no perception
   OnSheet()        whatever is on the robot's sheet now, seen by its camera
-The ink of a stroke is the simulator's trace where the robot is simulated (`SimulatorTruth`), else what its
-camera sees of the board after the stroke (`StrokeMeter`), else (a dry run) nothing.
+The ink of a stroke is what the robot's camera sees of the board after it (`camera_meter`, a `StrokeMeter`),
+on every robot; a simulated robot's physics trace is kept beside it for evaluation only (`drawing.executor`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import numpy as np
 from assets.errors import CpgdrawError
 from drawing.arcs import given_primitives
 from drawing.robot import Robot, SimulatorTruth, look
-from envs.measure import mean_squared_jerk
 from perception import ArcConfig, Perception, perceive, perceive_pattern
 from perception.images import check_aspect
 from perception.stroke_meter import StrokeMeter
@@ -41,9 +40,12 @@ class Photo:
 
 @dataclass(frozen=True)
 class Primitives:
-    """Lines and arcs (perception.Line / Arc) in sheet mm, given directly."""
+    """Lines and arcs (perception.Line / Arc) in sheet mm, given directly; `reference`: the figure they were read
+    from, which the drawing is scored against (an SVG file's own geometry: `perception.svg.svg_reference`;
+    None: the items themselves)."""
 
     items: list
+    reference: object | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -83,42 +85,9 @@ def see(robot: Robot, figure: Figure, sheet_mm, arcs: ArcConfig | None) -> tuple
 
 
 def camera_meter(robot: Robot, camera: np.ndarray, figure: Figure) -> StrokeMeter | None:
-    """For a robot that reports no ink (a real one): a meter of strokes seen by its camera, from the image of
-    the sheet before the first stroke; None for a simulated robot or a dry run."""
-    if isinstance(robot, SimulatorTruth) or robot.dry_run:
+    """A meter of the strokes the robot's camera will see, from its image of the sheet before the first stroke
+    (every robot, simulated or not: what decides is what the robot senses); None for a dry run."""
+    if robot.dry_run:
         return None
     before = camera if isinstance(figure, OnSheet) else look(robot)
     return StrokeMeter(before, robot.sheet_mm, px_per_mm=8.0)
-
-
-NO_INK = {"trace_mm": np.zeros((0, 2)), "angle_deg": float("nan"), "length_mm": float("nan"),
-          "straightness_mm": float("nan"), "joint_limit_hit": False, "jerk_m2_s6": float("nan"),
-          "ink_start_mm": None, "ink_end_mm": None}  # fmt: skip
-
-
-def stroke_ink(robot: Robot, meter: StrokeMeter | None, aimed_start) -> dict:
-    """The stroke's ink: trace_mm, angle, length, straightness, jerk and its two ends (sheet mm)."""
-    if isinstance(robot, SimulatorTruth) and robot.last_stroke is not None:
-        truth = robot.last_stroke
-        t = np.reshape(truth["trace_mm"], (-1, 2))
-        ends = (t[0].tolist(), t[-1].tolist()) if len(t) >= 2 else (None, None)
-        jerk = mean_squared_jerk(t, robot.control_dt_s)
-        return {**truth, "jerk_m2_s6": jerk, "ink_start_mm": ends[0], "ink_end_mm": ends[1]}
-    if meter is None:
-        return dict(NO_INK)
-    seen = meter.measure(look(robot), aimed_start)
-    d = seen.end_mm - seen.start_mm
-    rel = seen.points_mm - seen.start_mm
-    off = np.abs(d[0] * rel[:, 1] - d[1] * rel[:, 0]) / max(seen.length_mm, 1e-9)
-    found = bool(np.isfinite(seen.length_mm))
-    return {
-        "trace_mm": seen.points_mm,  # the new ink's pixels, in no order
-        "angle_deg": seen.angle_deg,
-        "length_mm": seen.length_mm,
-        "straightness_mm": float(off.max()) if len(off) else float("nan"),  # includes half the ink's width
-        "joint_limit_hit": False,
-        "jerk_m2_s6": float("nan"),  # a camera sees no motion
-        # the seen line's ends, the one nearer the aimed start first (the board's ink, through the markers)
-        "ink_start_mm": seen.start_mm.tolist() if found else None,
-        "ink_end_mm": seen.end_mm.tolist() if found else None,
-    }

@@ -18,6 +18,9 @@ from envs.simulator import FULL, StrokeConfig, StrokeSimulator
 
 PEN_LIFT_MM = 12.0  # how far the lifted pen is drawn up in the hand
 CAMERA_SIZE = (640, 480)  # the NAO bottom camera's native 640 x 480 mode (resolution 2)
+# a figure is printed on the sheet in grey, this share of its darkness: the pen's ink over a black print would
+# not darken it, and the robot measures each stroke by the ink it adds (drawing.executor), as on a real board
+PRINT_SHADE = 0.6
 
 
 class SimRobot(Robot):
@@ -151,7 +154,10 @@ class SimRobot(Robot):
 
     # -- the world around the robot (what a person does) ----------------------------------------------
     def place_figure(self, picture: np.ndarray | None) -> None:
-        """A fresh sheet with `picture` (h, w, 3 uint8, covering the sheet) printed on it, or a blank one."""
+        """A fresh sheet with `picture` (h, w, 3 uint8, covering the sheet) printed on it in grey (PRINT_SHADE of
+        its darkness), or a blank one."""
+        if picture is not None:
+            picture = (255.0 - PRINT_SHADE * (255.0 - np.asarray(picture, np.float32))).round().astype(np.uint8)
         self._pattern = None if picture is None else np.ascontiguousarray(picture)
         self._ink, self._camera_painted = [], 0
         for r in self._renderers():

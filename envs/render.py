@@ -145,6 +145,10 @@ class SceneRenderer:
         adr = self.model.tex_adr[self.tex_id]
         n = self.tex_h * self.tex_w * 3
         self.model.tex_data[adr : adr + n] = self.paper.reshape(-1)
+        # into this renderer's own GL context: with two renderers (the robot's camera and the film) the current
+        # context may be the other's, whose texture would then get this one's paper
+        if self.renderer._gl_context is not None:
+            self.renderer._gl_context.make_current()
         mujoco.mjr_uploadTexture(self.model, self.renderer._mjr_context, self.tex_id)
 
     # -- frames ---------------------------------------------------------------------------------------

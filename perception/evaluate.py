@@ -111,3 +111,32 @@ def worst_places(traces: list, lines_mm: np.ndarray, step_mm: float = 0.25) -> d
     line_to_ink, _ = cKDTree(ink).query(sample_lines(lines_mm, step_mm))
     both = np.concatenate([_segment_distances(ink, lines_mm), line_to_ink])
     return {"p95_mm": float(np.percentile(both, 95)), "max_mm": float(np.max(both))}
+
+
+def ink_metrics(traces: list, ordered: list[bool], points_mm: np.ndarray, segments_mm: np.ndarray,
+                tol_mm: float = 2.0, step_mm: float = 0.25) -> dict:  # fmt: skip
+    """Every drawing report's measure: the ink of each stroke (time-ordered traces resampled every step_mm along
+    them, so that where the pen dwelt weighs no more; a camera's unordered pixels as they are) against a figure
+    given as points (its parts sampled <= step_mm apart) and segments (m, 2, 2, exact distances).
+    coverage: share of the figure within tol of ink; precision: share of ink within tol of the figure; chamfer:
+    mean of the two mean nearest distances; p95_mm, max_mm: of both directions' distances (mm)."""
+    from scipy.spatial import cKDTree
+
+    ink = [resample_trace(t, step_mm) if o else np.reshape(t, (-1, 2)) for t, o in zip(traces, ordered) if len(t)]
+    points, segments = np.reshape(points_mm, (-1, 2)), np.reshape(segments_mm, (-1, 2, 2))
+    if not ink or len(points) == 0:
+        inf = float("inf")
+        return {"coverage": 0.0, "precision": 0.0, "chamfer_mm": inf, "p95_mm": inf, "max_mm": inf,
+                "tolerance_mm": tol_mm}  # fmt: skip
+    ink = np.concatenate(ink)
+    figure_to_ink, _ = cKDTree(ink).query(points)
+    ink_to_figure = _segment_distances(ink, segments)
+    both = np.concatenate([ink_to_figure, figure_to_ink])
+    return {
+        "coverage": float(np.mean(figure_to_ink <= tol_mm)),
+        "precision": float(np.mean(ink_to_figure <= tol_mm)),
+        "chamfer_mm": float(0.5 * (figure_to_ink.mean() + ink_to_figure.mean())),
+        "p95_mm": float(np.percentile(both, 95)),
+        "max_mm": float(np.max(both)),
+        "tolerance_mm": tol_mm,
+    }

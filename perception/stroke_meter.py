@@ -24,6 +24,10 @@ class SeenStroke:
     angle_deg: float
     length_mm: float
     points_mm: np.ndarray  # (k, 2) the ink pixels' centres, sheet mm
+    # whether each end lies clear of the ink seen before: a stroke that starts or ends on older ink (a corner of a
+    # figure) shows no new ink there, so its seen end is short of the pen's and says nothing of where it was
+    start_clear: bool = True
+    end_clear: bool = True
 
 
 class StrokeMeter:
@@ -38,6 +42,7 @@ class StrokeMeter:
         self.margin_mm = margin_mm
         self.darken = darken
         self.before = self._grey(blank_image)
+        self.blank = self.before
 
     def _grey(self, image: np.ndarray) -> np.ndarray:
         sheet = self.rect.warp(image)
@@ -47,13 +52,29 @@ class StrokeMeter:
         """The stroke added since the last image; `advance`: this image becomes the next one's before."""
         grey = self._grey(after_image)
         mask = (self.before - grey) > self.darken
+        old = (self.blank - self.before) > self.darken  # the ink of the strokes before
         if advance:
             self.before = grey
         seen = line_of_mask(mask, self.rect, np.asarray(aimed_start_mm, float) + self.margin_mm)
+        clear = [not _near(old, self.rect, p) for p in (seen.start_mm, seen.end_mm)]
         shift = -self.margin_mm  # the rectified frame starts margin_mm before the sheet's corner
-        return SeenStroke(
-            seen.start_mm + shift, seen.end_mm + shift, seen.angle_deg, seen.length_mm, seen.points_mm + shift
-        )
+        return SeenStroke(seen.start_mm + shift, seen.end_mm + shift, seen.angle_deg, seen.length_mm,
+                          seen.points_mm + shift, *clear)  # fmt: skip
+
+
+OLD_INK_CLEARANCE_MM = 1.0  # an end this close to older ink may be hidden by it
+
+
+def _near(mask: np.ndarray, rect: Rectifier, p_mm, radius_mm: float = OLD_INK_CLEARANCE_MM) -> bool:
+    """Whether any pixel of mask lies within radius_mm of sheet point p_mm (rectified frame)."""
+    if not mask.any():
+        return False
+    u, v = p_mm[0] * rect.px_per_mm, (rect.sheet_mm[1] - p_mm[1]) * rect.px_per_mm
+    r = radius_mm * rect.px_per_mm
+    h, w = mask.shape
+    u0, u1, v0, v1 = (int(np.clip(x, 0, n)) for x, n in ((u - r, w), (u + r + 1, w), (v - r, h), (v + r + 1, h)))
+    vs, us = np.nonzero(mask[v0:v1, u0:u1])
+    return bool(np.any((us + u0 - u) ** 2 + (vs + v0 - v) ** 2 <= r * r))
 
 
 def board_rectifier(corners_px: np.ndarray, sheet_mm, px_per_mm: float, margin_mm: float) -> Rectifier:

@@ -59,6 +59,20 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> lis
     """Lines and arcs (sheet mm) of every path and shape of an SVG file; CpgdrawError if it has none, if its
     viewport has another aspect than the sheet (it is never stretched, as a PNG is not), or if a path lies
     far outside it (its length is checked before it is sampled)."""
+    svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm)
+    try:
+        prims = _primitives(svg, scale, h_mm, max_mm, config, path)
+    except CpgdrawError:
+        raise
+    except (OverflowError, ValueError, ZeroDivisionError) as e:
+        raise CpgdrawError(f"{path} has coordinates cpgdraw cannot use ({e})") from None
+    if not prims:
+        raise CpgdrawError(f"{path} has no paths or shapes to draw")
+    return prims
+
+
+def _parsed(path: Path, sheet_mm):
+    """(the parsed SVG, the scale from its viewport to sheet mm, the sheet's height, the longest path allowed)."""
     try:
         import svgelements as se
     except ImportError as e:  # a declared dependency; only a broken install lacks it
@@ -84,22 +98,23 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> lis
             f"{path} is {width:g} x {height:g} (aspect {width / height:.3f}) but the sheet is {w_mm:g} x {h_mm:g} mm "
             f"(aspect {w_mm / h_mm:.3f}); give --sheet-mm in the drawing's aspect, or change its viewBox"
         )
-    scale = np.array([w_mm / width, -h_mm / height])
-    try:
-        prims = _primitives(svg, scale, h_mm, 2 * (w_mm + h_mm) * MAX_PATH_SHEETS, config, path)
-    except CpgdrawError:
-        raise
-    except (OverflowError, ValueError, ZeroDivisionError) as e:
-        raise CpgdrawError(f"{path} has coordinates cpgdraw cannot use ({e})") from None
-    if not prims:
-        raise CpgdrawError(f"{path} has no paths or shapes to draw")
-    return prims
+    return svg, np.array([w_mm / width, -h_mm / height]), h_mm, 2 * (w_mm + h_mm) * MAX_PATH_SHEETS
 
 
 def _primitives(svg, scale: np.ndarray, h_mm: float, max_mm: float, config: ArcConfig, path) -> list[Primitive]:
+    prims: list[Primitive] = []
+    for mm, closed in _sampled(svg, scale, h_mm, max_mm, path):
+        if len(mm) >= 2:  # a dot is no line nor arc (the drawing names it as not drawn)
+            prims += split_path(mm, closed, config)
+    return prims
+
+
+def _sampled(svg, scale: np.ndarray, h_mm: float, max_mm: float, path) -> list[tuple[np.ndarray, bool]]:
+    """(points (k, 2) sheet mm every <= SAMPLE_MM, closed) of every subpath of every shape, sampled by
+    svgelements; a zero-length subpath (a dot) is its one point."""
     import svgelements as se
 
-    prims: list[Primitive] = []
+    out = []
     for shape in svg.elements():
         if not isinstance(shape, se.Shape):
             continue
@@ -117,7 +132,21 @@ def _primitives(svg, scale: np.ndarray, h_mm: float, max_mm: float, config: ArcC
             if not pts:
                 continue
             mm = np.vstack(pts) * scale + [0.0, h_mm]
-            if closed and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
+            if closed and len(mm) > 1 and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
                 mm = mm[:-1]
-            prims += split_path(mm, closed, config)
-    return prims
+            if np.ptp(mm, axis=0).max() < 1e-9:
+                mm = mm[:1]  # a dot
+            out.append((mm, closed))
+    return out
+
+
+def svg_reference(path: str | Path, sheet_mm):
+    """The SVG's own geometry on the sheet (`perception.reference.Reference`, kind "svg"): every subpath of
+    every shape as svgelements samples it from the file (closed ones closed), dots as points; what a drawing
+    of it is scored against, whatever the parser made of it."""
+    from perception.reference import Reference
+
+    svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm)
+    parts = [np.vstack([mm, mm[:1]]) if closed and len(mm) > 2 else mm
+             for mm, closed in _sampled(svg, scale, h_mm, max_mm, path)]  # fmt: skip
+    return Reference.from_polylines(parts, "svg")

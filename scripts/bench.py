@@ -87,8 +87,8 @@ def draw_comparison(letters, out: Path, film: bool = True) -> dict:
             strokes = drawing.strokes
             rows[f"{name}:{letter}"] = {
                 **drawing.metrics_vs_figure,
-                "jerk_m2_s6": float(np.mean([s["jerk_m2_s6"] for s in strokes])),
-                "straightness_mm": float(np.max([s["straightness_mm"] for s in strokes])),
+                "jerk_m2_s6": float(np.mean([s["truth"]["jerk_m2_s6"] for s in strokes])),
+                "straightness_mm": float(np.max([s["truth"]["straightness_mm"] for s in strokes])),
                 "commands_per_line": float(np.sum([s["commands"] for s in strokes]) / max(1, len(drawing.lines))),
                 "commands_per_stroke": float(np.mean([s["commands"] for s in strokes])),
                 "plan_ms_per_line": 1000 * float(np.mean([s["plan_s"] for s in strokes])),

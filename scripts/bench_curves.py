@@ -23,8 +23,9 @@ from scipy.ndimage import gaussian_filter1d
 import assets
 from drawing.figure import DrawConfig, draw_builtin
 from envs.measure import mean_squared_jerk
-from perception.evaluate import drawing_metrics
+from perception.evaluate import ink_metrics
 from perception.patterns import CURVED_FIGURES, builtin_figure
+from perception.reference import Reference
 
 TOL_MM = 1.5  # the issue's tolerance for coverage and precision
 DT_S = 0.002  # the physics step the strokes' traces are sampled at
@@ -39,25 +40,27 @@ def _smoothed_jerk(stroke: dict) -> float:
 def measure(name: str, curves: str) -> dict:
     drawing = draw_builtin(name, config=DrawConfig(curves=curves))
     _, true = builtin_figure(name)
-    m = drawing_metrics(drawing.ink_mm, true, tol_mm=TOL_MM)
-    measured = [s for s in drawing.strokes if np.isfinite(s.get("jerk_m2_s6", np.nan))]
+    reference = Reference.from_segments(true)
+    traces = [s["truth"]["trace_mm"] for s in drawing.strokes]
+    m = ink_metrics(traces, [True] * len(traces), reference.points, reference.segments, tol_mm=TOL_MM)
+    measured = [s["truth"] for s in drawing.strokes if np.isfinite(s["truth"].get("jerk_m2_s6", np.nan))]
     jerk = [s["jerk_m2_s6"] for s in measured]
     # the whole drawing's squared jerk, integrated over the time the pen draws: sum of msj x inked time
     jerk_total = sum(s["jerk_m2_s6"] * len(s["trace_mm"]) * DT_S for s in measured)
-    pen_down_s = sum(len(s["trace_mm"]) * DT_S for s in drawing.strokes)
+    pen_down_s = sum(len(s["trace_mm"]) * DT_S for s in measured)
     # the same, of the trace smoothed over 10 ms: the pen's contact chatter (2 ms hops of the sliding tip)
     # dominates the raw figure; smoothed, what is left is the motion's own jerk
     smooth = [_smoothed_jerk(s) for s in measured if len(s["trace_mm"]) > 4 * SMOOTH_STEPS]
     # the strokes that draw the curves: the arc strokes, or the chords in their place
     curve = [
-        _smoothed_jerk(s) for s in measured if s.get("kind") == "arc" or "chord" in s
+        _smoothed_jerk(s["truth"]) for s in drawing.strokes if s.get("kind") == "arc" or "chord" in s
     ]
     robot = drawing.robot
     out = {
         "figure": name, "curves": curves, "strokes": len(drawing.strokes),
         "lines": len(drawing.lines), "arcs": len(drawing.perception.arcs),
         "coverage": m["coverage"], "precision": m["precision"], "chamfer_mm": m["chamfer_mm"],
-        "p95_mm": drawing.metrics_vs_figure["p95_mm"], "max_mm": drawing.metrics_vs_figure["max_mm"],
+        "p95_mm": m["p95_mm"], "max_mm": m["max_mm"],
         "jerk_mean": float(np.mean(jerk)) if jerk else float("nan"),
         "jerk_integral": float(jerk_total),
         "pen_down_s": float(pen_down_s),

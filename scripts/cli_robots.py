@@ -24,7 +24,7 @@ def mismatch(sub) -> None:
 
     cfg = MismatchConfig()
     p = sub.add_parser("mismatch", help="eight drawers a NAO owner can choose, on NAO variants nobody has a model of")
-    p.add_argument("--robots", type=positive_int, default=5, help="sampled variants (RobotSpec.sample)")
+    p.add_argument("--robots", type=positive_int, default=cfg.robots, help="sampled variants (RobotSpec.sample)")
     p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
     p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
     p.add_argument("--fine-tune-strokes", type=positive_int, default=cfg.fine_tune_strokes,
@@ -35,6 +35,10 @@ def mismatch(sub) -> None:
     p.add_argument("--figures", default=cfg.figures, help="built-in figures to draw, one character each (A X Y Z O S)")
     p.add_argument("--via-naoqi", action="store_true",
                    help="drive each variant over NAOqi, served as `serve-naoqi --no-truth` serves it")  # fmt: skip
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
+    p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
+    p.add_argument("--wait-workers", type=positive_float, default=60.0, metavar="S",
+                   help="with --scheduler: fail when no worker has joined after S seconds")  # fmt: skip
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))

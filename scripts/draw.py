@@ -22,7 +22,7 @@ from drawing.shipped import default_calibration, map_for
 from perception.calibration import Calibration
 from perception.images import read_image
 from perception.patterns import builtin_figure
-from perception.svg import read_svg
+from perception.svg import read_svg, svg_reference
 from scripts.runs import robot_spec
 from transfer.arc_map import ArcMap
 
@@ -75,7 +75,8 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
         drawing = draw_builtin(args.figure, sheet_mm, film=film, **options)
     elif args.pattern is not None and args.pattern.suffix.lower() == ".svg":
         prims = read_svg(args.pattern, sheet_mm)  # paths straight into lines and arcs: no perception
-        drawing = draw_figure(Primitives(prims), sheet_mm, record=film, **options)
+        figure = Primitives(prims, reference=svg_reference(args.pattern, sheet_mm))  # scored against the file
+        drawing = draw_figure(figure, sheet_mm, record=film, **options)
         pattern = drawing.camera
     elif args.photo is not None:
         drawing = draw_figure(Photo(read_image(args.photo)), sheet_mm, record=film, **options)
@@ -86,7 +87,7 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
     for w in drawing.warnings:
         print(f"warning: {w}")
     save_drawing(args.out, drawing, pattern, args.figure, staging)
-    m = drawing.metrics_vs_figure or drawing.metrics
+    m = drawing.metrics
     print(
         f"drew {len(drawing.lines)} lines and {len(drawing.perception.arcs)} arcs in {len(drawing.strokes)} strokes: "
         f"coverage {100 * m['coverage']:.1f}%, precision "

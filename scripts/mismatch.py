@@ -1,6 +1,9 @@
 """`cpgdraw mismatch`: eight drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
 
-Resumable: robots already in DIR/mismatch.json are kept and skipped; each finished robot is written at once.
+Each variant is a Dask task (a LocalCluster of --workers processes, or --scheduler ADDRESS), as in `cpgdraw
+study`. mismatch.json holds every robot, `summary[drawer][metric]` and `paired["A - B"][metric]`, each the mean
+over the variants with its bootstrap 95% interval (drawing.mismatch.summarise). Resumable: robots already in
+DIR/mismatch.json are kept and skipped; each finished robot is written at once.
 """
 
 from __future__ import annotations
@@ -19,8 +22,9 @@ from tqdm import tqdm
 
 import assets
 from assets.errors import CpgdrawError
-from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot
+from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, summarise
 from scripts.runs import command_line, output_folder
+from transfer.study import open_client, run_tasks
 
 FORMAT = "cpgdraw.mismatch"
 
@@ -52,17 +56,61 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
         doc["robots"] = []
     seeds = [args.seed + i for i in range(args.robots)]
     done = {r["seed"] for r in doc["robots"]}
-    for seed in tqdm([s for s in seeds if s not in done], desc="mismatch robots", unit="robot", disable=args.quiet):
-        doc["robots"].append(mismatch_robot(seed, config, args.via_naoqi))
+    todo = {f"mismatch-robot-{s}": (s, config, args.via_naoqi) for s in seeds if s not in done}
+    failures = []
+
+    def finished(key, robot, error) -> None:
+        if error is not None:
+            failures.append({"key": key, "error": error})
+            print(f"cpgdraw mismatch: {key} failed: {error}")
+            return
+        doc["robots"].append(robot)
         doc["robots"].sort(key=lambda r: r["seed"])
+        _summarised(doc, seeds)
         assets.write_json(path, doc)  # an interrupted study resumes after the last finished robot
-    robots = [r for r in doc["robots"] if r["seed"] in seeds]
+
+    if todo:
+        client, cluster = open_client(args.scheduler, args.workers, args.wait_workers)
+        try:
+            with tqdm(total=len(todo), desc="mismatch robots", unit="robot", disable=args.quiet) as bar:
+                run_tasks(client, mismatch_robot, todo, finished, bar.update, retries=0)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    robots = _summarised(doc, seeds)
     assets.write_json(path, doc)
     print_table(robots)
+    print_summary(doc["summary"], doc["paired"])
     plot_drawings(robots, work / "mismatch_drawings.png")
     plot_summary(robots, work / "mismatch_chamfer.png")
     print(f"wrote {out / 'mismatch.json'}, {out / 'mismatch_drawings.png'} and {out / 'mismatch_chamfer.png'}")
-    return 0
+    return 1 if failures else 0
+
+
+def _summarised(doc: dict, seeds: list[int]) -> list[dict]:
+    """This run's robots; doc gains their summary and paired differences with 95% intervals."""
+    robots = [r for r in doc["robots"] if r["seed"] in seeds]
+    doc["summary"], doc["paired"] = summarise(robots)
+    return robots
+
+
+def print_summary(summary: dict, paired: dict) -> None:
+    """Per drawer, then per comparison: chamfer, p95 and max, mean [95% interval] over the variants; a
+    difference whose interval excludes 0 is starred."""
+
+    def cell(v: dict, star: bool = False) -> str:
+        lo, hi = v["ci95"]
+        mark = "*" if star and np.isfinite(lo) and (lo > 0 or hi < 0) else " "
+        return f"{v['mean']:+.3f} [{lo:+.3f}, {hi:+.3f}]{mark}" if star else f"{v['mean']:.3f} [{lo:.3f}, {hi:.3f}]"
+
+    metrics = ("chamfer_mm", "p95_mm", "max_mm")
+    print(f"\n{'drawer (mean [95% CI] over variants)':>40} " + " ".join(f"{m:>24}" for m in metrics))
+    for c, row in summary.items():
+        print(f"{c:>40} " + " ".join(f"{cell(row[m]):>24}" for m in metrics))
+    print(f"\n{'paired difference (* : CI excludes 0)':>40} " + " ".join(f"{m:>24}" for m in metrics))
+    for name, row in paired.items():
+        print(f"{name:>40} " + " ".join(f"{cell(row[m], True):>25}" for m in metrics))
 
 
 def print_table(robots: list[dict]) -> None:

@@ -81,7 +81,7 @@ def measure(case, drawer: str) -> dict:
     controller, config = DRAWERS[drawer]
     t0 = time.perf_counter()
     planner = Drawer(controller, default_map(sheet), default_calibration(sheet))
-    drawing = draw_figure(picture, sheet, drawer=planner, figure_lines=true, config=config)
+    drawing = draw_figure(picture, sheet, drawer=planner, reference=true, config=config)
     drawing.robot.close()
     m = drawing.metrics_vs_figure
     return {

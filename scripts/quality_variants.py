@@ -47,7 +47,7 @@ def robot_rows(seed: int, figures: str, postures: int) -> dict:
             picture, true = builtin_figure(figure)
             with SimRobot(robot=spec) as robot:
                 drawer = Drawer(cmap=default_map(), calibration=calibration)
-                d = draw_figure(picture, DEFAULT_SHEET_MM, robot, drawer=drawer, config=config, figure_lines=true)
+                d = draw_figure(picture, DEFAULT_SHEET_MM, robot, drawer=drawer, config=config, reference=true)
             m.append([d.metrics_vs_figure[k] for k in ("chamfer_mm", "p95_mm", "max_mm")])
         rows[name] = np.mean(m, axis=0)
     return rows

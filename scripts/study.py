@@ -8,7 +8,6 @@ started with cpgdraw installed). Resumable: runs already in DIR/study.json are k
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 
@@ -23,7 +22,7 @@ import assets
 from assets.errors import CpgdrawError
 from scripts.runs import command_line, output_folder
 from transfer.learning import METHODS
-from transfer.study import RunSpec, run_study, summarise
+from transfer.study import RunSpec, open_client, run_study, summarise
 
 FORMAT = "cpgdraw.study"
 
@@ -35,30 +34,6 @@ def grid(args: argparse.Namespace) -> list[RunSpec]:
     robots = [None] + list(range(args.robots))
     lengths = tuple(sorted(args.lengths))
     return [RunSpec(s, m, r, args.samples, lengths) for r in robots for m in args.methods for s in range(args.seeds)]
-
-
-CONNECT_S = 10  # a scheduler that does not answer within this is refused
-
-
-def open_client(args: argparse.Namespace):
-    from distributed import Client, LocalCluster
-
-    if args.scheduler:
-        try:
-            client = Client(args.scheduler, timeout=f"{CONNECT_S}s")
-        except (ValueError, OSError, TimeoutError) as e:  # a malformed address, no scheduler there
-            why = str(e).splitlines()[0] if str(e) else type(e).__name__
-            raise CpgdrawError(f"cannot reach the Dask scheduler {args.scheduler!r}: {why}") from None
-        try:
-            client.wait_for_workers(1, timeout=args.wait_workers)
-        except (TimeoutError, OSError):
-            client.close()
-            raise CpgdrawError(f"the Dask scheduler {args.scheduler} has no workers after {args.wait_workers:g} s: "
-                               f"start some (`dask worker {args.scheduler}`) or raise --wait-workers") from None
-        return client, None
-    workers = args.workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    return Client(cluster), cluster
 
 
 def run_study_command(args: argparse.Namespace) -> int:
@@ -76,7 +51,7 @@ def study_into(args: argparse.Namespace, specs: list[RunSpec], out: Path, work: 
         if old.get("settings") != settings:
             raise CpgdrawError(f"{path} was made with other settings {old.get('settings')}; use another --out")
         done = old.get("runs", [])
-    client, cluster = open_client(args)
+    client, cluster = open_client(args.scheduler, args.workers, args.wait_workers)
     workers = len(client.scheduler_info().get("workers", {}))
     doc = {"format": FORMAT, "version": 1, "command": command_line(args), "settings": settings, "workers": workers}
 

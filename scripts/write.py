@@ -34,7 +34,7 @@ def write_into(args: argparse.Namespace, prims, cmap, film, staging) -> int:
     pattern = render_primitives(prims, sheet_mm)
     truth = primitive_segments(prims)
     drawing = draw_figure(
-        pattern, sheet_mm, drawer=Drawer(cmap=cmap, calibration=default_calibration(sheet_mm)), figure_lines=truth,
+        pattern, sheet_mm, drawer=Drawer(cmap=cmap, calibration=default_calibration(sheet_mm)), reference=truth,
         record=film or False,
         config=DrawConfig(progress=not args.quiet, rehearse=args.rehearse, correct_starts=not args.fixed_starts),
     )  # fmt: skip

@@ -125,28 +125,71 @@ def summarise(runs: list[dict]) -> dict:
 def run_study(client, specs: list[RunSpec], done: list[dict], on_result=None, progress=None, retries: int = 2):
     """Submit the runs not yet `done` to a distributed Client; returns (runs, failures).
 
-    on_result(runs) is called after each finished run (e.g. to write a checkpoint); progress(n) ticks a bar.
-    A run that raises is retried `retries` times by Dask, then reported in failures; the others go on.
+    on_result(runs, failures) is called after each finished run (e.g. to write a checkpoint); progress(n) ticks a
+    bar. A run that raises is retried `retries` times by Dask, then reported in failures; the others go on.
     KeyboardInterrupt cancels what is still pending and re-raises.
     """
-    from distributed import as_completed
-
     runs, failures = list(done), []
     finished = {r["key"] for r in runs}
-    todo = [s for s in specs if s.key not in finished]
-    futures = [client.submit(learning_run, s, key=s.key, retries=retries, pure=False) for s in todo]
+    todo = {s.key: s for s in specs if s.key not in finished}
+
+    def finished_one(key, result, error) -> None:
+        if error is None:
+            runs.append(result)
+        else:
+            failures.append({"key": key, **asdict(todo[key]), "error": error})
+        if on_result:
+            on_result(runs, failures)
+
+    run_tasks(client, learning_run, {k: (s,) for k, s in todo.items()}, finished_one, progress, retries)
+    return runs, failures
+
+
+def run_tasks(client, fn, todo: dict, on_done, progress=None, retries: int = 2) -> None:
+    """fn(*args) for each key: args of `todo` as Dask tasks on `client`; on_done(key, result, None) as each
+    finishes, on_done(key, None, "Type: message") for one that raised on every retry (the others go on);
+    progress(1) ticks a bar. KeyboardInterrupt cancels what is still pending and re-raises."""
+    from distributed import as_completed
+
+    keys = list(todo)
+    futures = [client.submit(fn, *todo[k], key=k, retries=retries, pure=False) for k in keys]
     try:
         for future in as_completed(futures):
-            spec = todo[futures.index(future)]
+            key = keys[futures.index(future)]
             try:
-                runs.append(future.result())
-            except Exception as e:  # the run failed every retry: report it, keep the study going
-                failures.append({"key": spec.key, **asdict(spec), "error": f"{type(e).__name__}: {e}"})
-            if on_result:
-                on_result(runs, failures)
+                on_done(key, future.result(), None)
+            except Exception as e:  # the task failed every retry: report it, keep the rest going
+                on_done(key, None, f"{type(e).__name__}: {e}")
             if progress:
                 progress(1)
     except KeyboardInterrupt:
         client.cancel(futures)
         raise
-    return runs, failures
+
+
+CONNECT_S = 10  # a scheduler that does not answer within this is refused
+
+
+def open_client(scheduler: str | None, workers: int | None, wait_workers_s: float = 60.0):
+    """(a distributed Client, its LocalCluster or None): the scheduler at `scheduler` (waiting up to
+    wait_workers_s for a worker), or a LocalCluster of `workers` single-threaded processes (default: the cores)."""
+    import os
+
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout=f"{CONNECT_S}s")
+        except (ValueError, OSError, TimeoutError) as e:  # a malformed address, no scheduler there
+            why = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise CpgdrawError(f"cannot reach the Dask scheduler {scheduler!r}: {why}") from None
+        try:
+            client.wait_for_workers(1, timeout=wait_workers_s)
+        except (TimeoutError, OSError):
+            client.close()
+            raise CpgdrawError(f"the Dask scheduler {scheduler} has no workers after {wait_workers_s:g} s: "
+                               f"start some (`dask worker {scheduler}`) or raise --wait-workers") from None
+        return client, None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           dashboard_address=None)  # fmt: skip
+    return Client(cluster), cluster

@@ -48,6 +48,7 @@ class Job:
     warnings: list[str] = field(default_factory=list)
     error: str | None = None
     times_s: dict = field(default_factory=dict)  # from submission: started, first_stroke, finished
+    notes: list[str] = field(default_factory=list)  # how it was drawn (a line in pieces), apart from warnings
     history: list[tuple[str, dict]] = field(default_factory=list)  # events for a late subscriber
     subscribers: set = field(default_factory=set)
     cancel_asked: float | None = None
@@ -60,7 +61,7 @@ class Job:
     def summary(self) -> dict:
         """GET /api/drawings/{id}."""
         return {"id": self.id, "status": self.status, "progress": round(self.progress, 4), "metrics": self.metrics,
-                "warnings": self.warnings, "error": self.error, "files": self.files(),
+                "warnings": self.warnings, "notes": self.notes, "error": self.error, "files": self.files(),
                 "request": self.request.to_dict(), "created": self.created, "times_s": self.times_s}  # fmt: skip
 
     def record(self) -> dict:
@@ -221,13 +222,15 @@ class Jobs:
         elif event == "perceived":
             job.times_s["perceived"] = round(now, 3)
         if event in FINAL:
-            self._finish(job, event, data.get("error"), data.get("metrics"), data.get("warnings", []))
+            self._finish(job, event, data.get("error"), data.get("metrics"), data.get("warnings", []),
+                         data.get("notes", []))
             return
         self._tell(job, event, {**data, "progress": round(job.progress, 4)})
 
-    def _finish(self, job: Job, status: str, error=None, metrics=None, warnings=()) -> None:
+    def _finish(self, job: Job, status: str, error=None, metrics=None, warnings=(), notes=()) -> None:
         """End a job: its state written to job.json, subscribers told, the next waiting job started."""
         job.status, job.error, job.metrics, job.warnings = status, error, metrics, list(warnings)
+        job.notes = list(notes)
         job.progress = 1.0 if status == "done" else job.progress
         job.times_s["finished"] = round(time.time() - job.created, 3)
         write_json(job.folder / "job.json", job.record())
@@ -285,7 +288,7 @@ class Jobs:
                 continue  # not one of ours, or spoilt: left alone
             job = Job(folder.name, folder, request, float(doc.get("created", 0.0)), doc.get("status", "failed"),
                       float(doc.get("progress", 0.0)), doc.get("metrics"), list(doc.get("warnings") or []),
-                      doc.get("error"), dict(doc.get("times_s") or {}))  # fmt: skip
+                      doc.get("error"), dict(doc.get("times_s") or {}), list(doc.get("notes") or []))  # fmt: skip
             if job.status not in FINAL:
                 job.status, job.error = "failed", "the server stopped before it was drawn"
             self._jobs[job.id] = job

@@ -113,18 +113,19 @@ def draw_job(folder: Path, request: DrawRequest, config: WorkerConfig, emit, can
         shutil.rmtree(staging, ignore_errors=True)
     m = drawing.metrics
     return {"metrics": {k: m[k] for k in ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm") if k in m},
-            "warnings": drawing.warnings, "strokes": len(drawing.strokes), "lines": len(drawing.lines),
-            "arcs": len(drawing.perception.arcs), "timing_s": drawing.timing_s}  # fmt: skip
+            "warnings": drawing.warnings, "notes": drawing.notes, "strokes": len(drawing.strokes),
+            "lines": len(drawing.lines), "arcs": len(drawing.perception.arcs),
+            "timing_s": drawing.timing_s}  # fmt: skip
 
 
 def _figure(path: Path, request: DrawRequest):
     """(the figure kind to draw, the picture shown beside the ink in compare.png or None: known after)."""
     from drawing import Photo, Picture, Primitives
     from perception.images import read_image
-    from perception.svg import read_svg
+    from perception.svg import read_svg, svg_reference
 
     if request.kind == "svg":
-        return Primitives(read_svg(path, request.sheet_mm)), None
+        return Primitives(read_svg(path, request.sheet_mm), reference=svg_reference(path, request.sheet_mm)), None
     image = read_image(path)
     return (Picture(image), image) if request.kind == "picture" else (Photo(image), None)
 
@@ -155,10 +156,13 @@ def _watcher(robot, emit, cancel):
             emit("perceived", info)
             return
         stroke = info["stroke"]
-        trace = np.reshape(stroke["trace_mm"], (-1, 2))
+        shown = stroke.get("truth", stroke)  # the simulated pen's ink where there is one, else the camera's
+        trace = np.reshape(shown["trace_mm"], (-1, 2))
         trace = trace[:: max(1, int(np.ceil(len(trace) / TRACE_POINTS)))]
         emit("stroke", {"done": info["done"], "of": info["of"], "trace_mm": np.round(trace, 2).tolist(),
-                        **{k: stroke.get(k) for k in ("start_error_mm", "end_error_mm", "line", "arc")}})  # fmt: skip
+                        "ordered": "truth" in stroke,
+                        **{k: shown.get(k) for k in ("start_error_mm", "end_error_mm")},
+                        **{k: stroke.get(k) for k in ("line", "arc")}})  # fmt: skip
         film = robot.film if isinstance(robot, SimulatorTruth) else None
         if film is not None and film.last_frame is not None:
             emit("frame", {"jpeg": _jpeg(film.last_frame)})

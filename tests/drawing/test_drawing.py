@@ -83,7 +83,7 @@ def test_order_strokes_is_a_greedy_tour_from_the_pen():
 
 def test_draw_figure_from_python_without_the_cli():
     true = figure_lines("T")
-    result = draw_figure(render_pattern(true), (60, 60), figure_lines=true, record=FilmConfig(96, 72))
+    result = draw_figure(render_pattern(true), (60, 60), reference=true, record=FilmConfig(96, 72))
     # T's top bar needs the elbow to reverse: a line may be drawn in pieces
     assert len(result.lines) == 2 and {s["line"] for s in result.strokes} == {0, 1}
     assert result.ink_mm.shape[1] == 2 and len(result.ink_mm) > 200
@@ -97,7 +97,7 @@ def test_draw_figure_from_python_without_the_cli():
 def test_draw_figure_copies_a_hard_perspective_photo():
     true = figure_lines("Z")
     photo, _ = hard_photo(render_pattern(true), (60, 60), np.random.default_rng(3), (320, 240))
-    result = draw_figure(Photo(photo), (60, 60), figure_lines=true)
+    result = draw_figure(Photo(photo), (60, 60), reference=true)
     # Z's top bar needs the elbow to reverse: drawn in pieces, each one CPG command
     assert len(result.lines) == 3 and len(result.strokes) > 3 and all(s["commands"] == 1 for s in result.strokes)
     assert result.metrics_vs_figure["coverage"] > 0.95 and result.metrics_vs_figure["chamfer_mm"] < 1.2
@@ -174,8 +174,12 @@ def test_figure_metrics_report_the_worst_places_and_the_strokes_that_land_off():
     ends = stroke_end_errors(trace, np.array([0.0, 0.0]), np.array([10.0, 0.0]), ordered=True)
     assert ends == {"start_error_mm": 0.5, "end_error_mm": 0.5}
     assert stroke_end_errors(trace, line[0, 0], line[0, 1], ordered=False)["start_error_mm"] is None  # camera ink
+    from perception.reference import Reference
+
     off = {"start_error_mm": 0.2, "end_error_mm": 1.4}
-    m = figure_metrics(trace, [trace], line, [ends, off, {"start_error_mm": None, "end_error_mm": None}])
+    strokes = [{"trace_mm": [], "truth": {"trace_mm": trace, **ends}}, {"trace_mm": trace.tolist(), **off},
+               {"trace_mm": [], "start_error_mm": None, "end_error_mm": None}]  # simulated, seen, seen nothing
+    m = figure_metrics(strokes, Reference.from_segments(line))
     assert m["p95_mm"] == pytest.approx(0.5, abs=1e-6) and m["max_mm"] == pytest.approx(0.5, abs=1e-6)
     assert m["strokes_off"] == 1 and m["end_error_mm"]["max"] == pytest.approx(1.4)
     assert m["start_error_mm"]["mean"] == pytest.approx(0.35)

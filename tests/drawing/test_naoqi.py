@@ -95,9 +95,9 @@ def test_a_figure_drawn_over_naoqi_matches_the_direct_simulation(served):
     robot.place_figure(None)
     true = figure_lines("T")
     nao = NaoqiRobot(url)
-    over_naoqi = draw_figure(render_pattern(true), (60, 60), nao, figure_lines=true)
+    over_naoqi = draw_figure(render_pattern(true), (60, 60), nao, reference=true)
     ink = np.array(client.service("CpgdrawSimulator").ink())
-    direct = draw_figure(render_pattern(true), (60, 60), figure_lines=true)
+    direct = draw_figure(render_pattern(true), (60, 60), reference=true)
     direct.robot.close()
     from scipy.spatial import cKDTree
 
@@ -120,7 +120,7 @@ def test_an_arc_drawn_over_naoqi_is_one_command(served):
     robot.place_figure(None)
     circle = [Arc((30.0, 30.0), 10.0, 90.0, 360.0)]
     nao = NaoqiRobot(url)
-    over_naoqi = draw_figure(Primitives(circle), (60, 60), nao, figure_lines=primitive_segments(circle))
+    over_naoqi = draw_figure(Primitives(circle), (60, 60), nao, reference=primitive_segments(circle))
     nao.close()
     (stroke,) = over_naoqi.strokes
     assert stroke["kind"] == "arc" and stroke["commands"] == 1  # one angleInterpolation for the whole circle

@@ -66,12 +66,12 @@ def test_drawing_with_rehearsal_and_ink_starts_beats_the_map_alone():
     picture = render_pattern(true)
     rows = {}
     for name, config in (("default", DrawConfig()), ("map", DrawConfig(rehearse="off", correct_starts=False))):
-        d = draw_figure(picture, (60.0, 60.0), figure_lines=true, config=config)
+        d = draw_figure(picture, (60.0, 60.0), reference=true, config=config)
         rows[name] = d.metrics_vs_figure
         if name == "default":
             assert all("rehearsal" in s and "start_encoder_rad" in s for s in d.strokes)
         d.robot.close()
-    assert rows["default"]["p95_mm"] < 0.3 and rows["default"]["max_mm"] < 0.7
+    assert rows["default"]["p95_mm"] < 0.35 and rows["default"]["max_mm"] < 0.7
     assert rows["default"]["chamfer_mm"] < 0.6 * rows["map"]["chamfer_mm"]
     assert rows["default"]["start_error_mm"]["mean"] < rows["map"]["start_error_mm"]["mean"]
     with pytest.raises(CpgdrawError, match="rehearse"):

@@ -55,7 +55,7 @@ def test_draw_one_letter_writes_the_documented_result(tmp_path):
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "result.json").read_text())
     assert set(res) >= {"sheet_mm", "lines_detected", "strokes", "metrics", "timing_s"}
-    split = sum("move out and back" in w for w in res["warnings"])  # such a line is drawn as 2 strokes
+    split = sum("move out and back" in w for w in res["notes"])  # such a line is drawn as 2 strokes
     assert len(res["lines_detected"]) == 2 and len(res["strokes"]) == 2 + split
     for line in res["lines_detected"]:
         assert set(line) >= {"start_mm", "end_mm", "angle_deg", "length_mm"}
@@ -64,7 +64,8 @@ def test_draw_one_letter_writes_the_documented_result(tmp_path):
         assert set(s) >= {"line", "alpha_star", "start_joint_rad", "trace_mm", "angle_deg", "length_mm"}
         trace = np.array(s["trace_mm"])
         assert len(trace) > 100 and np.all((trace >= 0) & (trace <= [w, h]))
-    m = res["metrics_vs_figure"]
+    assert res["reference"]["kind"] == "figure" and not res["warnings"]
+    m = res["metrics"]
     assert m["coverage"] > 0.9 and m["precision"] > 0.9 and m["chamfer_mm"] < 1.5
     assert set(res["timing_s"]) >= {"perceive", "plan", "simulate", "render", "total"}
     reader = imageio.get_reader(tmp_path / "drawing.mp4")

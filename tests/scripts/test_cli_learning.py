@@ -108,7 +108,7 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_mismatch_tiny_run_and_resume(tmp_path):
     args = ("mismatch", "--robots", "1", "--postures", "10", "--fine-tune-strokes", "3", "--scratch-strokes", "20",
-            "--figures", "T")  # fmt: skip
+            "--figures", "T", "--workers", "1")  # fmt: skip
     args += ("--quiet",)
     args += ("--out", str(tmp_path))
     r = cpgdraw(*args)
@@ -125,6 +125,10 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
     assert costs["scratch"]["strokes"] > 20 and costs["paper_recipe"]["postures"] >= 10
     assert robot["fk_shift_mm"] > 0.5
     assert (tmp_path / "mismatch_drawings.png").exists() and "fine_tuned" in r.stdout
+    summary, paired = doc["summary"], doc["paired"]
+    assert summary["fine_tuned"]["chamfer_mm"]["n"] == 1 and "fine_tuned - draw_default" in paired
+    # one variant has no interval: a difference is never claimed from it
+    assert all(v["chamfer_mm"]["ci95"] == [None, None] for v in paired.values())  # NaN is written as null
     r = cpgdraw(*args)  # resumed: nothing left to do
     assert r.returncode == 0 and json.loads((tmp_path / "mismatch.json").read_text()) == doc
 

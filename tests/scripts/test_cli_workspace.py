@@ -22,7 +22,8 @@ def test_write_cli_tiny(tmp_path):
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "w" / "result.json").read_text())
     assert res["sheet_mm"] == list(WIDE_SHEET_MM) and res["figure"] == "HI"
-    assert res["metrics_vs_figure"]["coverage"] > 0.9 and res["metrics_vs_figure"]["chamfer_mm"] < 1.0
+    assert res["reference"]["kind"] == "figure"
+    assert res["metrics"]["coverage"] > 0.9 and res["metrics"]["chamfer_mm"] < 1.0
     assert (tmp_path / "w" / "drawing.mp4").exists()
     r = cli("write", "HELL?", "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "no glyph for '?'" in r.stderr and not (tmp_path / "bad").exists()

@@ -76,7 +76,7 @@ def test_a_line_longer_than_a_stroke_can_draw_is_reported():
     from perception.patterns import render_pattern
 
     line = np.array([[[4.0, 4.0], [56.0, 56.0]]])  # 73.5 mm
-    result = draw_figure(render_pattern(line), (60, 60), figure_lines=line)
+    result = draw_figure(render_pattern(line), (60, 60), reference=line)
     assert any("longer than the longest stroke" in w for w in result.warnings)
     assert result.to_dict()["warnings"] == result.warnings
     result.robot.close()

@@ -149,8 +149,13 @@ function drawInk(data) {
   ctx.lineWidth = 0.8 * PX_PER_MM;
   ctx.lineCap = ctx.lineJoin = "round";
   ctx.beginPath();
-  data.trace_mm.forEach((p, i) => (i ? ctx.lineTo(...toPx(p)) : ctx.moveTo(...toPx(p))));
-  ctx.stroke();
+  if (data.ordered) {  // the simulated pen's trace, in time order
+    data.trace_mm.forEach((p, i) => (i ? ctx.lineTo(...toPx(p)) : ctx.moveTo(...toPx(p))));
+    ctx.stroke();
+  } else {  // what a real robot's camera saw: pixels in no order
+    ctx.fillStyle = "#111";
+    data.trace_mm.forEach((p) => { const [x, y] = toPx(p); ctx.fillRect(x - 1, y - 1, 2, 2); });
+  }
   c.dataset.strokes = String(Number(c.dataset.strokes) + 1);
 }
 
@@ -221,6 +226,7 @@ function showResult(s) {
   $("metric-chamfer").textContent = mm(m.chamfer_mm);
   $("metric-p95").textContent = `${mm(m.p95_mm)} / ${mm(m.max_mm)}`;
   $("warnings").replaceChildren(...(s.warnings || []).map((w) => Object.assign(document.createElement("li"), { textContent: w })));
+  $("notes").replaceChildren(...(s.notes || []).map((w) => Object.assign(document.createElement("li"), { textContent: w })));
   const has = (n) => s.files.includes(n);
   $("video").hidden = !has("drawing.mp4");
   if (has("drawing.mp4")) $("video").src = fileUrl(s, "drawing.mp4");

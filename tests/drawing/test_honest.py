@@ -1,0 +1,166 @@
+"""Honest by construction: nothing that decides reads simulator truth. A robot that offers only the `Robot`
+protocol around a SimRobot decides exactly as the SimRobot itself (which is also a `SimulatorTruth`): the same
+postures and the same motor programs, to 1e-9, in drawing, calibrating and learning."""
+
+import numpy as np
+import pytest
+
+import drawing
+from drawing import OnSheet, SimRobot, SimulatorTruth
+from drawing.robot_learning import BoardExecutor, CountingRobot
+from drawing.shipped import default_calibration, default_map
+from envs import RobotSpec
+from perception.patterns import figure_lines, render_pattern
+from tests.drawing.test_robot_learning import ProtocolOnly
+from transfer.fine_tune import FineTuneConfig, fine_tune
+
+
+class RecordingSim(SimRobot):
+    """A SimRobot that logs every posture it is sent to and every motor program it executes."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.log: list[tuple[str, np.ndarray]] = []
+
+    def move_to(self, q_roll) -> None:
+        self.log.append(("move", np.asarray(q_roll, float).copy()))
+        super().move_to(q_roll)
+
+    def stroke(self, program):
+        what = program.action if hasattr(program, "action") else np.asarray(getattr(program, "alphas", []), float)
+        self.log.append(("stroke", np.asarray(what, float).copy()))
+        return super().stroke(program)
+
+
+def _same_decisions(a: RecordingSim, b: RecordingSim) -> None:
+    assert [k for k, _ in a.log] == [k for k, _ in b.log] and len(a.log) > 4
+    for (_, x), (_, y) in zip(a.log, b.log):
+        np.testing.assert_allclose(x, y, rtol=0, atol=1e-9)
+
+
+def _twins(seed: int = 2) -> tuple[RecordingSim, RecordingSim]:
+    return RecordingSim(robot=RobotSpec.sample(seed)), RecordingSim(robot=RobotSpec.sample(seed))
+
+
+def test_the_wrapper_offers_the_protocol_and_no_truth():
+    sim = SimRobot()
+    wrapped = ProtocolOnly(sim)
+    assert isinstance(sim, SimulatorTruth) and not isinstance(wrapped, SimulatorTruth)
+    assert not hasattr(wrapped, "last_stroke") and not hasattr(wrapped, "sim")
+    sim.close()
+
+
+@pytest.mark.parametrize("figure", ["A"])
+def test_drawing_a_figure_on_the_board_decides_from_the_senses_only(figure):
+    true = figure_lines(figure)
+    direct, inner = _twins()
+    for sim in (direct, inner):
+        sim.place_figure(render_pattern(true))
+    seen_direct = drawing.draw_figure(OnSheet(), (60, 60), direct)
+    seen_wrapped = drawing.draw_figure(OnSheet(), (60, 60), ProtocolOnly(inner))
+    _same_decisions(direct, inner)
+    assert seen_direct.warnings == seen_wrapped.warnings and len(seen_direct.strokes) >= 3
+    # the truth is recorded beside what was sensed (evaluation only), where the robot is simulated
+    assert all("truth" in s for s in seen_direct.strokes) and not any("truth" in s for s in seen_wrapped.strokes)
+    for s, w in zip(seen_direct.strokes, seen_wrapped.strokes):
+        assert s["ink_start_mm"] == w["ink_start_mm"] and s["ink_end_mm"] == w["ink_end_mm"]
+    direct.close(), inner.close()
+
+
+@pytest.mark.slow
+def test_calibrating_decides_from_the_senses_only():
+    direct, inner = _twins(3)
+    a = drawing.calibrate(direct, samples=10, seed=1)
+    b = drawing.calibrate(ProtocolOnly(inner), samples=10, seed=1)
+    _same_decisions(direct, inner)
+    np.testing.assert_allclose(a.positions_mm, b.positions_mm, rtol=0, atol=1e-9)
+    direct.close(), inner.close()
+
+
+def test_learning_strokes_decide_from_the_senses_only():
+    direct, inner = _twins(2)
+    logs = []
+    for robot in (CountingRobot(direct), ProtocolOnly(CountingRobot(inner))):
+        board = BoardExecutor(robot, default_calibration(), wipe_budget=1)
+        tuned, _ = fine_tune(default_map(), board, FineTuneConfig(max_strokes=5, rounds=1), seed=0)
+        logs.append((tuned.corrections, board.history))
+    _same_decisions(direct, inner)
+    np.testing.assert_allclose(logs[0][0], logs[1][0], rtol=0, atol=1e-9)
+    direct.close(), inner.close()
+
+
+# -- every number against the figure as given ------------------------------------------------------------------
+CIRCLE_AND_DOT = """<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 60 60" width="60mm" height="60mm">
+  <circle cx="30" cy="30" r="25" fill="none" stroke="black" stroke-width="1"/>
+  <line x1="30" y1="30" x2="30" y2="30" stroke="black" stroke-width="2" stroke-linecap="round"/>
+</svg>"""
+
+
+def _outside_measure(traces: list, tol_mm: float = 2.0) -> tuple[float, float]:
+    """Coverage and worst place of ink against the circle (centre (30, 30), r 25) and the dot at its centre,
+    from the geometry itself: the circle every 0.05 deg, the ink interpolated every 0.1 mm along each trace."""
+    from scipy.spatial import cKDTree
+
+    ink = []
+    for t in traces:
+        t = np.asarray(t, float)
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(t, axis=0), axis=1))])
+        at = np.arange(0.0, s[-1] + 1e-9, 0.1)
+        ink.append(np.column_stack([np.interp(at, s, t[:, 0]), np.interp(at, s, t[:, 1])]))
+    ink = np.concatenate(ink)
+    theta = np.radians(np.arange(0.0, 360.0, 0.05))
+    figure = np.vstack([30 + 25 * np.column_stack([np.cos(theta), np.sin(theta)]), [[30.0, 30.0]]])
+    to_ink, _ = cKDTree(ink).query(figure)
+    r = np.linalg.norm(ink - 30.0, axis=1)
+    to_figure = np.minimum(np.abs(r - 25.0), r)
+    return float(np.mean(to_ink <= tol_mm)), float(max(to_ink.max(), to_figure.max()))
+
+
+def test_an_svg_is_scored_against_its_own_geometry_and_what_is_not_drawn_is_named(tmp_path):
+    from perception.svg import read_svg, svg_reference
+
+    path = tmp_path / "circle_dot.svg"
+    path.write_text(CIRCLE_AND_DOT)
+    figure = drawing.Primitives(read_svg(path, (60, 60)), reference=svg_reference(path, (60, 60)))
+    d = drawing.draw_figure(figure, (60, 60))
+    doc = d.to_dict()
+    assert doc["reference"]["kind"] == "svg" and doc["reference"]["parts"] == 2
+    coverage, worst = _outside_measure([s["truth"]["trace_mm"] for s in d.strokes])
+    assert doc["metrics"]["coverage"] == pytest.approx(coverage, abs=0.02)
+    assert doc["metrics"]["max_mm"] == pytest.approx(worst, abs=0.1)
+    assert any("a dot at [30.0, 30.0] mm, is not drawn" in w for w in d.warnings)  # the parser drops dots
+    d.robot.close()
+
+
+# -- studies a reviewer believes ----------------------------------------------------------------------------------
+def _robot(seed: int, values: dict) -> dict:
+    """A mismatch.json robot whose drawers' chamfer on two figures is values[drawer] (+ a figure offset)."""
+    from drawing.mismatch import METRICS
+
+    return {"seed": seed, "results": {c: {"figures": {f: {m: v + 0.1 * k for m in METRICS} for k, f in enumerate("AX")}}
+                                      for c, v in values.items()}}  # fmt: skip
+
+
+def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
+    from drawing.mismatch import CONTROLLERS, interval, summarise
+
+    rng = np.random.default_rng(0)
+    robots = []
+    for seed in range(10):
+        base = 0.3 + 0.05 * rng.standard_normal()  # what the variant's calibration costs every drawer
+        values = {c: base for c in CONTROLLERS}
+        values["fine_tuned"] = base - 0.04 + 0.005 * rng.standard_normal()  # clearly better, variant by variant
+        values["ik_identified"] = base + 0.02 * rng.standard_normal()  # no better, no worse
+        robots.append(_robot(seed, values))
+    summary, paired = summarise(robots)
+    lo, hi = paired["fine_tuned - draw_default"]["chamfer_mm"]["ci95"]
+    assert hi < 0 and paired["fine_tuned - draw_default"]["chamfer_mm"]["mean"] == pytest.approx(-0.04, abs=0.01)
+    lo, hi = paired["fine_tuned - ik_identified"]["chamfer_mm"]["ci95"]
+    assert hi < 0 or lo > 0 or (lo < 0 < hi)  # an interval, whatever it says
+    lo, hi = paired["ik_identified - ik_nominal"]["chamfer_mm"]["ci95"]
+    assert lo < 0 < hi  # noise: no claim
+    # the drawers' own spreads share the variants' spread: unpaired, the same gap would not stand
+    a, b = summary["fine_tuned"]["chamfer_mm"]["ci95"], summary["draw_default"]["chamfer_mm"]["ci95"]
+    assert a[1] > b[0]
+    assert interval([0.2, 0.3], seed=1) == interval([0.2, 0.3], seed=1)  # same seed, same interval
+    assert np.isnan(interval([0.2])["ci95"][0])
