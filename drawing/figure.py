@@ -26,7 +26,6 @@ from drawing.starts import InkCorrectedCalibration
 from envs.kinematics import HOME_ROLL_RAD
 from envs.scene import DEFAULT_SHEET_MM, make_sheet, to_frame
 from perception import Arc, ArcConfig, Line, Perception, check_lines, primitive_segments
-from perception.evaluate import ink_metrics
 from perception.patterns import builtin_figure
 from perception.primitives import arc_as_chords
 from perception.reference import Reference, not_drawn, picture_reference, skeleton_reference
@@ -421,7 +420,7 @@ def figure_metrics(strokes: list[dict], reference: Reference) -> dict:
     strokes' start and end errors (mean, max, and how many land more than LANDS_OFF_MM off), and how many
     parts of the figure no stroke was planned for."""
     inks = [_ink_of(s) for s in strokes]
-    out = ink_metrics([t for t, _, _ in inks], [o for _, o, _ in inks], reference.points, reference.segments)
+    out = reference.measure([t for t, _, _ in inks], [o for _, o, _ in inks])
     ends = np.array([[_or_nan(r.get("start_error_mm")), _or_nan(r.get("end_error_mm"))] for _, _, r in inks],
                     float).reshape(-1, 2)  # fmt: skip
     for k, name in enumerate(("start", "end")):

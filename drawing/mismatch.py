@@ -40,7 +40,6 @@ from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from perception.calibration import Calibration
-from perception.evaluate import ink_metrics
 from perception.patterns import CURVED_FIGURES, curve_figure, figure_lines, render_pattern, render_primitives
 from perception.primitives import primitive_segments
 from perception.reference import Reference
@@ -211,11 +210,10 @@ def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: st
         picture, true = figure_of(name)
         with variant_robot(spec, via_naoqi) as (robot, truth):
             drawing = draw_figure(picture, DEFAULT_SHEET_MM, robot=robot, **drawer_options(controller, learned))
-            traces = [tip[inked] for tip, inked in truth._ink if len(inked) > 1]  # strokes, not landing dots
+            traces = truth.ink_traces()
             dt = truth.sim.model.opt.timestep
         ink = np.concatenate(traces) if traces else np.zeros((0, 2))
-        reference = Reference.from_segments(true)
-        m = ink_metrics(traces, [True] * len(traces), reference.points, reference.segments)
+        m = Reference.from_segments(true).measure(traces)
         jerk = [mean_squared_jerk(t, dt) for t in traces if len(t) >= 4]
         rows[name] = {
             **{k: m[k] for k in METRICS if k in m}, "jerk": float(np.nanmean(jerk)) if jerk else float("nan"),

@@ -173,6 +173,11 @@ class SimRobot(Robot):
             self.sim.physics.pose(self._data, self._q, PEN_LIFT_MM)
         return self.sim.sheet.to_sheet(self._data.site("pen_tip").xpos[:2])
 
+    def ink_traces(self) -> list[np.ndarray]:
+        """Every stroke's ink as the pen tip laid it since the last wipe (time-ordered, sheet mm; not the dots
+        a pen leaves where it lands): physics truth, for evaluation."""
+        return [tip[inked] for tip, inked in self._ink if len(inked) > 1]
+
     def sheet_scan(self, with_figure: bool = True) -> np.ndarray:
         """The sheet as a flat scan: the ink the pen laid, over the figure or alone."""
         camera = self._camera_renderer()

@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 
 from perception.binarize import ink_mask
-from perception.evaluate import _segment_distances, sample_lines
+from perception.evaluate import _segment_distances, ink_metrics, sample_lines
 from perception.skeleton import skeletonize
 
 STEP_MM = 0.25
@@ -64,6 +64,12 @@ class Reference:
             segs.append(s)
             lengths.append(_length(s))
         return cls(kind, tuple(parts), np.concatenate(segs) if segs else np.zeros((0, 2, 2)), tuple(lengths))
+
+    def measure(self, traces: list, ordered: bool | list[bool] = True, tol_mm: float = 2.0) -> dict:
+        """Ink (a list of strokes' traces) against this figure: `perception.evaluate.ink_metrics`, the measure
+        of every report (ordered: time-ordered traces, resampled along them; else a camera's pixels)."""
+        flags = [ordered] * len(traces) if isinstance(ordered, bool) else list(ordered)
+        return ink_metrics(traces, flags, self.points, self.segments, tol_mm=tol_mm)
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "parts": len(self.parts), "length_mm": float(sum(self.lengths))}

@@ -23,7 +23,6 @@ from scipy.ndimage import gaussian_filter1d
 import assets
 from drawing.figure import DrawConfig, draw_builtin
 from envs.measure import mean_squared_jerk
-from perception.evaluate import ink_metrics
 from perception.patterns import CURVED_FIGURES, builtin_figure
 from perception.reference import Reference
 
@@ -40,9 +39,7 @@ def _smoothed_jerk(stroke: dict) -> float:
 def measure(name: str, curves: str) -> dict:
     drawing = draw_builtin(name, config=DrawConfig(curves=curves))
     _, true = builtin_figure(name)
-    reference = Reference.from_segments(true)
-    traces = [s["truth"]["trace_mm"] for s in drawing.strokes]
-    m = ink_metrics(traces, [True] * len(traces), reference.points, reference.segments, tol_mm=TOL_MM)
+    m = Reference.from_segments(true).measure([s["truth"]["trace_mm"] for s in drawing.strokes], tol_mm=TOL_MM)
     measured = [s["truth"] for s in drawing.strokes if np.isfinite(s["truth"].get("jerk_m2_s6", np.nan))]
     jerk = [s["jerk_m2_s6"] for s in measured]
     # the whole drawing's squared jerk, integrated over the time the pen draws: sum of msj x inked time

@@ -86,6 +86,8 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
         drawing = draw_figure(Picture(pattern), sheet_mm, record=film, **options)
     for w in drawing.warnings:
         print(f"warning: {w}")
+    for n in drawing.notes:
+        print(f"note: {n}")
     save_drawing(args.out, drawing, pattern, args.figure, staging)
     m = drawing.metrics
     print(

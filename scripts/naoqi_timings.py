@@ -29,7 +29,7 @@ from drawing.naoqi_server import serve
 from drawing.robot_learning import BoardExecutor, CountingRobot
 from drawing.shipped import default_calibration, default_map
 from envs.scene import make_sheet
-from perception.evaluate import drawing_metrics, worst_places
+from perception.reference import Reference
 from transfer.fine_tune import FineTuneConfig, fine_tune
 
 
@@ -66,7 +66,7 @@ def draw(mode: str, name: str, cmap, calibration) -> np.ndarray:
         picture, _ = figure_of(name)
         served.truth.place_figure(picture)  # on the sheet, where every robot's camera sees it
         draw_figure(None, DEFAULT_SHEET_MM, robot=served.robot, drawer=Drawer(cmap=cmap, calibration=calibration))
-        traces = [tip[inked] for tip, inked in served.truth._ink if len(inked) > 1]
+        traces = served.truth.ink_traces()
     finally:
         served.close()
     return traces
@@ -121,7 +121,8 @@ def measure(label: str, mode: str, figures: str, cmap, calibration, reference: d
         if name not in reference:
             reference[name] = ink  # the first drawer measured is the direct, shipped one
         moved = cKDTree(reference[name]).query(ink)[0]
-        per[name] = {"chamfer_mm": drawing_metrics(ink, true)["chamfer_mm"], **worst_places(traces, true),
+        m = Reference.from_segments(true).measure(traces)
+        per[name] = {**{k: m[k] for k in ("chamfer_mm", "p95_mm", "max_mm")},
                      "moved_mm": float(moved.mean()), "moved_max_mm": float(moved.max())}  # fmt: skip
     keys = ("chamfer_mm", "p95_mm", "moved_mm")
     row = {"label": label, "figures": per, **{k: float(np.mean([f[k] for f in per.values()])) for k in keys}}

@@ -23,7 +23,7 @@ from drawing.mismatch import figure_of, variant_robot
 from drawing.robot_learning import BoardExecutor, CountingRobot
 from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
-from perception.evaluate import drawing_metrics, worst_places
+from perception.reference import Reference
 from transfer.arc_fine_tune import ArcFineTuneConfig, fine_tune_arcs
 from transfer.arc_map import ArcMap
 
@@ -42,8 +42,9 @@ def truth_metrics(spec: RobotSpec, name: str, calibration, arc_map: ArcMap) -> d
     picture, true = figure_of(name)
     with variant_robot(spec) as (robot, truth):
         draw_figure(picture, DEFAULT_SHEET_MM, robot=robot, drawer=Drawer(calibration=calibration, arc_map=arc_map))
-        traces = [tip[inked] for tip, inked in truth._ink if len(inked) > 1]
-    return {"chamfer_mm": drawing_metrics(np.concatenate(traces), true)["chamfer_mm"], **worst_places(traces, true)}
+        traces = truth.ink_traces()
+    m = Reference.from_segments(true).measure(traces)
+    return {k: m[k] for k in ("chamfer_mm", "p95_mm", "max_mm")}
 
 
 def variant_run(seed: int, args: argparse.Namespace) -> dict:

@@ -41,6 +41,8 @@ def write_into(args: argparse.Namespace, prims, cmap, film, staging) -> int:
     n_arcs = sum(isinstance(p, Arc) for p in prims)
     for w in drawing.warnings:
         print(f"warning: {w}")
+    for n in drawing.notes:
+        print(f"note: {n}")
     save_drawing(args.out, drawing, pattern, args.text, staging)
     m = drawing.metrics_vs_figure
     print(
