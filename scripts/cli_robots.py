@@ -36,7 +36,8 @@ def mismatch(sub) -> None:
     p.add_argument("--via-naoqi", action="store_true",
                    help="drive each variant over NAOqi, served as `serve-naoqi --no-truth` serves it")  # fmt: skip
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler (default: a LocalCluster)")
-    p.add_argument("--workers", type=positive_int, default=None, help="LocalCluster workers (default: the cores)")
+    p.add_argument("--workers", type=positive_int, default=None,
+                   help="LocalCluster workers (default: the cores; 1: in this process, no cluster)")  # fmt: skip
     p.add_argument("--wait-workers", type=positive_float, default=60.0, metavar="S",
                    help="with --scheduler: fail when no worker has joined after S seconds")  # fmt: skip
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")

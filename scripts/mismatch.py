@@ -69,15 +69,19 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
         _summarised(doc, seeds)
         assets.write_json(path, doc)  # an interrupted study resumes after the last finished robot
 
-    if todo:
-        client, cluster = open_client(args.scheduler, args.workers, args.wait_workers)
-        try:
-            with tqdm(total=len(todo), desc="mismatch robots", unit="robot", disable=args.quiet) as bar:
+    with tqdm(total=len(todo), desc="mismatch robots", unit="robot", disable=args.quiet) as bar:
+        if todo and args.workers == 1 and not args.scheduler:  # one worker: in this process, no cluster to start
+            for key, task in todo.items():
+                finished(key, mismatch_robot(*task), None)
+                bar.update(1)
+        elif todo:
+            client, cluster = open_client(args.scheduler, args.workers, args.wait_workers)
+            try:
                 run_tasks(client, mismatch_robot, todo, finished, bar.update, retries=0)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
     robots = _summarised(doc, seeds)
     assets.write_json(path, doc)
     print_table(robots)

@@ -7,7 +7,6 @@ import re
 import numpy as np
 import pytest
 
-import drawing
 from assets.errors import CpgdrawError
 from drawing import CPGAction, FilmConfig, JointTrajectory, Robot, SimRobot, draw_figure, ik_line, order_strokes
 from drawing.calibrate import _new_dot
@@ -115,14 +114,6 @@ def test_a_new_ink_dot_is_told_from_the_old_ones():
     before = np.array([[10.0, 10.0], [30.0, 30.0]])
     np.testing.assert_array_equal(_new_dot(before, np.vstack([before, [[20.0, 5.0]]])), [20.0, 5.0])
     assert _new_dot(before, before) is None
-
-
-def test_calibration_procedure_runs_through_the_robot_interface():
-    robot = SimRobot()
-    run = drawing.calibrate(robot, samples=12, seed=2)
-    assert len(run.positions_mm) == 12 and 5.0 < run.marker_height_mm < 11.0
-    assert run.postures_tried >= 12
-    robot.close()
 
 
 def _imports(path: pathlib.Path) -> set[str]:

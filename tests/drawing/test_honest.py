@@ -67,13 +67,13 @@ def test_drawing_a_figure_on_the_board_decides_from_the_senses_only(figure):
     direct.close(), inner.close()
 
 
-@pytest.mark.slow
 def test_calibrating_decides_from_the_senses_only():
-    direct, inner = _twins(3)
-    a = drawing.calibrate(direct, samples=10, seed=1)
-    b = drawing.calibrate(ProtocolOnly(inner), samples=10, seed=1)
+    direct, inner = RecordingSim(), RecordingSim()
+    a = drawing.calibrate(direct, samples=10, seed=2)
+    b = drawing.calibrate(ProtocolOnly(inner), samples=10, seed=2)
     _same_decisions(direct, inner)
     np.testing.assert_allclose(a.positions_mm, b.positions_mm, rtol=0, atol=1e-9)
+    assert len(a.positions_mm) == 10 and 5.0 < a.marker_height_mm < 11.0 and a.postures_tried >= 10
     direct.close(), inner.close()
 
 
