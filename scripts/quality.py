@@ -94,17 +94,17 @@ def measure(case, drawer: str) -> dict:
 
 
 def stroke_angle_errors(strokes: list[dict], true: np.ndarray) -> list[float]:
-    """Each line stroke's drawn angle against the true line it was meant for (the nearest by its ends),
-    undirected, degrees."""
+    """Each line stroke's drawn angle (the physics' ink: evaluation) against the true line it was meant for (the
+    nearest by its ends), undirected, degrees."""
     out = []
     for s in strokes:
-        if s.get("kind") == "arc" or not np.isfinite(s["angle_deg"]):
+        if s.get("kind") == "arc" or not np.isfinite(s["truth"]["angle_deg"]):
             continue
         a, b = np.array(s["target_start_mm"]), np.array(s["target_end_mm"])
         gaps = [min(np.linalg.norm(t[0] - a) + np.linalg.norm(t[1] - b), np.linalg.norm(t[1] - a)
                     + np.linalg.norm(t[0] - b)) for t in true]  # fmt: skip
         d = true[int(np.argmin(gaps))][1] - true[int(np.argmin(gaps))][0]
-        out.append(float(abs((s["angle_deg"] - np.degrees(np.arctan2(d[1], d[0])) + 90.0) % 180.0 - 90.0)))
+        out.append(float(abs((s["truth"]["angle_deg"] - np.degrees(np.arctan2(d[1], d[0])) + 90.0) % 180.0 - 90.0)))
     return out
 
 

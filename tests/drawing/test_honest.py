@@ -7,7 +7,10 @@ import pytest
 
 import drawing
 from drawing import OnSheet, SimRobot, SimulatorTruth
+from drawing.executor import execute_stroke, seen_line
+from drawing.robot import look
 from drawing.robot_learning import BoardExecutor, CountingRobot
+from drawing.seeing import camera_meter
 from drawing.shipped import default_calibration, default_map
 from envs import RobotSpec
 from perception.patterns import figure_lines, render_pattern
@@ -164,3 +167,29 @@ def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
     assert a[1] > b[0]
     assert interval([0.2, 0.3], seed=1) == interval([0.2, 0.3], seed=1)  # same seed, same interval
     assert np.isnan(interval([0.2])["ci95"][0])
+
+
+def test_an_arcs_ends_are_found_across_the_widest_gap_of_its_pixels():
+    from drawing.executor import seen_arc_ends
+
+    theta = np.radians(np.linspace(10.0, 250.0, 400))
+    arc = np.column_stack([30 + 10 * np.cos(theta), 30 + 10 * np.sin(theta)])
+    pixels = arc[np.random.default_rng(1).permutation(400)]  # a camera's pixels come in no order
+    a, b = seen_arc_ends(pixels, aimed_start_mm=(40.0, 32.0))
+    np.testing.assert_allclose(a, [30 + 10 * np.cos(np.radians(10)), 30 + 10 * np.sin(np.radians(10))], atol=0.05)
+    np.testing.assert_allclose(b, [30 + 10 * np.cos(np.radians(250)), 30 + 10 * np.sin(np.radians(250))], atol=0.05)
+    full = np.radians(np.linspace(0.0, 359.0, 400))
+    assert seen_arc_ends(np.column_stack([np.cos(full), np.sin(full)]) * 10, (10.0, 0.0)) is None  # closed
+
+
+def test_a_stroke_that_starts_on_older_ink_has_no_trusted_start():
+    sim = SimRobot()
+    meter = camera_meter(sim, look(sim), OnSheet())
+    q = default_calibration().joints_for(np.array([20.0, 30.0]))
+    first = execute_stroke(sim, q, drawing.CPGAction((-0.03, 0.0)), meter, (20.0, 30.0))
+    again = execute_stroke(sim, q, drawing.CPGAction((0.03, 0.0)), meter, (20.0, 30.0))
+    assert first.seen.start_clear and first.seen.end_clear and first.seen.length_mm > 5
+    assert not again.seen.start_clear  # it set off from the first stroke's ink: its start is hidden there
+    assert seen_line(again.seen)["ink_start_mm"] is None
+    assert first.truth is not None and len(first.truth["trace_mm"]) > 100
+    sim.close()
