@@ -62,7 +62,7 @@ class StrokeMeter:
                           seen.points_mm + shift, *clear)  # fmt: skip
 
 
-OLD_INK_CLEARANCE_MM = 1.0  # an end this close to older ink may be hidden by it
+OLD_INK_CLEARANCE_MM = 2.0  # an end this close to older ink may be hidden by it (1 mm let 1.5-2.2 mm errors through)
 
 
 def _near(mask: np.ndarray, rect: Rectifier, p_mm, radius_mm: float = OLD_INK_CLEARANCE_MM) -> bool:
