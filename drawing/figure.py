@@ -19,16 +19,17 @@ from drawing.arcs import draw_arc, oriented
 from drawing.film import FilmConfig
 from drawing.planner import LinePlanner, draw_line, stroke_end_errors
 from drawing.robot import REST_RAD, Robot, SimulatorTruth
-from drawing.seeing import Picture, Primitives, as_figure, camera_meter, see
+from drawing.scoring import figure_metrics, ink_of, parts_not_drawn, reference_of
+from drawing.seeing import Picture, as_figure, camera_meter, see
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
 from drawing.starts import InkCorrectedCalibration
 from envs.kinematics import HOME_ROLL_RAD
 from envs.scene import DEFAULT_SHEET_MM, make_sheet, to_frame
-from perception import Arc, ArcConfig, Line, Perception, check_lines, primitive_segments
+from perception import Arc, ArcConfig, Line, Perception, check_lines
 from perception.patterns import builtin_figure
 from perception.primitives import arc_as_chords
-from perception.reference import Reference, not_drawn, picture_reference, skeleton_reference
+from perception.reference import Reference
 from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
 from transfer.rehearse import Rehearsal
@@ -230,8 +231,8 @@ def draw_figure(
         check_lines(seen, sheet_mm)
         meter = camera_meter(robot, camera, figure)
         perceive_s = time.perf_counter() - t0
-        reference = reference or _reference_of(figure, seen, sheet_mm)
-        warnings += not_drawn(reference, primitive_segments(seen.primitives), **_NOT_DRAWN[reference.kind])
+        reference = reference or reference_of(figure, seen, sheet_mm)
+        warnings += parts_not_drawn(reference, seen)
         strokes, more, timing = _draw_all(robot, seen, plan, meter)
         robot.pen_up()
         robot.move_to(REST_RAD)
@@ -352,33 +353,15 @@ def _fitted(sheet_mm, fit: bool, learned_mm, reference):
     if reference is not None and not isinstance(reference, Reference):
         reference = Reference.from_segments(reference, "figure")
     if message and reference is not None:  # the picture covers the sheet: its figure shrinks with it
-        scale = sheet_mm[0] / float(given_mm[0])
-        reference = Reference.from_polylines([p * scale for p in reference.parts], reference.kind)
+        reference = reference.scaled(sheet_mm[0] / float(given_mm[0]))
     return sheet_mm, reference, [message] if message else []
-
-
-def _reference_of(figure, seen: Perception, sheet_mm) -> Reference:
-    """The figure as given, when no reference was: a Primitives' own (an SVG file's geometry) or its items; a
-    Picture's dark strokes, thinned; a Photo's or the sheet's, thinned as the camera saw them."""
-    if isinstance(figure, Primitives):
-        return figure.reference or Reference.from_segments(primitive_segments(figure.items), "primitives")
-    if isinstance(figure, Picture):
-        return picture_reference(np.asarray(figure.image), sheet_mm)
-    rect = seen.rectifier
-    return skeleton_reference(seen.skeleton, rect.pixel_to_mm, float(sheet_mm[0]) / seen.skeleton.shape[1])
-
-
-# how far from every stroke to be drawn, and over how much of it, a part of the figure is named as not drawn:
-# a thinned picture's corners and ends have spurs of about the line's half width
-_NOT_DRAWN = {"svg": {"tol_mm": 0.5, "min_mm": 0.5}, "figure": {"tol_mm": 0.5, "min_mm": 0.5},
-              "primitives": {"tol_mm": 0.5, "min_mm": 0.5}, "skeleton": {"tol_mm": 1.0, "min_mm": 1.5}}  # fmt: skip
 
 
 def _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, reference, record) -> Drawing:
     """The finished Drawing with its metrics against the reference (the figure as given)."""
     warnings, notes = messages
     film = robot.film if isinstance(robot, SimulatorTruth) else None
-    traces = [np.reshape(_ink_of(s)[0], (-1, 2)) for s in strokes]
+    traces = [np.reshape(ink_of(s)[0], (-1, 2)) for s in strokes]
     return Drawing(
         sheet_mm=tuple(robot.sheet_mm),
         lines=seen.lines,
@@ -396,39 +379,6 @@ def _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, refer
         frames=list(film.frames) if (record and film and film.video is None and film.frames) else None,
         robot=robot,
     )
-
-
-LANDS_OFF_MM = 1.0  # a stroke whose start or end lands farther off is named in the summary
-
-
-def _ink_of(stroke: dict) -> tuple[list, bool, dict]:
-    """(a stroke's ink, whether it is time-ordered, the record its end errors are in): the physics' trace
-    where the robot is simulated (evaluation only), else what the camera saw (unordered pixels)."""
-    truth = stroke.get("truth")
-    if truth is not None:
-        return truth["trace_mm"], True, truth
-    return stroke["trace_mm"], False, stroke
-
-
-def _or_nan(v) -> float:
-    return float("nan") if v is None else float(v)
-
-
-def figure_metrics(strokes: list[dict], reference: Reference) -> dict:
-    """Every report's measure of a drawing against the figure as given (`perception.evaluate.ink_metrics`:
-    coverage, precision, chamfer, p95 and max from the ink resampled every 0.25 mm along each stroke), the
-    strokes' start and end errors (mean, max, and how many land more than LANDS_OFF_MM off), and how many
-    parts of the figure no stroke was planned for."""
-    inks = [_ink_of(s) for s in strokes]
-    out = reference.measure([t for t, _, _ in inks], [o for _, o, _ in inks])
-    ends = np.array([[_or_nan(r.get("start_error_mm")), _or_nan(r.get("end_error_mm"))] for _, _, r in inks],
-                    float).reshape(-1, 2)  # fmt: skip
-    for k, name in enumerate(("start", "end")):
-        e = ends[np.isfinite(ends[:, k]), k]
-        out[f"{name}_error_mm"] = {"mean": float(e.mean()) if len(e) else float("nan"),
-                                   "max": float(e.max()) if len(e) else float("nan")}  # fmt: skip
-    out["strokes_off"] = int(np.sum(np.nan_to_num(ends, nan=0.0).max(axis=1) > LANDS_OFF_MM)) if len(ends) else 0
-    return out
 
 
 def _rehearsal(controller: str, cmap: CoordinationMap, config: DrawConfig) -> Rehearsal | None:

@@ -65,6 +65,12 @@ class Reference:
             lengths.append(_length(s))
         return cls(kind, tuple(parts), np.concatenate(segs) if segs else np.zeros((0, 2, 2)), tuple(lengths))
 
+    def scaled(self, factor: float) -> Reference:
+        """The same figure scaled about the sheet's corner (a picture fitted to a smaller sheet)."""
+        f = float(factor)
+        return Reference(self.kind, tuple(p * f for p in self.parts), self.segments * f,
+                         tuple(v * f for v in self.lengths))  # fmt: skip
+
     def measure(self, traces: list, ordered: bool | list[bool] = True, tol_mm: float = 2.0) -> dict:
         """Ink (a list of strokes' traces) against this figure: `perception.evaluate.ink_metrics`, the measure
         of every report (ordered: time-ordered traces, resampled along them; else a camera's pixels)."""
