@@ -7,6 +7,7 @@ robot = drawing.SimRobot((60, 60)); robot.move_to(q); robot.pen_down(); robot.st
 """
 
 from drawing.calibrate import CalibrationRun, calibrate, calibration_accuracy
+from drawing.executor import Executed, execute_stroke
 from drawing.figure import DrawConfig, Drawer, Drawing, draw_builtin, draw_figure, order_strokes
 from drawing.film import Film, FilmConfig
 from drawing.ik_baseline import IKPlan, ik_line
@@ -32,6 +33,7 @@ __all__ = [
     "DrawConfig",
     "Drawer",
     "Drawing",
+    "Executed",
     "Film",
     "FilmConfig",
     "IKPlan",
@@ -51,6 +53,7 @@ __all__ = [
     "calibration_accuracy",
     "draw_builtin",
     "draw_figure",
+    "execute_stroke",
     "ik_line",
     "order_strokes",
 ]

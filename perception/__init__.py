@@ -7,6 +7,7 @@ from perception.lines import Line, LineConfig, make_line
 from perception.markers import find_markers, order_corners
 from perception.pipeline import Perception, check_lines, extract_lines, perceive, perceive_pattern
 from perception.primitives import Arc, ArcConfig, primitive_segments, split_path
+from perception.reference import Reference
 
 __all__ = [
     "Arc",
@@ -16,6 +17,7 @@ __all__ = [
     "Line",
     "LineConfig",
     "Perception",
+    "Reference",
     "check_lines",
     "extract_lines",
     "find_markers",
