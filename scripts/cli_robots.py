@@ -42,6 +42,7 @@ def mismatch(sub) -> None:
                    help="with --scheduler: fail when no worker has joined after S seconds")  # fmt: skip
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--markdown", action="store_true", help="also print the tables of docs/robot-learning.md")
     p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
 
 

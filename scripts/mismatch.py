@@ -86,6 +86,8 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     assets.write_json(path, doc)
     print_table(robots)
     print_summary(doc["summary"], doc["paired"])
+    if args.markdown:
+        print_markdown(robots, doc["summary"], doc["paired"])
     plot_drawings(robots, work / "mismatch_drawings.png")
     plot_summary(robots, work / "mismatch_chamfer.png")
     print(f"wrote {out / 'mismatch.json'}, {out / 'mismatch_drawings.png'} and {out / 'mismatch_chamfer.png'}")
@@ -115,6 +117,33 @@ def print_summary(summary: dict, paired: dict) -> None:
     print(f"\n{'paired difference (* : CI excludes 0)':>40} " + " ".join(f"{m:>24}" for m in metrics))
     for name, row in paired.items():
         print(f"{name:>40} " + " ".join(f"{cell(row[m], True):>25}" for m in metrics))
+
+
+def print_markdown(robots: list[dict], summary: dict, paired: dict) -> None:
+    """The tables of docs/robot-learning.md: per drawer (mean [95% CI] of chamfer, p95, max; strokes, wipes and
+    robot-minutes, mean over the variants), per comparison (bold where the CI excludes 0), per variant."""
+    metrics = ("chamfer_mm", "p95_mm", "max_mm")
+
+    def ci(v: dict, signed: bool = False) -> str:
+        lo, hi = v["ci95"]
+        f = "{:+.3f}" if signed else "{:.3f}"
+        text = f"{f.format(v['mean'])} [{f.format(lo)}, {f.format(hi)}]"
+        return f"**{text}**" if signed and np.isfinite(lo) and (lo > 0 or hi < 0) else text
+
+    print("\n| drawer | chamfer mm | p95 mm | max mm | strokes | wipes | robot-minutes |")
+    print("|---|---|---|---|---|---|---|")
+    for c, row in summary.items():
+        cost = [np.mean([r["results"][c]["cost"][k] for r in robots]) for k in ("strokes", "wipes", "robot_minutes")]
+        print(f"| {c} | " + " | ".join(ci(row[m]) for m in metrics)
+              + f" | {cost[0]:,.0f} | {cost[1]:.0f} | {cost[2]:.1f} |")  # fmt: skip
+    print("\n| A - B | chamfer mm | p95 mm | max mm |\n|---|---|---|---|")
+    for name, row in paired.items():
+        print(f"| {name} | " + " | ".join(ci(row[m], signed=True) for m in metrics) + " |")
+    print("\n| robot (nominal-FK shift) | " + " | ".join(CONTROLLERS) + " |\n|---|" + "---|" * len(CONTROLLERS))
+    for r in robots:
+        cells = [f"{r['results'][c]['chamfer_mm']:.2f} / {r['results'][c]['p95_mm']:.2f} / "
+                 f"{r['results'][c]['max_mm']:.2f}" for c in CONTROLLERS]  # fmt: skip
+        print(f"| {r['seed']} ({r['fk_shift_mm']:.1f} mm) | " + " | ".join(cells) + " |")
 
 
 def print_table(robots: list[dict]) -> None:
