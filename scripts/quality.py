@@ -20,6 +20,7 @@ Prints the table and the aims (p95 <= 0.35 mm, max <= 0.7 mm on every figure); w
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -123,6 +124,47 @@ def print_table(rows: list[dict]) -> None:
         print(f"{case:10}{f'{sheet[0]:g}x{sheet[1]:g}':>9}{''.join(cells)}   {strokes}")
 
 
+GROUPS = (("demo letters A X Y Z", ("A", "X", "Y", "Z")), ("T H K N E triangle square plus",
+          ("T", "H", "K", "N", "E", "triangle", "square", "plus")), ("curves O S", ("O", "S")),
+          ("random figures", "random"), ("5-10 mm dashes", "dashes"), ("words, 28 mm high", tuple(WORDS)))  # fmt: skip
+NAMES = {"cpg": "CPG v1 (default)", "ik": "IK baseline", "cpg-map": "CPG map alone",
+         "cpg-end": "CPG, aim at the end point"}  # fmt: skip
+
+
+def print_markdown(rows: list[dict], s: dict) -> None:
+    """docs/quality.md's tables: per group of figures and sheet, chamfer / p95 mean (worst) / max mean (worst) /
+    start error mean (mm) for each drawer; then every drawer over all figures."""
+    order = ("cpg", "ik", "cpg-map", "cpg-end")
+    print("\n| figures | sheet | n | " + " | ".join(NAMES[d] for d in order) + " |")
+    print("|---|---|---|" + "---|" * len(order))
+    for sheet in SHEETS:
+        for label, names in GROUPS:
+            def member(r, names=names):
+                return r["case"].startswith(names) if isinstance(names, str) else r["case"] in names
+            mine = [r for r in rows if tuple(r["sheet_mm"]) == tuple(sheet) and member(r)]
+            if not mine or (label.startswith("words") and sheet != WIDE_SHEET_MM):
+                continue
+            cells = []
+            for d in order:
+                g = [r for r in mine if r["drawer"] == d]
+                p95, mx = [r["p95_mm"] for r in g], [r["max_mm"] for r in g]
+                cells.append(f"{np.mean([r['chamfer_mm'] for r in g]):.2f} / {np.mean(p95):.2f} ({max(p95):.2f}) / "
+                             f"{np.mean(mx):.2f} ({max(mx):.2f}) / "
+                             f"{np.nanmean([r['start_error_mm']['mean'] for r in g]):.2f}")  # fmt: skip
+            n = len(mine) // len(order)
+            print(f"| {label} | {sheet[0]:g} x {sheet[1]:g} | {n} | " + " | ".join(cells) + " |")
+    print("\n| drawer | figures with p95 <= 0.35 and max <= 0.7 mm | chamfer mean | p95 mean / worst | max mean / "
+          "worst | start error mean | strokes | 5-10 mm lines: angle error mean / p95 / max |")
+    print("|---|---|---|---|---|---|---|---|")
+    for d in order:
+        v, k = s[d], s[d].get("short_lines", {})
+        print(f"| {NAMES[d]} | {v['within_aims']} / {v['figures']} | {v['chamfer_mean_mm']:.3f} mm | "
+              f"{v['p95_mean_mm']:.3f} / {v['p95_worst_mm']:.3f} mm | {v['max_mean_mm']:.3f} / "
+              f"{v['max_worst_mm']:.3f} mm | {v['start_error_mean_mm']:.3f} mm | {v['strokes']} | "
+              f"{k.get('angle_error_mean_deg', np.nan):.2f} / {k.get('p95_deg', np.nan):.2f} / "
+              f"{k.get('max_deg', np.nan):.2f} deg |")  # fmt: skip
+
+
 def summary(rows: list[dict]) -> dict:
     out = {}
     for d in DRAWERS:
@@ -151,7 +193,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("runs/quality"))
     parser.add_argument("--quick", action="store_true", help="A and Z, no curves, one word")
+    parser.add_argument("--report", type=Path, default=None, metavar="JSON",
+                        help="only print docs/quality.md's tables from a quality.json")  # fmt: skip
     args = parser.parse_args()
+    if args.report is not None:
+        doc = json.loads(args.report.read_text())
+        print_markdown(doc["rows"], doc["summary"])
+        return
     t0 = time.perf_counter()
     todo = [(c, d) for c in cases(args.random, args.seed, args.quick) for d in DRAWERS]
     rows = [measure(c, d) for c, d in tqdm(todo, desc="drawings", unit="drawing")]
