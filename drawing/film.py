@@ -35,6 +35,7 @@ class FilmConfig:
     folder: str | None = None  # stream drawing.mp4 and drawing.gif into this folder: no frame kept in memory
 
 
+FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
 GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
 
 
@@ -121,9 +122,13 @@ class Film:
         self._add(self._compose([self.renderer.render_pose(q_roll, c, lift) for c in self.config.cameras]))
 
     def transfer(self, q_from, q_to) -> None:
-        """The lifted pen moving from q_from to q_to (joint-space interpolation)."""
+        """The lifted pen moving from q_from to q_to (joint-space interpolation), in frames as many as the move
+        is long: transfer_frames for a swing of FULL_SWING_RAD or more, one for the few-milliradian moves that
+        take up the gear play (a look at the board and the way back are two swings of every stroke)."""
         q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
-        for t in np.linspace(0, 1, self.config.transfer_frames):
+        share = float(np.max(np.abs(q_to - q_from))) / FULL_SWING_RAD
+        frames = int(np.clip(np.ceil(share * self.config.transfer_frames), 1, self.config.transfer_frames))
+        for t in np.linspace(0, 1, frames + 1)[1:]:
             self.pose((1 - t) * q_from + t * q_to, lifted=True)
 
     def stroke(self, states: np.ndarray, tip_mm: np.ndarray, inked: np.ndarray) -> None:
