@@ -35,8 +35,7 @@ class Executed:
     truth: dict | None
 
 
-def execute_stroke(robot: Robot, q_start, program: MotorProgram, meter: StrokeMeter | None, aimed_start_mm,
-                   advance: bool = True) -> Executed:  # fmt: skip
+def execute_stroke(robot: Robot, q_start, program: MotorProgram, meter: StrokeMeter | None, aimed_start_mm) -> Executed:
     """Draw one stroke from q_start and measure it with the robot's senses (`meter`: its camera's view of the
     board, looked at after the stroke with the arm out of view; the pen is left up)."""
     robot.pen_up()
@@ -48,7 +47,7 @@ def execute_stroke(robot: Robot, q_start, program: MotorProgram, meter: StrokeMe
     truth = _truth(robot)
     seen = None
     if meter is not None and not robot.dry_run:
-        seen = meter.measure(look(robot), aimed_start_mm, advance=advance)
+        seen = meter.measure(look(robot), aimed_start_mm)
     else:
         robot.pen_up()
     return Executed(log.commands, q_down, q_end, seen, truth)
