@@ -12,6 +12,7 @@ from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
 from envs.kinematics import ROLL_HIGH, ROLL_LOW
 from envs.scene import to_frame
 from perception import Arc, Line, Perception
+from perception.primitives import Dot
 from transfer.arc_map import ArcMap
 
 
@@ -31,13 +32,16 @@ def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarr
         robot.place_figure(picture)
     lines = [p for p in primitives if isinstance(p, Line)]
     arcs = [p for p in primitives if isinstance(p, Arc)]
+    dots = [p for p in primitives if isinstance(p, Dot)]
     empty = np.zeros(picture.shape[:2], bool)
-    return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs)
+    return picture, Perception(np.zeros((4, 2)), None, picture, empty, empty, lines, arcs, dots)
 
 
-def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, meter) -> dict:
+def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, meter, q_start=None) -> dict:
     """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action, drawn
-    and measured by the one executor (`drawing.executor`: the camera's `meter`, or None for a dry run). The
+    and measured by the one executor (`drawing.executor`: the camera's `meter`, or None for a dry run).
+    q_start: the joints to start from (a join: where the last stroke's encoders ended); the path then sets off
+    from there and bends back to the calibration's by the arc's end, so that offsets do not add up. The
     top-level measures are the camera's (its ink is unordered pixels: a circle fitted, the ends across the
     widest gap); a simulated robot's physics ink is kept apart under "truth". The stroke's record has its
     planning time in plan_s and its drawing and looking time in draw_s."""
@@ -47,7 +51,15 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, meter) 
         return cal.joints_for(to_frame(p_mm, sheet_mm, cal_sheet), extrapolate=True)
 
     start = np.asarray(arc.start_mm, float)
-    q_start = joints_for(start)
+    q_cal = joints_for(start)
+    if q_start is not None:
+        offset = np.asarray(q_start, float) - q_cal
+        calibrated = joints_for
+
+        def joints_for(p_mm):  # the offset at the start, fading along the arc to none at its end
+            return calibrated(p_mm) + np.outer(1.0 - _progress(arc, p_mm), offset).reshape(np.shape(p_mm))
+
+    q_start = q_cal if q_start is None else np.asarray(q_start, float)
     # the dynamics numbers where the map learned them (its own sheet's frame); the path on this sheet
     params = arc_map.params_at(to_frame(start, sheet_mm, arc_map.sheet_mm))
     arc_program = arc_map.program_for(arc.target())  # a long arc slower
@@ -67,6 +79,16 @@ def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, meter) 
         out["truth"] = {"trace_mm": trace.tolist(), "joint_limit_hit": bool(done.truth["joint_limit_hit"]),
                         "jerk_m2_s6": done.truth["jerk_m2_s6"], **_arc_measures(trace, arc, ordered=True)}  # fmt: skip
     return out
+
+
+def _progress(arc: Arc, p_mm) -> np.ndarray:
+    """How far along the arc (0 at its start, 1 at its end) points (..., 2) mm near it are, by their angle (a
+    point just outside it counts as the end it is nearer)."""
+    p = np.reshape(p_mm, (-1, 2)) - np.asarray(arc.centre_mm)
+    sign, sweep = np.sign(arc.sweep_deg) or 1.0, abs(arc.sweep_deg)
+    turned = (sign * (np.degrees(np.arctan2(p[:, 1], p[:, 0])) - arc.start_deg)) % 360.0
+    past = np.where(turned - sweep < 360.0 - turned, 1.0, 0.0)
+    return np.where(turned <= sweep, turned / max(sweep, 1e-9), past)
 
 
 def _arc_measures(ink: np.ndarray, arc: Arc, ordered: bool) -> dict:

@@ -12,23 +12,19 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from tqdm import tqdm
 
 from assets.errors import CpgdrawError
-from drawing.arcs import draw_arc, oriented
 from drawing.film import FilmConfig
-from drawing.planner import LinePlanner, draw_line, stroke_end_errors
+from drawing.planner import stroke_end_errors
 from drawing.robot import REST_RAD, Robot, SimulatorTruth
 from drawing.scoring import figure_metrics, ink_of, parts_not_drawn, reference_of
 from drawing.seeing import Picture, as_figure, camera_meter, see
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
-from drawing.starts import InkCorrectedCalibration
-from envs.kinematics import HOME_ROLL_RAD
-from envs.scene import DEFAULT_SHEET_MM, make_sheet, to_frame
-from perception import Arc, ArcConfig, Line, Perception, check_lines
+from drawing.tour import StrokePlan, draw_all, order_strokes
+from envs.scene import DEFAULT_SHEET_MM
+from perception import ArcConfig, Line, Perception, check_lines
 from perception.patterns import builtin_figure
-from perception.primitives import arc_as_chords
 from perception.reference import Reference
 from transfer.arc_map import ArcMap
 from transfer.coordination_map import CoordinationMap
@@ -40,15 +36,18 @@ __all__ = ["DrawConfig", "Drawer", "Drawing", "draw_builtin", "draw_figure", "fi
 CONTROLLERS = ("cpg", "ik")
 RESULT_FORMAT, RESULT_VERSION = "cpgdraw.drawing", 2  # result.json (docs/design.md, "File formats")
 CURVES = ("arcs", "lines", "none")
+SHORT_STROKES = ("joints", "cpg")
 REHEARSE = ("auto", "on", "off")
 REHEARSE_AIMS = ("joints", "displacement", "end")
 
 
 @dataclass(frozen=True)
 class DrawConfig:
-    # shorter lines are skipped: the start's own error (~0.15 mm) tilts a 3 mm line by 3 deg, and the camera
-    # sees little more than a dot (drawn lines of 5-10 mm: 0.7 deg mean angle error, scripts/quality.py)
+    # shorter lines (and arcs) are drawn as short_strokes says: "joints", a short joint move with the pen down
+    # along the calibration's joints (drawing.short); "cpg", one small CPG action like any line (the map
+    # extrapolated below its shortest lines). A dot is always the pen put down and lifted where it is
     min_stroke_mm: float = 3.0
+    short_strokes: str = "joints"
     min_piece_mm: float = 5.0  # a line is split into pieces no shorter than this
     max_stroke_mm: float = 45.0  # longer lines are drawn with a warning: one stroke bows by millimetres
     max_end_error_mm: float = 2.0  # a stroke whose end lands farther from the line's end is reported
@@ -60,6 +59,9 @@ class DrawConfig:
     # line pipeline's straight pieces and those under min_stroke_mm skipped (cpgdraw before arcs, the paper)
     curves: str = "arcs"
     chord_mm: float = 6.0
+    # an arc of a larger sweep is drawn as equal pieces of at most this, each one action (one action bends a
+    # large circle into a polygon); each piece sets off where the last one's ink ended (drawing.tour)
+    arc_piece_deg: float = 90.0
     progress: bool = False  # a progress bar per stroke (the command line's)
     # "auto": each line's action refined in the nominal simulator before it is drawn (transfer.rehearse)
     # when the map was learned in simulation, not when it was learned on the robot; "on", "off"
@@ -74,6 +76,11 @@ class DrawConfig:
     split_above_mm: float = 0.15
     # each stroke's ink and encoders correct the calibration for the next starts (drawing.starts)
     correct_starts: bool = True
+    # with correct_starts: a stroke that starts farther than this from all ink seen so far (and is no join) is
+    # preceded by a probe, a dot at its start seen by the camera, so that it starts where the ink says (0: none)
+    probe_mm: float = 8.0
+    # a stroke that starts where the last one was to end starts from that one's end encoders (drawing.tour)
+    join_strokes: bool = True
 
 
 @dataclass
@@ -99,6 +106,7 @@ class Drawing:
     notes: list[str] = field(default_factory=list)
     frames: list[np.ndarray] | None = field(default=None, repr=False)
     robot: object = field(default=None, repr=False)  # the robot that drew it (one made here is left open)
+    probes: list[dict] = field(default_factory=list)  # dots put down to see where the pen lands (their ink counts)
 
     def to_dict(self) -> dict:
         """The result.json document (docs/design.md, "File formats")."""
@@ -108,7 +116,9 @@ class Drawing:
             "sheet_mm": list(self.sheet_mm),
             "lines_detected": [ln.to_dict() for ln in self.lines],
             "arcs_detected": [a.to_dict() for a in self.perception.arcs],
+            "dots_detected": [d.to_dict() for d in self.perception.dots],
             "strokes": self.strokes,
+            "probes": self.probes,
             "reference": None if self.reference is None else self.reference.to_dict(),
             "metrics": self.metrics,
             "timing_s": self.timing_s,
@@ -141,33 +151,6 @@ def resolve_sheet(sheet_mm, fit: bool, learned_mm) -> tuple[tuple[float, float],
         )
     fitted = (w * scale, h * scale)
     return fitted, f"the {w:g} x {h:g} mm figure was scaled by {scale:.3f} to {fitted[0]:.1f} x {fitted[1]:.1f} mm"
-
-
-def order_strokes(lines: list, start_mm) -> list[tuple[int, np.ndarray, np.ndarray]]:
-    """Greedy tour over lines and arcs: the next is the one with an end nearest the pen; it is drawn from
-    that end. Returns (index, from, to) per primitive (an arc drawn from its end runs reversed)."""
-    todo = list(range(len(lines)))
-    pen, order = np.asarray(start_mm, float), []
-    while todo:
-        _, i, k = min(
-            (
-                (np.linalg.norm(np.subtract(end, pen)), i, k)
-                for i in todo
-                for k, end in enumerate((lines[i].start_mm, lines[i].end_mm))
-            ),
-            key=lambda t: t[0],
-        )
-        a, b = (lines[i].start_mm, lines[i].end_mm) if k == 0 else (lines[i].end_mm, lines[i].start_mm)
-        order.append((i, np.array(a), np.array(b)))
-        pen = np.array(b)
-        todo.remove(i)
-    return order
-
-
-def tour_start_mm(sheet_mm) -> np.ndarray:
-    """Where the tour of a figure starts: one fixed point of the sheet for every drawer and every robot,
-    where the authors' home posture puts the datasheet NAO's pen (only the stroke order depends on it)."""
-    return make_sheet(sheet_mm).pen_mm(np.array(HOME_ROLL_RAD))
 
 
 @dataclass(frozen=True)
@@ -212,6 +195,10 @@ def draw_figure(
     """
     if config.curves not in CURVES:
         raise CpgdrawError(f"curves must be one of {', '.join(CURVES)}, got {config.curves!r}")
+    if config.short_strokes not in SHORT_STROKES:
+        raise CpgdrawError(f"short_strokes must be one of {', '.join(SHORT_STROKES)}, got {config.short_strokes!r}")
+    if not 0 < config.arc_piece_deg <= 360:
+        raise CpgdrawError(f"arc_piece_deg must be in (0, 360], got {config.arc_piece_deg!r}")
     if drawer.controller not in CONTROLLERS:
         raise CpgdrawError(f"unknown controller {drawer.controller!r}; valid: {', '.join(CONTROLLERS)}")
     t_all = time.perf_counter()
@@ -220,7 +207,7 @@ def draw_figure(
     calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
     sheet_mm, reference, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), reference)
-    plan = _Plan(drawer, cmap, calibration, sheet_mm, config, watch)  # refuses a bad config before anything is made
+    plan = StrokePlan(drawer, cmap, calibration, sheet_mm, config, watch, _rehearsal(drawer.controller, cmap, config))
     own_robot = robot is None
     try:
         robot = robot or SimRobot(sheet_mm, film=record or None)
@@ -233,7 +220,7 @@ def draw_figure(
         perceive_s = time.perf_counter() - t0
         reference = reference or reference_of(figure, seen, sheet_mm)
         warnings += parts_not_drawn(reference, seen)
-        strokes, more, timing = _draw_all(robot, seen, plan, meter)
+        strokes, probes, more, timing = draw_all(robot, seen, plan, meter)
         robot.pen_up()
         robot.move_to(REST_RAD)
     except BaseException:
@@ -244,7 +231,7 @@ def draw_figure(
         plan.close()
     timing = {"perceive": perceive_s, **timing, "total": time.perf_counter() - t_all}
     messages = (warnings + more[0], more[1])
-    return _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, reference, record)
+    return _drawing(robot, seen, camera, (strokes, probes), messages, timing, cmap, drawer, reference, record)
 
 
 def draw_builtin(name: str, sheet_mm=DEFAULT_SHEET_MM, *, film: FilmConfig | None = None, **kwargs) -> Drawing:
@@ -252,98 +239,6 @@ def draw_builtin(name: str, sheet_mm=DEFAULT_SHEET_MM, *, film: FilmConfig | Non
     true strokes; kwargs go to draw_figure (robot, drawer, config)."""
     picture, true = builtin_figure(name, sheet_mm)
     return draw_figure(Picture(picture), sheet_mm, reference=true, record=film or False, **kwargs)
-
-
-class _Plan:
-    """One drawing's planning state: the planner of lines, the ink-corrected calibration, the arc map."""
-
-    def __init__(self, drawer: Drawer, cmap, calibration, sheet_mm, config: DrawConfig, watch=None):
-        self.drawer, self.sheet_mm, self.config = drawer, sheet_mm, config
-        self.watch = watch or (lambda event, info: None)
-        self.corrected = InkCorrectedCalibration(calibration) if config.correct_starts else None
-        self.calibration = self.corrected or calibration
-        self.as_arcs = drawer.controller == "cpg" and config.curves == "arcs"
-        self.lines = LinePlanner(
-            drawer.controller, cmap, self.calibration, sheet_mm, config, model=drawer.ik_model or make_sheet(sheet_mm),
-            ik_model=drawer.ik_model, rehearsal=_rehearsal(drawer.controller, cmap, config),
-        )  # fmt: skip
-        self._arc_map = drawer.arc_map
-
-    @property
-    def cal_sheet(self) -> tuple[float, float]:
-        """The sheet the calibration was learned on (the line planner's, one source)."""
-        return self.lines.cal_sheet
-
-    @property
-    def arc_map(self) -> ArcMap:
-        self._arc_map = self._arc_map or ArcMap.load_default()
-        return self._arc_map
-
-    def learn(self, stroke: dict) -> None:
-        _learn_starts(self.corrected, stroke, self.sheet_mm, self.cal_sheet)
-
-    def close(self) -> None:
-        if self.lines.rehearsal is not None:
-            self.lines.rehearsal.close()
-
-
-def _draw_all(robot, seen: Perception, plan: _Plan, meter) -> tuple[list[dict], tuple[list[str], list[str]], dict]:
-    """Every line and arc in a greedy tour: (stroke records, (warnings, notes), plan and draw seconds). A line's strokes
-    are keyed "line" (its index in lines_detected), an arc's "arc" (in arcs_detected; a chord of it also "chord")."""
-    config, strokes, warnings, notes = plan.config, [], [], []
-    chords = [] if plan.as_arcs else [(k, c) for k, arc in enumerate(seen.arcs)
-                                      for c in arc_as_chords(arc, config.chord_mm)]  # fmt: skip
-    keys = [{"line": i} for i in range(len(seen.lines))] + [{"arc": k, "chord": n} for n, (k, _) in enumerate(chords)]
-    to_draw = [*seen.lines, *(c for _, c in chords)]
-    if plan.as_arcs:
-        keys += [{"arc": k} for k in range(len(seen.arcs))]
-        to_draw += seen.arcs
-    tour = order_strokes(to_draw, tour_start_mm(plan.sheet_mm))
-    plan.watch("perceived", {"lines": [ln.to_dict() for ln in seen.lines], "arcs": [a.to_dict() for a in seen.arcs],
-                             "primitives": len(tour)})  # fmt: skip
-    for done, (i, a, b) in enumerate(tqdm(tour, desc="draw", unit="line", disable=not config.progress), start=1):
-
-        def drawn(stroke: dict, key=keys[i], done=done) -> int:
-            strokes.append({**key, **stroke})
-            plan.learn(stroke)
-            plan.watch("stroke", {"done": done, "of": len(tour), "stroke": strokes[-1]})
-            return len(strokes) - 1
-
-        warned, noted = _draw_one(robot, to_draw[i], keys[i], a, b, plan, meter, drawn)
-        warnings, notes = warnings + warned, notes + noted
-    timing = {"plan": sum(s["plan_s"] for s in strokes), "simulate": sum(s["draw_s"] for s in strokes)}
-    return strokes, (warnings, notes), timing
-
-
-def _draw_one(robot, primitive, key: dict, a, b, plan: _Plan, meter, drawn: Callable[[dict], int]):
-    """One line (in one or more pieces) or arc, drawn from a to b, each stroke handed to `drawn` (which gives
-    its index in result.json's strokes); (its warnings: what went wrong or was left out, from the plan and the
-    robot's own measures; its notes: how it was drawn)."""
-    config, warnings = plan.config, []
-    if isinstance(primitive, Arc):
-        drawn(draw_arc(robot, plan.arc_map, plan.calibration, plan.sheet_mm, plan.cal_sheet,
-                       oriented(primitive, a), meter))  # fmt: skip
-        return warnings, []
-    name, length = _name(key), float(np.linalg.norm(b - a))
-    if length < config.min_stroke_mm:
-        return [f"{name} ({length:.1f} mm) is shorter than the shortest drawable stroke "
-                f"({config.min_stroke_mm:g} mm): not drawn"], []  # fmt: skip
-    if length > config.max_stroke_mm:
-        warnings.append(f"{name} ({length:.1f} mm) is longer than the longest stroke drawn well "
-                        f"({config.max_stroke_mm:g} mm): drawn, but expect it to bow and miss its end")  # fmt: skip
-    pieces, why = plan.lines.plan(a, b)
-    notes = [f"{name} {why}"] if why else []
-    for piece in pieces:
-        stroke = draw_line(robot, piece, meter)
-        index = drawn(stroke)
-        off = _end_error_mm(stroke)
-        if off > config.max_end_error_mm:
-            warnings.append(f"{name} was drawn {off:.1f} mm off its end (see strokes[{index}])")
-    return warnings, notes
-
-
-def _name(key: dict) -> str:
-    return f"line {key['line']}" if "line" in key else f"arc {key['arc']}'s chord {key['chord']}"
 
 
 def _fitted(sheet_mm, fit: bool, learned_mm, reference):
@@ -360,14 +255,15 @@ def _fitted(sheet_mm, fit: bool, learned_mm, reference):
 def _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, reference, record) -> Drawing:
     """The finished Drawing with its metrics against the reference (the figure as given)."""
     warnings, notes = messages
+    strokes, probes = strokes
     film = robot.film if isinstance(robot, SimulatorTruth) else None
-    traces = [np.reshape(ink_of(s)[0], (-1, 2)) for s in strokes]
+    traces = [np.reshape(ink_of(s)[0], (-1, 2)) for s in strokes + probes]
     return Drawing(
         sheet_mm=tuple(robot.sheet_mm),
         lines=seen.lines,
         strokes=strokes,
         ink_mm=np.concatenate(traces) if traces else np.zeros((0, 2)),
-        metrics=figure_metrics(strokes, reference),
+        metrics=figure_metrics(strokes, reference, probes),
         warnings=warnings,
         timing_s=timing,
         controller=drawer.controller,
@@ -378,6 +274,7 @@ def _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, refer
         notes=notes,
         frames=list(film.frames) if (record and film and film.video is None and film.frames) else None,
         robot=robot,
+        probes=probes,
     )
 
 
@@ -392,19 +289,3 @@ def _rehearsal(controller: str, cmap: CoordinationMap, config: DrawConfig) -> Re
     if controller != "cpg" or config.rehearse == "off" or (config.rehearse == "auto" and learned_on_robot):
         return None
     return Rehearsal(cmap.sheet_mm)
-
-
-def _learn_starts(corrected: InkCorrectedCalibration | None, stroke: dict, sheet_mm, cal_sheet) -> None:
-    """Feed a drawn stroke's two (ink, encoders) pairs, at pen-down and at its end, to the start correction."""
-    if corrected is None:
-        return
-    for ink, joints in (("ink_start_mm", "start_encoder_rad"), ("ink_end_mm", "end_encoder_rad")):
-        if stroke.get(ink) is not None and stroke.get(joints) is not None:
-            corrected.add(to_frame(stroke[ink], sheet_mm, cal_sheet), stroke[joints])
-
-
-def _end_error_mm(stroke: dict) -> float:
-    """How far the drawn line's end, as the robot's camera saw it, is from the line's end (0: not seen clear of
-    older ink, where it may hide)."""
-    e = stroke.get("end_error_mm")
-    return 0.0 if e is None else float(e)

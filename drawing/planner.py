@@ -62,11 +62,12 @@ class LinePlanner:
         self.cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
         self.config, self.model, self.ik_model, self.rehearsal = config, model, ik_model, rehearsal
 
-    def plan(self, a, b) -> tuple[list[PlannedLine], str | None]:
-        """The strokes of line a -> b (sheet mm), and a warning when it is drawn in more than one."""
+    def plan(self, a, b, q_start=None) -> tuple[list[PlannedLine], str | None]:
+        """The strokes of line a -> b (sheet mm), and a warning when it is drawn in more than one; q_start: the
+        joints to start from (a join: where the last stroke's encoders ended), else the calibration's."""
         a, b = np.asarray(a, float), np.asarray(b, float)
-        whole = self.stroke(a, b)
-        pieces = self._halves(a, b, whole)
+        whole = self.stroke(a, b, q_start)
+        pieces = self._halves(a, b, whole, q_start)
         if pieces is None:
             return [whole], None
         if whole.rehearsal:
@@ -75,10 +76,13 @@ class LinePlanner:
             why = "a joint would have to move out and back, which one CPG action cannot do"
         return pieces, f"({np.linalg.norm(b - a):.1f} mm): {why}: drawn as {len(pieces)} strokes"
 
-    def stroke(self, a: np.ndarray, b: np.ndarray) -> PlannedLine:
-        """One stroke a -> b: start joints, then the map's action (rehearsed) or the IK waypoints."""
+    def stroke(self, a: np.ndarray, b: np.ndarray, q_start=None) -> PlannedLine:
+        """One stroke a -> b: start joints (q_start if given), then the map's action (rehearsed) or the IK
+        waypoints."""
         t0 = time.perf_counter()
-        if self.controller == "ik" and self.ik_model is not None:
+        if q_start is not None:
+            q_start = np.asarray(q_start, float)
+        elif self.controller == "ik" and self.ik_model is not None:
             q_start = np.clip(self.ik_model.joints_for(a), ROLL_LOW, ROLL_HIGH)
         else:
             q_start = self.calibration.joints_for(to_frame(a, self.sheet_mm, self.cal_sheet))
@@ -111,7 +115,7 @@ class LinePlanner:
         start = None if aim == "end" else to_frame(a, self.sheet_mm, model)
         return self.rehearsal.line(q_start, action, to_frame(b, self.sheet_mm, model), start_mm=start)
 
-    def _halves(self, a, b, whole: PlannedLine) -> list[PlannedLine] | None:
+    def _halves(self, a, b, whole: PlannedLine, q_start=None) -> list[PlannedLine] | None:
         """Strokes for a line one action cannot draw well, or None. With rehearsal: the model says so (its
         stroke stays over split_above_mm off), and of 2 to pieces_if_not_straight equal pieces the fewest
         whose worst draws it best in the model; without: the map's timing would leave the action space
@@ -124,12 +128,12 @@ class LinePlanner:
             map_a = to_frame(a, self.sheet_mm, self.cmap.sheet_mm)
             if self.cmap.straight_in_one(map_a, whole.angle_deg, whole.length_mm):
                 return None
-            return [self.stroke(p, q) for p, q in _cuts(a, b, 2)]
+            return [self.stroke(p, q, q_start if k == 0 else None) for k, (p, q) in enumerate(_cuts(a, b, 2))]
         best, best_error = None, whole.rehearsal["model_error_mm"]
         for n in range(2, most + 1):
             if best_error <= c.split_above_mm or whole.length_mm / n < c.min_piece_mm:
                 break
-            pieces = [self.stroke(p, q) for p, q in _cuts(a, b, n)]
+            pieces = [self.stroke(p, q, q_start if k == 0 else None) for k, (p, q) in enumerate(_cuts(a, b, n))]
             worst = max(p.rehearsal["model_error_mm"] for p in pieces)
             if worst < 0.8 * best_error:  # a piece more only for a clear gain: each start lands off by itself
                 best, best_error = pieces, worst

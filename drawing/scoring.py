@@ -24,7 +24,8 @@ def reference_of(figure, seen: Perception, sheet_mm) -> Reference:
 
 # how far from every stroke to be drawn, and over how much of it, a part of the figure is named as not drawn:
 # a thinned picture's corners and ends have spurs of about the line's half width
-_NOT_DRAWN = {"svg": {"tol_mm": 0.5, "min_mm": 0.5}, "figure": {"tol_mm": 0.5, "min_mm": 0.5},
+_NOT_DRAWN = {"svg": {"tol_mm": 0.5, "min_mm": 0.5}, "font": {"tol_mm": 0.5, "min_mm": 0.5},
+              "figure": {"tol_mm": 0.5, "min_mm": 0.5},
               "primitives": {"tol_mm": 0.5, "min_mm": 0.5}, "skeleton": {"tol_mm": 1.0, "min_mm": 1.5}}  # fmt: skip
 
 
@@ -50,13 +51,15 @@ def _or_nan(v) -> float:
     return float("nan") if v is None else float(v)
 
 
-def figure_metrics(strokes: list[dict], reference: Reference) -> dict:
+def figure_metrics(strokes: list[dict], reference: Reference, probes: list[dict] = ()) -> dict:
     """Every report's measure of a drawing against the figure as given (`perception.evaluate.ink_metrics`:
     coverage, precision, chamfer, p95 and max from the ink resampled every 0.25 mm along each stroke), the
     strokes' start and end errors (mean, max, and how many land more than LANDS_OFF_MM off). A part of the
-    figure that was not drawn counts against coverage and the worst places, as the figure is the reference."""
+    figure that was not drawn counts against coverage and the worst places, as the figure is the reference. The
+    probes' ink (dots put down to see where the pen lands) counts with the strokes'; their ends do not."""
     inks = [ink_of(s) for s in strokes]
-    out = reference.measure([t for t, _, _ in inks], [o for _, o, _ in inks])
+    laid = inks + [ink_of(p) for p in probes]
+    out = reference.measure([t for t, _, _ in laid], [o for _, o, _ in laid])
     ends = np.array([[_or_nan(r.get("start_error_mm")), _or_nan(r.get("end_error_mm"))] for _, _, r in inks],
                     float).reshape(-1, 2)  # fmt: skip
     for k, name in enumerate(("start", "end")):

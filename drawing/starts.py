@@ -53,6 +53,11 @@ class InkCorrectedCalibration:
     def pairs(self) -> int:
         return len(self._points)
 
+    @property
+    def points_mm(self) -> np.ndarray:
+        """Where the pairs' ink was (n, 2) mm, in the calibration's frame."""
+        return np.array(self._points).reshape(-1, 2)
+
     def add(self, p_mm, q_rad) -> None:
         p, q = np.asarray(p_mm, float).reshape(2), np.asarray(q_rad, float).reshape(2)
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):

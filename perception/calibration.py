@@ -127,6 +127,29 @@ def trainbr(net: MLP, X: np.ndarray, Y: np.ndarray, config: TrainConfig = TrainC
     return TrainResult(w, gamma, alpha, beta, epochs, E_D / n_data, history)
 
 
+# a fit whose scaled training error stays above this has collapsed: with few samples the evidence updates can
+# drive alpha up until every weight is zero (a constant map, gamma ~ 0); healthy fits reach ~3e-6 with 200
+# postures and ~1e-4 with 10
+COLLAPSED_MSE = 0.01
+RESTARTS = 8
+
+
+def _fitted(X: np.ndarray, Y: np.ndarray, config: TrainConfig) -> TrainResult:
+    """trainbr from config.seed, and from the next seeds while the fit has collapsed (the best kept);
+    CpgdrawError if every start collapses."""
+    from dataclasses import replace
+
+    best = None
+    for k in range(RESTARTS):
+        result = trainbr(MLP(2, config.hidden, 2), X, Y, replace(config, seed=config.seed + k))
+        if best is None or result.mse < best.mse:
+            best = result
+        if best.mse < COLLAPSED_MSE:
+            return best
+    raise CpgdrawError(f"the calibration fit collapsed from {RESTARTS} starts (scaled error {best.mse:.3g}, "
+                       f"{best.gamma:.1f} effective parameters of {len(best.weights)}): take more postures")
+
+
 def _minmax(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = a.min(axis=0), a.max(axis=0)
     return lo, np.where(hi > lo, hi - lo, 1.0)
@@ -156,7 +179,7 @@ class Calibration:
         xr, yr = _minmax(positions_mm), _minmax(joints_rad)
         X = 2 * (positions_mm - xr[0]) / xr[1] - 1
         Y = 2 * (joints_rad - yr[0]) / yr[1] - 1
-        result = trainbr(MLP(2, config.hidden, 2), X, Y, config)
+        result = _fitted(X, Y, config)
         info = {
             "gamma": result.gamma,
             "n_params": MLP(2, config.hidden, 2).n_params,

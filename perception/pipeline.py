@@ -12,7 +12,7 @@ from perception.binarize import ink_mask
 from perception.homography import Rectifier, rectifier
 from perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
 from perception.markers import find_markers
-from perception.primitives import Arc, ArcConfig, covered_by_arcs, split_path, tidy_lines
+from perception.primitives import Arc, ArcConfig, Dot, covered_by_arcs, split_path, tidy_lines
 from perception.refine import refine_lines
 from perception.skeleton import segments, skeletonize
 
@@ -28,10 +28,11 @@ class Perception:
     skeleton: np.ndarray
     lines: list[Line] = field(default_factory=list)
     arcs: list[Arc] = field(default_factory=list)
+    dots: list[Dot] = field(default_factory=list)
 
     @property
     def primitives(self) -> list:
-        return [*self.lines, *self.arcs]
+        return [*self.lines, *self.arcs, *self.dots]
 
 
 MAX_SHEET_MM = 400.0  # at 8 px/mm a 3200 px rectified sheet; larger ones cost minutes and gigabytes
@@ -128,10 +129,13 @@ EDGE_MM = 1.0  # a perceived end this close to the edge: the ink runs on past th
 
 
 def check_lines(p: Perception, sheet_mm) -> None:
-    """No lines or arcs, or one that runs to the sheet's edge (it leaves the sheet) -> CpgdrawError."""
-    if not p.lines and not p.arcs:
+    """No lines, arcs or dots, or one that runs to the sheet's edge (it leaves the sheet) -> CpgdrawError."""
+    if not p.lines and not p.arcs and not p.dots:
         raise CpgdrawError("no lines or arcs found on the sheet (is the figure dark on light paper?)")
     w, h = sheet_mm
+    for i, dot in enumerate(p.dots):
+        if np.any(np.asarray(dot.at_mm) < EDGE_MM) or np.any(np.asarray(dot.at_mm) > np.array([w, h]) - EDGE_MM):
+            raise CpgdrawError(f"dot {i} at {np.round(dot.at_mm, 1).tolist()} mm lies off the {w:g} x {h:g} mm sheet")
     for i, line in enumerate(p.lines):
         for x, y in (line.start_mm, line.end_mm):
             if x < EDGE_MM or y < EDGE_MM or x > w - EDGE_MM or y > h - EDGE_MM:

@@ -80,18 +80,43 @@ class Arc:
         }
 
 
-Primitive = Line | Arc
+@dataclass(frozen=True)
+class Dot:
+    """A dot on the sheet (mm): a subpath shorter than DOT_MM, or a round-capped point (a smiley's eye), drawn
+    by putting the pen down and lifting it where it is."""
+
+    at_mm: tuple[float, float]
+
+    @property
+    def start_mm(self) -> np.ndarray:
+        return np.asarray(self.at_mm, float)
+
+    @property
+    def end_mm(self) -> np.ndarray:
+        return np.asarray(self.at_mm, float)
+
+    @property
+    def length_mm(self) -> float:
+        return 0.0
+
+    def to_dict(self) -> dict:
+        return {"kind": "dot", "at_mm": list(self.at_mm)}
+
+
+DOT_MM = 0.5  # a path shorter than this is a dot
+
+Primitive = Line | Arc | Dot
 
 
 def primitive_points(p: Primitive, n: int = 200) -> np.ndarray:
-    """Dense points (n, 2) mm along a line or an arc."""
+    """Dense points (n, 2) mm along a line or an arc (a dot: its point n times)."""
     if isinstance(p, Arc):
         return p.points(n)
     return np.linspace(p.start_mm, p.end_mm, n)
 
 
 def primitive_dict(p: Primitive) -> dict:
-    return p.to_dict() if isinstance(p, Arc) else {"kind": "line", **p.to_dict()}
+    return p.to_dict() if isinstance(p, (Arc, Dot)) else {"kind": "line", **p.to_dict()}
 
 
 @dataclass(frozen=True)
@@ -102,6 +127,17 @@ class ArcConfig:
     min_sweep_deg: float = 30.0
     min_bow_mm: float = 0.8  # an arc bowing less from its chord is a line (a camera bends straight lines ~0.6 mm)
     min_piece_mm: float = 1.5
+    # exact: the path is a file's own geometry (an SVG, a font), not a thinned picture's: every piece is kept
+    # (a short one is a short stroke, never dropped), a line runs between the path's own points, and no line is
+    # taken for a thinning bridge along an arc
+    exact: bool = False
+
+
+# a file's geometry (SVG paths, font strokes) cut into pieces within 0.1 mm of it (an arc within 0.08 mm of its
+# points 0.2 mm apart: between them a polyline's corners lie up to 0.02 mm farther); arcs of 1-25 mm radius, any
+# sweep (one under the arc map's 3 mm is drawn as a joint path: drawing.short), other curves cut into chords
+EXACT = ArcConfig(line_tol_mm=0.1, arc_tol_mm=0.08, radius_mm=(1.0, 25.0), min_sweep_deg=0.0, min_bow_mm=0.0,
+                  min_piece_mm=0.0, exact=True)  # fmt: skip
 
 
 FULL_CIRCLE_SLACK_DEG = 45.0  # an arc this close to 360 deg is a circle (thinning eats its junction)
@@ -139,8 +175,9 @@ def turn_concentration(pts: np.ndarray) -> float:
 
 def _as_arc(pts: np.ndarray, closed: bool, cfg: ArcConfig) -> Arc | None:
     centre, r = fit_circle(pts)
-    if not (cfg.radius_mm[0] <= r <= cfg.radius_mm[1]):
+    if not (cfg.radius_mm[0] * (1 - 1e-9) <= r <= cfg.radius_mm[1] * (1 + 1e-9)):  # a 25 mm circle is one
         return None
+    r = float(np.clip(r, *cfg.radius_mm))
     if np.max(np.abs(np.linalg.norm(pts - centre, axis=1) - r)) > cfg.arc_tol_mm:
         return None
     ang = np.unwrap(np.arctan2(pts[:, 1] - centre[1], pts[:, 0] - centre[0]))
@@ -166,9 +203,21 @@ def _fits(pts: np.ndarray, cfg: ArcConfig) -> Primitive | None:
     if len(pts) < 2:
         return None
     if len(pts) < 4 or _line_dev(pts) <= cfg.line_tol_mm:
+        if cfg.exact:
+            return _chord(pts, cfg)
         a, b = fit_piece(pts)
         return make_line(a, b)
     return _as_arc(pts, False, replace(cfg, min_sweep_deg=0.0))
+
+
+def _chord(pts: np.ndarray, cfg: ArcConfig) -> Line | None:
+    """The straight line between a piece's own ends, if every point of it lies within line_tol_mm of that
+    segment (not only of its line: a corner just past the end would be cut off)."""
+    a, b = pts[0], pts[-1]
+    d = b - a
+    t = np.clip((pts - a) @ d / max(float(d @ d), 1e-24), 0.0, 1.0)
+    off = np.linalg.norm(pts - (a + t[:, None] * d), axis=1)
+    return make_line(a, b) if off.max() <= cfg.line_tol_mm else None
 
 
 def _corner_lines(pts: np.ndarray, cfg: ArcConfig) -> list[Line]:
@@ -194,6 +243,10 @@ def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
         if hi == n - 1 and _fits(pts[i:], cfg) is not None:
             lo = hi
         piece = _fits(pts[i : lo + 1], cfg)
+        if cfg.exact:
+            out.append(piece)
+            i = lo
+            continue
         if isinstance(piece, Arc) and (abs(piece.sweep_deg) < cfg.min_sweep_deg or piece.bow_mm < cfg.min_bow_mm):
             piece = make_line(*fit_piece(pts[i : lo + 1]))
         corner = isinstance(piece, Arc) and abs(piece.sweep_deg) < 120.0
@@ -233,8 +286,11 @@ def _join_arcs(prims: list[Primitive], cfg: ArcConfig, pts_of) -> list[Primitive
 
 
 def split_path(points_mm: np.ndarray, closed: bool = False, cfg: ArcConfig = ArcConfig()) -> list[Primitive]:
-    """Lines and arcs of one path (k, 2) mm, in path order; closed: the path is a loop."""
-    pts = np.asarray(points_mm, dtype=float)
+    """Lines and arcs of one path (k, 2) mm, in path order (a path shorter than DOT_MM: a Dot); closed: the path
+    is a loop."""
+    pts = np.asarray(points_mm, dtype=float).reshape(-1, 2)
+    if len(pts) == 1 or _path_len(pts) < DOT_MM:
+        return [Dot(tuple(float(v) for v in pts.mean(axis=0)))]
     if closed and len(pts) >= 8:
         whole = _as_arc(np.vstack([pts, pts[:1]]), True, cfg)
         if whole is not None:
@@ -242,8 +298,9 @@ def split_path(points_mm: np.ndarray, closed: bool = False, cfg: ArcConfig = Arc
         # open the loop at its point farthest from its centroid: a corner where it has one (a D's)
         k = int(np.argmax(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
         pts = np.vstack([pts[k:], pts[: k + 1]])
-    prims = _split(pts, cfg)
-    prims = _join_arcs(prims, cfg, lambda a: a.points(40) if isinstance(a, Arc) else primitive_points(a, 20))
+    if cfg.exact:  # the greedy pieces are already the longest that fit; a join would test the arcs, not the path
+        return _split(pts, cfg)
+    prims = _join_arcs(_split(pts, cfg), cfg, lambda a: a.points(40) if isinstance(a, Arc) else primitive_points(a, 20))
     arcs = [p for p in prims if isinstance(p, Arc)]
     return [p for p in prims if isinstance(p, Arc) or not covered_by_arcs(p, arcs, 2 * cfg.arc_tol_mm)]
 
@@ -264,6 +321,8 @@ def primitive_segments(prims, step_mm: float = 0.5) -> np.ndarray:
         if isinstance(p, Arc):
             pts = p.points(max(8, int(np.ceil(p.length_mm / step_mm)) + 1))
             out.append(np.stack([pts[:-1], pts[1:]], axis=1))
+        elif isinstance(p, Dot):
+            out.append(np.array([[p.at_mm, p.at_mm]], float))
         else:
             out.append(np.array([[p.start_mm, p.end_mm]]))
     return np.concatenate(out) if out else np.zeros((0, 2, 2))

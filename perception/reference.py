@@ -6,6 +6,7 @@ a true line or arc of a built-in figure, one connected stroke of a picture's ske
 segment). Its kinds:
 
   "svg"        an SVG file's own shapes, sampled from the file by svgelements (not the lines and arcs parsed)
+  "font"       a text's glyph strokes as its Hershey font gives them (`perception.hershey`)
   "figure"     a built-in figure's true lines and arcs
   "skeleton"   a picture's or photo's dark strokes, thinned (not the lines perception fitted to them)
   "primitives" lines and arcs handed over directly: they are the figure
@@ -26,7 +27,7 @@ from perception.evaluate import _segment_distances, ink_metrics, sample_lines
 from perception.skeleton import skeletonize
 
 STEP_MM = 0.25
-KINDS = ("svg", "figure", "skeleton", "primitives")
+KINDS = ("svg", "font", "figure", "skeleton", "primitives")
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,11 @@
 """SVG input: the paths of a drawing (lines, arcs, Bezier curves) straight into lines and arcs, no camera.
 
 The SVG's viewBox covers the sheet as a PNG does: its top-left corner is the sheet's far-left corner
-(x right, y down in the SVG; x right, y away from the robot on the sheet). Every path is sampled every
-`SAMPLE_MM` and split by `perception.primitives.split_path`: a circular arc comes out as one arc, a
-curve that is not circular (a Bezier) as arcs and lines each within `ArcConfig.arc_tol_mm` (0.35 mm)
-of it. Parsing (paths, shapes, transforms, viewBox) is svgelements'.
+(x right, y down in the SVG; x right, y away from the robot on the sheet). Every visible shape (stroked or
+filled: an icon set's invisible frame is not part of the figure) is sampled every `SAMPLE_MM` and split by
+`perception.primitives.split_path` with `EXACT`: a circular arc comes out as one arc, a curve that is not
+circular (a Bezier) as arcs and lines each within 0.1 mm of it, a subpath shorter than 0.5 mm as a dot;
+nothing is dropped. Parsing (paths, shapes, transforms, viewBox) is svgelements'.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from assets.errors import CpgdrawError
-from perception.primitives import ArcConfig, Primitive, split_path
+from perception.primitives import EXACT, ArcConfig, Primitive, split_path
 
 SAMPLE_MM = 0.2
 
@@ -40,6 +41,13 @@ def _subpaths(shape) -> list[tuple[list, bool]]:
     return out
 
 
+def _visible(shape) -> bool:
+    """The shape leaves a mark: it is stroked, or filled (its outline is drawn). An icon set's invisible frame
+    (stroke and fill "none", Tabler's 24 x 24 square) and hidden shapes are not part of the figure."""
+    painted = any(c is not None and c.value is not None and c.alpha > 0 for c in (shape.stroke, shape.fill))
+    return painted and shape.values.get("visibility", "visible") != "hidden" and shape.values.get("display") != "none"
+
+
 def _has_size(path: Path) -> bool:
     """The root element names its extent: a viewBox, or both width and height (svgelements would assume one)."""
     import xml.etree.ElementTree as ET
@@ -55,8 +63,9 @@ ASPECT_TOLERANCE = 0.02  # as perception.images.check_aspect
 MAX_PATH_SHEETS = 20.0  # a path longer than this many sheet perimeters lies far outside the viewBox
 
 
-def read_svg(path: str | Path, sheet_mm, config: ArcConfig = ArcConfig()) -> list[Primitive]:
-    """Lines and arcs (sheet mm) of every path and shape of an SVG file; CpgdrawError if it has none, if its
+def read_svg(path: str | Path, sheet_mm, config: ArcConfig = EXACT) -> list[Primitive]:
+    """Lines, arcs and dots (sheet mm) of every visible path and shape of an SVG file, within 0.1 mm of its
+    geometry (`perception.primitives.EXACT`); CpgdrawError if it has none, if its
     viewport has another aspect than the sheet (it is never stretched, as a PNG is not), or if a path lies
     far outside it (its length is checked before it is sampled)."""
     svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm)
@@ -104,8 +113,7 @@ def _parsed(path: Path, sheet_mm):
 def _primitives(svg, scale: np.ndarray, h_mm: float, max_mm: float, config: ArcConfig, path) -> list[Primitive]:
     prims: list[Primitive] = []
     for mm, closed in _sampled(svg, scale, h_mm, max_mm, path):
-        if len(mm) >= 2:  # a dot is no line nor arc (the drawing names it as not drawn)
-            prims += split_path(mm, closed, config)
+        prims += split_path(mm, closed, config)  # a dot is a Dot
     return prims
 
 
@@ -116,7 +124,7 @@ def _sampled(svg, scale: np.ndarray, h_mm: float, max_mm: float, path) -> list[t
 
     out = []
     for shape in svg.elements():
-        if not isinstance(shape, se.Shape):
+        if not isinstance(shape, se.Shape) or not _visible(shape):
             continue
         for segments, closed in _subpaths(shape):
             pts = []
@@ -132,8 +140,8 @@ def _sampled(svg, scale: np.ndarray, h_mm: float, max_mm: float, path) -> list[t
             if not pts:
                 continue
             mm = np.vstack(pts) * scale + [0.0, h_mm]
-            if closed and len(mm) > 1 and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
-                mm = mm[:-1]
+            if len(mm) > 2 and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
+                mm, closed = mm[:-1], True  # a path that ends where it began is a loop, with or without a "z"
             if np.ptp(mm, axis=0).max() < 1e-9:
                 mm = mm[:1]  # a dot
             out.append((mm, closed))

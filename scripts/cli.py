@@ -234,19 +234,26 @@ def _planning(p) -> None:
 
 def _write(sub) -> None:
     from drawing.shipped import WIDE_SHEET_MM
+    from perception.hershey import font_names
 
     p = sub.add_parser(
         "write",
-        help="write a word across the wide sheet (A C D E F H I J K L M N O P R S T U V W X Y Z 0 1 4 7 8)",
-        epilog="The text is as large as the sheet allows; a text that does not fit at 10 mm is refused.",
+        help="write a text across the wide sheet, in a Hershey font or the built-in one",
+        epilog="The text is as large as the sheet allows; a text that does not fit at the smallest height (10 mm "
+        "built-in, 8 mm Hershey) is refused. The built-in font has A C D E F H I J K L M N O P R S T U V W X Y Z "
+        "0 1 4 7 8; a Hershey font has upper and lower case, digits and punctuation.",
     )
-    p.add_argument("text", help="the text (letters of the built-in font and spaces)")
+    p.add_argument("text", help="the text (with --font builtin: its letters and spaces)")
+    p.add_argument("--font", choices=["builtin", *font_names()], default="builtin", metavar="NAME",
+                   help="builtin (lines and arcs, perceived by the camera), or a Hershey font, its strokes "
+                        f"handed over: {', '.join(font_names())}")  # fmt: skip
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(WIDE_SHEET_MM), metavar=("W", "H"))
     p.add_argument(
         "--height-mm",
         type=positive_float,
         default=None,
-        help="glyph height (default: the largest the sheet allows: 28 mm on the 140 x 40 sheet, less for long text)",
+        help="glyph height, a Hershey font's whole body (default: the largest the sheet allows: 28 mm on the "
+        "140 x 40 sheet, less for long text)",
     )
     p.add_argument("--fit", action="store_true", help="with --height-mm: write a text too wide for it smaller")
     p.add_argument("--map", type=Path, default=None, help="map.json (default: the shipped map of --method)")

@@ -106,8 +106,11 @@ class _Api:
         return response
 
     async def info(self, request: Request) -> JSONResponse:
+        from perception.hershey import font_names
+
         return JSONResponse({"robot": self.robot, "sheets": list(SHEETS), "curves": list(CURVES),
-                             "controllers": list(CONTROLLERS), "max_upload_bytes": MAX_UPLOAD_BYTES})  # fmt: skip
+                             "controllers": list(CONTROLLERS), "fonts": list(font_names()),
+                             "max_upload_bytes": MAX_UPLOAD_BYTES})  # fmt: skip
 
     async def submit(self, request: Request) -> JSONResponse:
         if not request.headers.get("content-type", "").startswith("multipart/form-data"):
@@ -125,7 +128,7 @@ class _Api:
             if upload is None or isinstance(upload, str):
                 return error("the form has no file field 'image' (a PNG, a JPEG photo or an SVG)", 400)
             data = await upload.read(MAX_UPLOAD_BYTES + 1)
-            fields = {k: form.get(k) for k in ("sheet_mm", "curves", "controller", "kind")}
+            fields = {k: form.get(k) for k in ("sheet_mm", "curves", "controller", "kind", "font")}
         finally:
             await form.close()
         try:

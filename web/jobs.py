@@ -283,7 +283,8 @@ class Jobs:
             try:
                 doc = read_json(folder / "job.json")
                 request = DrawRequest(tuple(doc["request"]["sheet_mm"]), doc["request"]["curves"],
-                                      doc["request"]["controller"], doc["request"]["kind"])  # fmt: skip
+                                      doc["request"]["controller"], doc["request"]["kind"],
+                                      doc["request"].get("font", "futural"))  # fmt: skip
             except (ValueError, KeyError, TypeError, OSError):
                 continue  # not one of ours, or spoilt: left alone
             job = Job(folder.name, folder, request, float(doc.get("created", 0.0)), doc.get("status", "failed"),

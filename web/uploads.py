@@ -1,9 +1,10 @@
 """What the page (or any client) may send to draw, checked before it is queued: a one-line reason if not.
 
-An upload is one of three kinds, each drawn as `cpgdraw draw` draws its file:
+An upload is one of four kinds, each drawn as `cpgdraw draw` (or `write`) draws its file:
   picture   a PNG (or other raster) that covers the sheet, dark figure on light paper: the canvas's sketch
   photo     a camera photo (a JPEG) of a sheet with its 4 blue corner markers
   svg       an SVG whose paths become lines and arcs directly
+  text      a short UTF-8 text written in the Hershey font the field `font` names (`cpgdraw write --font`)
 The check perceives the upload as the drawing will (the flat picture, the photo's markers, the SVG's paths), in
 well under a second, so that a figure with no lines, of the wrong aspect or off the sheet is refused at once
 with the reason, instead of failing later in the queue.
@@ -26,10 +27,11 @@ __all__ = ["CONTROLLERS", "CURVES", "KINDS", "MAX_PICTURE_PIXELS", "MAX_UPLOAD_B
 MAX_UPLOAD_BYTES = 8 * 1024 * 1024  # a phone's JPEG photo; the canvas's PNG is ~20 kB
 MAX_PICTURE_PIXELS = 4096 * 4096  # perception rectifies the sheet at 8 px/mm: a 140 mm sheet needs 1120 px
 SHEETS = {"60,60": (60.0, 60.0), "140,40": (140.0, 40.0)}  # the shipped maps' sheets (drawing.shipped)
-KINDS = ("auto", "picture", "photo", "svg")  # auto: SVG by its text, JPEG as a photo, any other raster a picture
+KINDS = ("auto", "picture", "photo", "svg", "text")  # auto: SVG by its text, JPEG a photo, other rasters a picture
 CURVES = ("arcs", "lines", "none")  # drawing.figure.CURVES
 CONTROLLERS = ("cpg", "ik")  # drawing.figure.CONTROLLERS
-SUFFIX = {"picture": ".png", "photo": ".jpg", "svg": ".svg"}
+SUFFIX = {"picture": ".png", "photo": ".jpg", "svg": ".svg", "text": ".txt"}
+MAX_TEXT_CHARS = 60  # a line across the wide sheet at the smallest height
 
 
 class UploadError(CpgdrawError):
@@ -42,13 +44,14 @@ class UploadError(CpgdrawError):
 
 @dataclass(frozen=True)
 class DrawRequest:
-    """One drawing asked for: the sheet, the curve mode, the controller and the figure's kind (its file is
-    figure<SUFFIX[kind]> in the drawing's folder)."""
+    """One drawing asked for: the sheet, the curve mode, the controller, the figure's kind (its file is
+    figure<SUFFIX[kind]> in the drawing's folder) and, for a text, its Hershey font."""
 
     sheet_mm: tuple[float, float]
     curves: str = "arcs"
     controller: str = "cpg"
     kind: str = "picture"
+    font: str = "futural"
 
     @property
     def figure_file(self) -> str:
@@ -56,11 +59,14 @@ class DrawRequest:
 
     def to_dict(self) -> dict:
         return {"sheet_mm": list(self.sheet_mm), "curves": self.curves, "controller": self.controller,
-                "kind": self.kind}  # fmt: skip
+                "kind": self.kind, "font": self.font}  # fmt: skip
 
 
-def parse_request(sheet: str | None, curves: str | None, controller: str | None, kind: str | None) -> DrawRequest:
+def parse_request(sheet: str | None, curves: str | None, controller: str | None, kind: str | None,
+                  font: str | None = None) -> DrawRequest:  # fmt: skip
     """The form's fields (None: the default) -> DrawRequest with kind possibly still "auto"; UploadError (400)."""
+    from perception.hershey import font_names
+
     sheet = (sheet or "60,60").replace(" ", "").replace("x", ",")
     if sheet not in SHEETS:
         raise UploadError(f"sheet_mm must be one of {' or '.join(SHEETS)} (W,H in mm), got {sheet!r}", 400)
@@ -68,7 +74,9 @@ def parse_request(sheet: str | None, curves: str | None, controller: str | None,
                                ("kind", kind, KINDS)):  # fmt: skip
         if value is not None and value not in valid:
             raise UploadError(f"{name} must be one of {', '.join(valid)}, got {value!r}", 400)
-    return DrawRequest(SHEETS[sheet], curves or "arcs", controller or "cpg", kind or "auto")
+    if font is not None and font not in font_names():
+        raise UploadError(f"font must be a Hershey font ({', '.join(font_names())}), got {font!r}", 400)
+    return DrawRequest(SHEETS[sheet], curves or "arcs", controller or "cpg", kind or "auto", font or "futural")
 
 
 def check_upload(data: bytes, request: DrawRequest, folder: Path) -> tuple[DrawRequest, int]:
@@ -80,7 +88,7 @@ def check_upload(data: bytes, request: DrawRequest, folder: Path) -> tuple[DrawR
     if len(data) > MAX_UPLOAD_BYTES:
         raise UploadError(f"the upload is {len(data) / 1e6:.1f} MB: at most {MAX_UPLOAD_BYTES / 1e6:.1f} MB", 413)
     kind = _kind(data, request.kind)
-    resolved = DrawRequest(request.sheet_mm, request.curves, request.controller, kind)
+    resolved = DrawRequest(request.sheet_mm, request.curves, request.controller, kind, request.font)
     path = Path(folder) / resolved.figure_file
     path.write_bytes(data)
     try:
@@ -93,6 +101,14 @@ def check_upload(data: bytes, request: DrawRequest, folder: Path) -> tuple[DrawR
 
 def _kind(data: bytes, asked: str) -> str:
     """The upload's kind: as asked, or (auto) SVG by its text, a JPEG as a photo, another raster as a picture."""
+    if asked == "text":
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise UploadError("the text is not UTF-8", 400) from None
+        if len(text) > MAX_TEXT_CHARS or "\n" in text.strip():
+            raise UploadError(f"the text is one line of at most {MAX_TEXT_CHARS} characters", 413)
+        return "text"
     looks_svg = b"<svg" in data[:4096].lower()
     if asked == "svg" or (asked == "auto" and looks_svg):
         if not looks_svg:
@@ -121,6 +137,11 @@ def _perceived(path: Path, request: DrawRequest) -> int:
 
     if request.kind == "svg":
         return len(read_svg(path, request.sheet_mm))
+    if request.kind == "text":
+        from perception.hershey import hershey_primitives, hershey_strokes
+
+        text = path.read_text(encoding="utf-8").strip()
+        return len(hershey_primitives(hershey_strokes(text, request.font, request.sheet_mm, fit=True)))
     arcs = None if request.curves == "none" else ArcConfig()
     image = read_image(path)
     if request.kind == "picture":

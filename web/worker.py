@@ -126,6 +126,11 @@ def _figure(path: Path, request: DrawRequest):
 
     if request.kind == "svg":
         return Primitives(read_svg(path, request.sheet_mm), reference=svg_reference(path, request.sheet_mm)), None
+    if request.kind == "text":
+        from perception.hershey import hershey_primitives, hershey_reference, hershey_strokes
+
+        strokes = hershey_strokes(path.read_text(encoding="utf-8").strip(), request.font, request.sheet_mm, fit=True)
+        return Primitives(hershey_primitives(strokes), reference=hershey_reference(strokes)), None
     image = read_image(path)
     return (Picture(image), image) if request.kind == "picture" else (Photo(image), None)
 

@@ -16,7 +16,9 @@ def test_draw_curved_figures_arcs_against_polylines():
     lines = figure_drawing("C", config=DrawConfig(curves="lines"))
     for d in (arcs, lines):
         d.robot.close()
-    assert len(arcs.strokes) == 1 and arcs.strokes[0]["kind"] == "arc" and arcs.strokes[0]["commands"] == 1
+    # the C's 270 deg arc is drawn in 3 pieces of 90 deg (DrawConfig.arc_piece_deg), each one action
+    assert len(arcs.strokes) == 3 and {s["arc"] for s in arcs.strokes} == {0}
+    assert all(s["kind"] == "arc" and s["commands"] == 1 for s in arcs.strokes)
     assert len(lines.strokes) >= 5
     for d in (arcs, lines):
         m = d.metrics_vs_figure

@@ -128,10 +128,12 @@ def test_an_svg_is_scored_against_its_own_geometry_and_what_is_not_drawn_is_name
     d = drawing.draw_figure(figure, (60, 60))
     doc = d.to_dict()
     assert doc["reference"]["kind"] == "svg" and doc["reference"]["parts"] == 2
-    coverage, worst = _outside_measure([s["truth"]["trace_mm"] for s in d.strokes])
+    coverage, worst = _outside_measure([s["truth"]["trace_mm"] for s in d.strokes + d.probes])
     assert doc["metrics"]["coverage"] == pytest.approx(coverage, abs=0.02)
     assert doc["metrics"]["max_mm"] == pytest.approx(worst, abs=0.1)
-    assert any("a dot at [30.0, 30.0] mm, is not drawn" in w for w in d.warnings)  # the parser drops dots
+    (dot,) = [s for s in d.strokes if s.get("kind") == "dot"]  # the round-capped point is drawn where it is
+    assert np.linalg.norm(np.mean(dot["truth"]["trace_mm"], axis=0) - [30.0, 30.0]) < 0.5
+    assert not any("not drawn" in w for w in d.warnings)
     d.robot.close()
 
 

@@ -112,7 +112,7 @@ def test_a_figure_drawn_over_naoqi_matches_the_direct_simulation(served):
     nao.close()
 
 
-def test_an_arc_drawn_over_naoqi_is_one_command(served):
+def test_an_arc_drawn_over_naoqi_is_one_command_per_piece(served):
     from perception import Arc
     from perception.primitives import primitive_segments
 
@@ -122,8 +122,8 @@ def test_an_arc_drawn_over_naoqi_is_one_command(served):
     nao = NaoqiRobot(url)
     over_naoqi = draw_figure(Primitives(circle), (60, 60), nao, reference=primitive_segments(circle))
     nao.close()
-    (stroke,) = over_naoqi.strokes
-    assert stroke["kind"] == "arc" and stroke["commands"] == 1  # one angleInterpolation for the whole circle
+    assert len(over_naoqi.strokes) == 4  # the circle in 4 quarters, one angleInterpolation each
+    assert all(s["kind"] == "arc" and s["commands"] == 1 for s in over_naoqi.strokes)
     ink = np.array(client.service("CpgdrawSimulator").ink())
     d = np.abs(np.linalg.norm(ink - [30.0, 30.0], axis=1) - 10.0)
     assert np.median(d) < 0.5, np.median(d)

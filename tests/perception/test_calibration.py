@@ -59,3 +59,35 @@ def test_shipped_calibration_reaches_points_in_the_simulator():
         mujoco.mj_setState(sim.model, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         mujoco.mj_kinematics(sim.model, d)
         assert np.linalg.norm(sim.sheet.to_sheet(d.site("pen_tip").xpos[:2]) - target) < 1.5
+
+
+# ten postures a served NAO variant gave `cpgdraw calibrate --samples 10`: trainbr from seed 0 drives every
+# weight to zero on them (a constant map; every start the same), from the next seed it fits
+TEN_POSITIONS_MM = [[14.37, 52.98], [32.33, 7.12], [32.95, 0.37], [46.03, 20.52], [27.05, 14.71], [35.11, 35.78],
+                    [52.74, 60.97], [10.2, 39.18], [43.03, 41.9], [-1.6, 0.68]]  # fmt: skip
+TEN_JOINTS_RAD = [[0.382, -0.6581], [0.6519, -1.3514], [0.6888, -1.4312], [0.4679, -1.1566], [0.6366, -1.2579],
+                  [0.428, -0.9495], [0.0675, -0.4157], [0.5384, -0.902], [0.3283, -0.8391], [0.9143, -1.4128]]
+
+
+def test_a_collapsed_fit_is_started_again_and_never_kept():
+    import perception.calibration as calibration
+    from perception.calibration import Calibration
+
+    P, Q = np.array(TEN_POSITIONS_MM), np.array(TEN_JOINTS_RAD)
+    X = 2 * (P - P.min(0)) / np.ptp(P, 0) - 1
+    Y = 2 * (Q - Q.min(0)) / np.ptp(Q, 0) - 1
+    assert calibration.trainbr(calibration.MLP(2, 6, 2), X, Y).mse > 0.3  # seed 0 collapses
+    cal, result = Calibration.fit(P, Q)
+    assert result.mse < calibration.COLLAPSED_MSE and result.gamma > 5
+    np.testing.assert_allclose(cal.joints_for(P), Q, atol=2e-3)  # a map, not a constant
+
+
+def test_a_fit_that_collapses_from_every_start_is_refused(monkeypatch):
+    import perception.calibration as calibration
+
+    def collapsed(net, X, Y, config):
+        return calibration.TrainResult(np.zeros(net.n_params), 0.0, 1e9, 1.0, 3, 0.37)
+
+    monkeypatch.setattr(calibration, "trainbr", collapsed)
+    with pytest.raises(ValueError, match="collapsed from 8 starts.*take more postures"):
+        calibration.Calibration.fit(np.array(TEN_POSITIONS_MM), np.array(TEN_JOINTS_RAD))

@@ -99,7 +99,9 @@ def test_draw_fit_and_short_lines(tmp_path):
     r = cpgdraw("draw", str(tmp_path / "p.png"), "--width", "96", "--height", "72", "--out", str(tmp_path / "o"))
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "o" / "result.json").read_text())
-    assert len(res["strokes"]) == 1 and any("shorter than" in w for w in res["warnings"])
+    short = [s for s in res["strokes"] if s.get("kind") == "short"]  # the 3 mm line: a short joint move
+    assert len(res["strokes"]) == 2 and len(short) == 1 and short[0]["commands"] > 1
+    assert not any("not drawn" in w for w in res["warnings"])
     r = cpgdraw(
         "draw",
         str(tmp_path / "p.png"),

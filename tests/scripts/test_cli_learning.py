@@ -150,9 +150,9 @@ def test_learn_arcs_and_draw_an_svg_with_arcs(tmp_path):
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "o" / "result.json").read_text())
     kinds = sorted(s.get("kind", "line") for s in res["strokes"])
-    assert kinds == ["arc", "line"] and len(res["arcs_detected"]) == 1
+    assert kinds == ["arc", "arc", "line"] and len(res["arcs_detected"]) == 1  # the half circle in 2 pieces
     arc = next(s for s in res["strokes"] if s.get("kind") == "arc")
-    assert arc["commands"] == 1 and arc["chamfer_mm"] < 0.8 and abs(arc["radius_mm"] - 10) < 1
+    assert arc["commands"] == 1 and arc["chamfer_mm"] < 0.8 and abs(arc["truth"]["radius_mm"] - 10) < 1
     r = cli("draw", str(tmp_path / "none.svg"), "--out", str(tmp_path / "o2"))
     assert r.returncode != 0 and "does not exist" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     from helpers import in_process

@@ -29,6 +29,20 @@ def test_write_cli_tiny(tmp_path):
     assert r.returncode == 2 and "no glyph for '?'" in r.stderr and not (tmp_path / "bad").exists()
 
 
+def test_write_in_a_hershey_font_on_both_sheets(tmp_path):
+    r = cpgdraw("write", "Ni, 4", "--font", "scripts", "--no-video", "--quiet", "--out", str(tmp_path / "w"))
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "w" / "result.json").read_text())
+    assert res["reference"]["kind"] == "font" and res["figure"] == "Ni, 4"  # scored against the glyph strokes
+    assert res["metrics"]["coverage"] > 0.98 and res["metrics"]["max_mm"] < 1.5, res["metrics"]
+    assert any(s.get("kind") == "short" for s in res["strokes"]) and not any("not drawn" in w for w in res["warnings"])
+    r = cpgdraw("write", "ok", "--font", "futural", "--sheet-mm", "60", "60", "--no-video", "--quiet", "--out",
+                str(tmp_path / "square"))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    r = cli("write", "a", "--font", "comic", "--out", str(tmp_path / "bad"))
+    assert r.returncode == 2 and "invalid choice: 'comic'" in r.stderr and not (tmp_path / "bad").exists()
+
+
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_learn_and_acquire_on_the_wide_sheet_tiny(tmp_path):
     r = cpgdraw(

@@ -107,6 +107,22 @@ def test_bad_uploads_get_a_4xx_with_one_line_and_nothing_is_queued(served, data,
     assert client.get("/api/info").status_code == 200  # the server is still up
 
 
+def test_a_text_is_written_in_the_hershey_font_asked_for(served):
+    client, jobs, out = served
+    assert "scripts" in client.get("/api/info").json()["fonts"]
+    r = post(client, b"Hi", name="text.txt", kind="text", font="scripts", sheet_mm="140,40")
+    assert r.status_code == 202, r.text
+    doc = wait(client, r.json()["id"])
+    assert doc["status"] == "done", doc
+    result = client.get(f"/api/drawings/{doc['id']}/files/result.json").json()
+    assert result["reference"]["kind"] == "font" and result["metrics"]["coverage"] > 0.98
+    for data, fields, says in ((b"Hi", {"kind": "text", "font": "comic"}, "font must be a Hershey font"),
+                               ("x" * 61, {"kind": "text"}, "at most 60 characters"),
+                               (b"\xff\xfe", {"kind": "text"}, "not UTF-8")):  # fmt: skip
+        r = post(client, data.encode() if isinstance(data, str) else data, name="text.txt", **fields)
+        assert r.status_code in (400, 413) and says in r.json()["error"], r.text
+
+
 def test_requests_that_are_no_drawing_are_refused_in_one_line(served):
     client, _, _ = served
     assert client.post("/api/drawings", data={"sheet_mm": "60,60"}).status_code == 400  # no image field

@@ -83,6 +83,8 @@ function showError(message) {
 }
 
 async function figureBlob() {
+  const text = $("text").value.trim();
+  if (text) return [new Blob([text], { type: "text/plain" }), "text.txt", "text"];
   if (state.file) return [state.file, state.file.name];
   if (!state.strokes.length) throw new Error("sketch a figure first, or upload one");
   const blob = await new Promise((ok) => $("sketch").toBlob(ok, "image/png"));
@@ -98,6 +100,7 @@ async function draw() {
   form.append("sheet_mm", $("sheet").value);
   form.append("curves", $("curves").value);
   form.append("controller", $("controller").value);
+  if (figure[2] === "text") { form.append("kind", "text"); form.append("font", $("font").value); }
   state.t0 = performance.now();
   $("draw").disabled = true;
   $("status").textContent = "sending the figure…";
@@ -263,6 +266,9 @@ async function start() {
   try {
     const info = await (await fetch("/api/info")).json();
     $("robot").textContent = info.robot;
+    for (const name of info.fonts || []) {  // the Hershey fonts a text can be written in (cpgdraw write --font)
+      if (name !== "futural") $("font").append(new Option(name, name));
+    }
   } catch (e) { /* the page still works without it */ }
   loadGallery();
   document.body.dataset.ready = "1";
