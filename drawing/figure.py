@@ -74,6 +74,11 @@ class DrawConfig:
     # with rehearsal: a line the model draws farther off than this in one action is drawn in halves if
     # they draw it better
     split_above_mm: float = 0.15
+    # a piece that the rehearsed action still draws farther off than this in the model (a corner of the sheet
+    # where the map is poor) is drawn as a joint path along the calibration's joints (drawing.short), if no longer
+    # than max_joint_path_mm; a note says so
+    joint_path_above_mm: float = 0.3
+    max_joint_path_mm: float = 25.0
     # each stroke's ink and encoders correct the calibration for the next starts (drawing.starts)
     correct_starts: bool = True
     # with correct_starts: a stroke that starts farther than this from all ink seen so far (and is no join) is

@@ -180,7 +180,7 @@ def figure_of(name: str):
 
 # the drawers as the study defines them: each map or model on its own, without the drawing's later aids
 # (rehearsal in the nominal simulator, starts corrected from the ink: drawing.planner, drawing.starts)
-AS_DEFINED = DrawConfig(rehearse="off", correct_starts=False)
+AS_DEFINED = DrawConfig(rehearse="off", correct_starts=False, join_strokes=False)
 
 
 def drawer_options(controller: str, learned: Learned) -> dict:
@@ -192,7 +192,7 @@ def drawer_options(controller: str, learned: Learned) -> dict:
         "paper_recipe": (Drawer(cmap=default_map(), calibration=cal), AS_DEFINED),
         "fine_tuned": (Drawer(cmap=fine, calibration=cal), AS_DEFINED),
         "scratch": (Drawer(cmap=learned.scratch_map, calibration=cal),
-                    DrawConfig(curves="lines", rehearse="off", correct_starts=False)),
+                    DrawConfig(curves="lines", rehearse="off", correct_starts=False, join_strokes=False)),
         "ik_identified": (Drawer("ik", ik_model=learned.arm), AS_DEFINED),
         "cpg_identified_starts": (Drawer(cmap=fine, calibration=ArmCalibration(learned.arm, sheet)), AS_DEFINED),
         "draw_default": (Drawer(cmap=default_map(), calibration=cal), DrawConfig()),

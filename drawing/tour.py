@@ -62,15 +62,19 @@ class StrokePlan:
 
     def probes(self, primitive, a, b, joined: bool) -> list[np.ndarray]:
         """Where to put a probe dot before a stroke from a to b: each of its key points (its end, an arc's every
-        quarter turn, its start unless it continues the last stroke's ink) farther than `DrawConfig.probe_mm`
-        from all ink seen so far, the start last; the farther ones first (a new region of the sheet)."""
+        quarter turn, a long line's every 2 probe_mm, its start unless it continues the last stroke's ink) that
+        lies farther than `DrawConfig.probe_mm` from all ink seen so far (a new region of the sheet), the start
+        last."""
         if self.corrected is None or not self.config.probe_mm > 0 or isinstance(primitive, Dot):
             return []
-        keys = [np.asarray(b, float)]
+        a, b = np.asarray(a, float), np.asarray(b, float)
         if isinstance(primitive, Arc):
             arc = oriented(primitive, a)
             keys = list(arc.point_at(np.linspace(1.0, 0.0, max(2, int(np.ceil(abs(arc.sweep_deg) / 90.0))) + 1)[:-1]))
-        keys += [] if joined else [np.asarray(a, float)]
+        else:  # a long line's pieces end inside it: a key point every 2 probe_mm along it
+            n = max(1, int(np.floor(np.linalg.norm(b - a) / (2 * self.config.probe_mm))))
+            keys = [a + (b - a) * t for t in np.linspace(1.0, 0.0, n + 1)[:-1]]
+        keys += [] if joined else [a]
         out, seen = [], [*self.corrected.points_mm]
         for p in keys:
             near = to_frame(p, self.sheet_mm, self.cal_sheet)
@@ -144,9 +148,8 @@ def draw_all(robot, seen: Perception, plan: StrokePlan, meter):
 
         def drawn(stroke: dict, key=keys[i], done=done) -> int:
             plan.learn(stroke)
-            if "probe" in key:  # a probe is no stroke of the figure, nor one to continue
-                probes.append(stroke)
-                pen.ended({})
+            if "probe" in key:  # a probe is no stroke of the figure; the stroke it comes before may still
+                probes.append(stroke)  # continue the last one's ink, from that one's end encoders
                 return len(probes) - 1
             strokes.append({**key, **stroke})
             pen.ended(stroke)
@@ -221,6 +224,11 @@ def _draw_line(robot, key, a, b, plan: StrokePlan, meter, drawn, pen: _Pen):
     for k, piece in enumerate(pieces):
         if k > 0 and pen.joins(piece.start_mm) is not None:  # the next piece sets off where this one's ink ended
             piece = plan.lines.stroke(piece.start_mm, piece.end_mm, q_start=pen.joins(piece.start_mm))
+        missed = (piece.rehearsal or {}).get("model_error_mm", 0.0)
+        if missed > config.joint_path_above_mm and piece.length_mm <= config.max_joint_path_mm:
+            notes.append(f"{name}: a piece the model draws {missed:.2f} mm off in one action was drawn as a joint path")
+            drawn(draw_short(robot, _Directed(piece.start_mm, piece.end_mm), piece.q_start, plan.joints_for, meter))
+            continue
         stroke = draw_line(robot, piece, meter)
         index = drawn(stroke)
         off = _end_error_mm(stroke)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from assets import DEFAULT_SHEET_MM
@@ -68,9 +69,11 @@ def perceive(
         raise CpgdrawError(f"sheet_mm must be two sizes in (0, {MAX_SHEET_MM:g}] mm, got {sheet_mm}")
     px_per_mm = min(px_per_mm, MAX_RECTIFIED_PX / max(w, h))  # a large sheet is rectified more coarsely
     markers = find_markers(image, sheet_mm=(w, h))
+    source = source_px_per_mm(markers, (w, h))
+    arcs = None if arcs is None else for_resolution(arcs, source)
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
-    ink = ink_mask(sheet, px_per_mm)
+    ink = _bridged(ink_mask(sheet, px_per_mm), px_per_mm, source)
     whole = ink_mask(sheet, px_per_mm, faint=FAINT_INK)
     if ink.mean() > MAX_INK_SHARE:
         raise CpgdrawError(
@@ -101,6 +104,49 @@ def perceive(
     lines.sort(key=lambda ln: (-ln.length_mm, ln.start_mm))
     found_arcs.sort(key=lambda a: (-a.length_mm, a.centre_mm))
     return Perception(markers, rect, sheet, ink, skel, lines, found_arcs)
+
+
+# a thinned stroke of a coarse photo wanders by about this share of the photo's own pixel from the true curve
+# (a 320 x 240 photo with the sheet at 40-55% of the frame: 1.7-2.6 px per mm)
+COARSE_TOL_PX = 0.75  # 0.5 left 10 of 162 hard photos under 0.95 coverage, 0.75 and 1.0 one (a T)
+
+
+def source_px_per_mm(markers_px: np.ndarray, sheet_mm) -> float:
+    """The photo's own resolution on the sheet: its 4 markers' mean side length in pixels over the sheet's in mm
+    (markers in order around the sheet)."""
+    m = np.asarray(markers_px, float).reshape(4, 2)
+    sides = np.linalg.norm(m - np.roll(m, -1, axis=0), axis=1)
+    w, h = (float(v) for v in sheet_mm)
+    return float(np.mean(sides / np.array([w, h, w, h]))) if len(sides) == 4 else float("inf")
+
+
+COARSE_PX_PER_MM = 3.0  # a photo coarser than this on the sheet has its stroke's gaps bridged
+BRIDGE_PX = 2.5  # source pixels (1.0 and 1.5 left more of the thin curves in dashes)
+THIN_PX = 2.0  # bridged always, 1.2 mm strokes at 40-55% of the frame fell from 21 to 17 of 24
+
+
+def _bridged(ink: np.ndarray, px_per_mm: float, source_px_per_mm: float) -> np.ndarray:
+    """The ink mask with a coarse photo's gaps closed where its strokes are thin: JPEG blocks break a stroke under
+    THIN_PX of the photo's own pixels wide into dashes, which would thin into pieces too short to be lines or arcs;
+    a closing over BRIDGE_PX of the photo's pixels joins them (wider strokes stay whole, and are left alone)."""
+    if not source_px_per_mm < COARSE_PX_PER_MM or not ink.any():
+        return ink
+    width_px = ink.sum() / max(1, int(skeletonize(ink).sum())) / px_per_mm * source_px_per_mm
+    if width_px >= THIN_PX:
+        return ink
+    k = int(2 * round(0.5 * BRIDGE_PX * px_per_mm / source_px_per_mm) + 1)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
+    return cv2.morphologyEx(ink.astype(np.uint8), cv2.MORPH_CLOSE, kernel) > 0
+
+
+def for_resolution(arcs: ArcConfig, px_per_mm: float) -> ArcConfig:
+    """The arc tolerances for a photo of this resolution on the sheet: never finer than COARSE_TOL_PX of its pixel."""
+    from dataclasses import replace
+
+    if not np.isfinite(px_per_mm) or px_per_mm <= 0:
+        return arcs
+    tol = COARSE_TOL_PX / px_per_mm
+    return replace(arcs, line_tol_mm=max(arcs.line_tol_mm, tol), arc_tol_mm=max(arcs.arc_tol_mm, tol))
 
 
 def _curved_segments(segs: list, rect: Rectifier, arcs: ArcConfig | None) -> tuple[list, list[Arc], list[Line]]:

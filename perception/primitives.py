@@ -184,7 +184,7 @@ def _as_arc(pts: np.ndarray, closed: bool, cfg: ArcConfig) -> Arc | None:
     if np.any(np.diff(ang) * np.sign(ang[-1] - ang[0]) < -0.3):  # turns back: not one arc
         return None
     sweep = float(np.degrees(ang[-1] - ang[0]))
-    if closed or abs(abs(sweep) - 360.0) < FULL_CIRCLE_SLACK_DEG:  # a loop, or a path that ends where it began
+    if closed or (not cfg.exact and abs(abs(sweep) - 360.0) < FULL_CIRCLE_SLACK_DEG):  # a loop, or nearly one
         sweep = float(360.0 * np.sign(sweep))
     if abs(sweep) < cfg.min_sweep_deg or abs(sweep) > 360.0 + 1e-6:
         return None
@@ -261,11 +261,19 @@ def _split(pts: np.ndarray, cfg: ArcConfig) -> list[Primitive]:
 def covered_by_arcs(line: Line, arcs: list[Arc], tol_mm: float) -> bool:
     """A line that runs along an arc (a bridge thinning made where two curves touch) adds nothing."""
     pts = primitive_points(line, 5)
-    return any(np.all(np.abs(np.linalg.norm(pts - a.centre_mm, axis=1) - a.radius_mm) <= tol_mm) for a in arcs) or (
+    # along the arc itself, not anywhere on its circle: the rest of a curve whose arc was found only in part is
+    # no bridge
+    return any(np.all(_to_arc_mm(pts, a) <= tol_mm) for a in arcs) or (
         len(arcs) > 0
         and line.length_mm < 2 * tol_mm + 3.0
         and min(min(np.linalg.norm(a.points(100) - q, axis=1).min() for a in arcs) for q in pts[[0, -1]]) < tol_mm
     )
+
+
+def _to_arc_mm(pts: np.ndarray, arc: Arc) -> np.ndarray:
+    """Each point's distance to the arc (its points 0.25 mm apart or closer)."""
+    on = arc.points(max(16, int(np.ceil(arc.length_mm / 0.25)) + 1))
+    return np.min(np.linalg.norm(pts[:, None, :] - on[None], axis=2), axis=1)
 
 
 def _path_len(pts: np.ndarray) -> float:

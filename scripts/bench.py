@@ -69,7 +69,7 @@ def draw_comparison(letters, out: Path, film: bool = True) -> dict:
     from drawing.shipped import map_for
     from perception.patterns import figure_lines, render_pattern
 
-    alone = DrawConfig(rehearse="off", correct_starts=False)  # the map alone, the paper's way
+    alone = DrawConfig(rehearse="off", correct_starts=False, join_strokes=False)  # the map alone, the paper's way
     drawers = {  # name: controller, map, config
         "cpg": ("cpg", "straight", DrawConfig()),  # the default: v1 map, rehearsed, starts from the ink
         "cpg-map": ("cpg", "straight", alone),

@@ -39,7 +39,8 @@ def _smoothed_jerk(stroke: dict) -> float:
 def measure(name: str, curves: str) -> dict:
     drawing = draw_builtin(name, config=DrawConfig(curves=curves))
     _, true = builtin_figure(name)
-    m = Reference.from_segments(true).measure([s["truth"]["trace_mm"] for s in drawing.strokes], tol_mm=TOL_MM)
+    laid = [s["truth"]["trace_mm"] for s in drawing.strokes + drawing.probes]  # the probes' dots are ink too
+    m = Reference.from_segments(true).measure(laid, tol_mm=TOL_MM)
     measured = [s["truth"] for s in drawing.strokes if np.isfinite(s["truth"].get("jerk_m2_s6", np.nan))]
     jerk = [s["jerk_m2_s6"] for s in measured]
     # the whole drawing's squared jerk, integrated over the time the pen draws: sum of msj x inked time

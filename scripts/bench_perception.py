@@ -5,7 +5,8 @@
 The robot's camera (SimRobot at the board, 640x480) on every built-in line figure on the 60 x 60 and the
 140 x 40 mm sheets: endpoint error mean, p95 and max, angle error. Low-resolution photos (--low-res N per
 set, 320x240 hard photos, the sheet 55-75% or 40-55% of the frame, lines 1.2 or 0.8 mm): how many are
-perceived with coverage and precision >= 0.95 within 1.5 mm of the true figure.
+perceived with coverage and precision >= 0.95 within 1.5 mm of the true figure, for the line figures, the
+curved ones (arcs) and random chains of 4 lines.
 
 Rendered nao_bottom views (640x480) of the paper's letters A, X, Y, Z, synthetic photos of every
 built-in figure (random perspective, noise, blur, uneven light), and hard photos (rotation up to 25 deg,
@@ -81,31 +82,43 @@ def robot_camera(sheet_mm) -> dict:
             "endpoint_max": e.max(), "angle_mean": a.mean(), "angle_max": a.max()}  # fmt: skip
 
 
-def low_res(n: int, share, width_mm: float, seed: int) -> tuple[int, int]:
-    """(photos perceived with coverage and precision >= 0.95 within 1.5 mm, photos) at 320x240."""
+def low_res(n: int, share, width_mm: float, seed: int) -> dict[str, tuple[int, int]]:
+    """{kind: (photos perceived with coverage and precision >= 0.95 within 1.5 mm, photos)} at 320x240, for n
+    photos of each kind: the line figures, the curved ones (arcs), and random chains of 4 lines."""
     from perception import perceive, primitive_segments
     from perception.evaluate import drawing_metrics, sample_lines
+    from perception.patterns import CURVED_FIGURES, curve_figure, random_figure, render_primitives
 
-    rng, names, good = np.random.default_rng(seed), sorted(FIGURES), 0
-    for i in range(n):
-        true = figure_lines(names[i % len(names)])
-        photo, _ = hard_photo(render_pattern(true, width_mm=width_mm), DEFAULT_SHEET_MM, rng, (320, 240), share=share)
-        try:
-            seg = primitive_segments(perceive(photo, DEFAULT_SHEET_MM).primitives)
-        except CpgdrawError:
-            continue
-        m = drawing_metrics(sample_lines(seg, 0.25), true, tol_mm=1.5) if len(seg) else {"coverage": 0.0}
-        good += m["coverage"] >= 0.95 and m["precision"] >= 0.95
-    return good, n
+    rng, out = np.random.default_rng(seed), {}
+    makers = {
+        "lines": lambda i: (lambda t: (t, render_pattern(t, width_mm=width_mm)))(figure_lines(sorted(FIGURES)[i % 12])),
+        "curves": lambda i: (lambda p: (primitive_segments(p), render_primitives(p, width_mm=width_mm)))(
+            curve_figure(list(CURVED_FIGURES)[i % len(CURVED_FIGURES)])),
+        "random": lambda i: (lambda t: (t, render_pattern(t, width_mm=width_mm)))(random_figure(rng)),
+    }  # fmt: skip
+    for kind, make in makers.items():
+        good = 0
+        for i in range(n):
+            true, pattern = make(i)
+            photo, _ = hard_photo(pattern, DEFAULT_SHEET_MM, rng, (320, 240), share=share)
+            try:
+                seg = primitive_segments(perceive(photo, DEFAULT_SHEET_MM).primitives)
+            except CpgdrawError:
+                continue
+            m = drawing_metrics(sample_lines(seg, 0.25), true, tol_mm=1.5) if len(seg) else {"coverage": 0.0}
+            good += m["coverage"] >= 0.95 and m["precision"] >= 0.95
+        out[kind] = (good, n)
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--photos", type=int, default=24)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--low-res", type=int, default=48, help="photos per low-resolution set")
+    parser.add_argument("--low-res", type=int, default=48, help="photos per kind in each low-resolution set")
+    parser.add_argument("--only-low-res", action="store_true", help="the low-resolution photos alone")
     args = parser.parse_args()
-    for sheet in (DEFAULT_SHEET_MM, (140.0, 40.0)):
+    for sheet in () if args.only_low_res else (DEFAULT_SHEET_MM, (140.0, 40.0)):
         r = robot_camera(sheet)
         print(f"robot camera, {sheet[0]:g} x {sheet[1]:g} mm, {len(FIGURES)} figures: missed or spurious "
               f"{r['missed_or_spurious']}; endpoint error mean {r['endpoint_mean']:.2f} p95 "
@@ -113,9 +126,12 @@ def main() -> None:
               f"max {r['angle_max']:.2f} deg")  # fmt: skip
     for share in ((0.55, 0.75), (0.4, 0.55)):
         for width in (1.2, 0.8):
-            good, n = low_res(args.low_res, share, width, args.seed)
-            print(f"320x240 hard photos, sheet {share[0]:.0%}-{share[1]:.0%} of the frame, {width} mm lines: "
-                  f"{good}/{n} with coverage and precision >= 0.95 within 1.5 mm")
+            counts = low_res(args.low_res, share, width, args.seed)
+            print(f"320x240 hard photos, sheet {share[0]:.0%}-{share[1]:.0%} of the frame, {width} mm lines, "
+                  "with coverage and precision >= 0.95 within 1.5 mm: "
+                  + ", ".join(f"{kind} {good}/{n}" for kind, (good, n) in counts.items()))
+    if args.only_low_res:
+        return
     rendered = [(figure_lines(n), camera_view(render_pattern(figure_lines(n)))) for n in "AXYZ"]
     rng = np.random.default_rng(args.seed)
     names = sorted(FIGURES)

@@ -48,7 +48,7 @@ WORDS = ("MAZE", "HELLO", "DRAW", "TAXI", "NAO")
 DRAWERS = {
     "cpg": ("cpg", DrawConfig()),
     "cpg-end": ("cpg", DrawConfig(rehearse_aim="end")),  # the rehearsal aimed at the end point: trusts the model
-    "cpg-map": ("cpg", DrawConfig(rehearse="off", correct_starts=False)),
+    "cpg-map": ("cpg", DrawConfig(rehearse="off", correct_starts=False, join_strokes=False)),
     "ik": ("ik", DrawConfig(rehearse="off")),
 }
 AIM_P95_MM, AIM_MAX_MM = 0.35, 0.7

@@ -27,7 +27,7 @@ from envs.robot_spec import RobotSpec
 from perception.patterns import builtin_figure
 
 DRAWERS = {
-    "map alone": DrawConfig(rehearse="off", correct_starts=False),
+    "map alone": DrawConfig(rehearse="off", correct_starts=False, join_strokes=False),
     "ink starts": DrawConfig(rehearse="off"),
     "aim joints": DrawConfig(rehearse="on", rehearse_aim="joints"),
     "aim vector": DrawConfig(rehearse="on", rehearse_aim="displacement"),

@@ -64,3 +64,31 @@ def test_short_strokes_can_be_small_cpg_actions_and_bad_options_are_refused():
         draw_figure(_figure_of(prims), (60, 60), config=DrawConfig(short_strokes="pen"))
     with pytest.raises(ValueError, match="arc_piece_deg must be in"):
         draw_figure(_figure_of(prims), (60, 60), config=DrawConfig(arc_piece_deg=0))
+
+
+def test_a_run_of_short_pieces_of_one_path_is_one_joint_path():
+    from drawing.short import ShortPath, chained
+
+    corner = [make_line((10, 10), (11, 10.2)), make_line((11, 10.2), (11.8, 10.8)), make_line((11.8, 10.8), (12, 12))]
+    items = [make_line((0, 10), (10, 10)), *corner, make_line((12, 12), (12, 30)), Dot((40.0, 40.0))]
+    keys = [{"line": k} for k in range(5)] + [{"dot": 0}]
+    out, out_keys = chained(items, keys, 3.0)
+    (path,) = [p for p in out if isinstance(p, ShortPath)]
+    assert len(out) == 4 and out_keys[1] == {"parts": [{"line": 1}, {"line": 2}, {"line": 3}]}
+    np.testing.assert_allclose([path.start_mm, path.end_mm], [[10, 10], [12, 12]])
+    assert path.length_mm == pytest.approx(sum(p.length_mm for p in corner))
+    np.testing.assert_allclose(path.from_end(np.array([12.0, 12.0])).start_mm, [12, 12])
+    fork = [make_line((0, 0), (1, 0)), make_line((1, 0), (2, 0)), make_line((1, 0), (1, 1))]  # three meet: no chain
+    assert chained(fork, [{}] * 3, 3.0)[0] == fork
+
+
+def test_the_real_figures_benchmark_runs_on_the_shipped_sample(tmp_path):
+    from scripts.bench_real import main
+
+    assert main(["--icons-from", "tests/data/icons", "--icons", "1", "--fonts", "--no-circles", "--no-pictures",
+                 "--workers", "1", "--out", str(tmp_path)]) == 0  # fmt: skip
+    import json
+
+    rows = json.loads((tmp_path / "real.json").read_text())["rows"]
+    assert len(rows) == 1 and rows[0]["kind"] == "icon" and rows[0]["coverage"] > 0.95
+    assert "icons:" in (tmp_path / "real.md").read_text()

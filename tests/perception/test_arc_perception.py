@@ -105,3 +105,30 @@ def test_svg_bezier_is_split_into_arcs_within_the_stated_tolerance(tmp_path):
     tol = max(ArcConfig().arc_tol_mm, ArcConfig().line_tol_mm)
     assert cKDTree(curve).query(ours)[0].max() <= tol + 0.05  # every primitive within the tolerance of the curve
     assert cKDTree(ours).query(curve)[0].max() <= tol + 0.05  # and the whole curve covered
+
+
+def test_a_coarse_photo_gets_tolerances_of_its_own_pixel():
+    from perception import ArcConfig
+    from perception.pipeline import COARSE_TOL_PX, for_resolution, source_px_per_mm
+
+    markers = np.array([[10.0, 200.0], [130.0, 200.0], [130.0, 80.0], [10.0, 80.0]])  # 120 px for 60 mm
+    assert source_px_per_mm(markers, (60, 60)) == pytest.approx(2.0)
+    coarse = for_resolution(ArcConfig(), 2.0)
+    assert coarse.arc_tol_mm == pytest.approx(COARSE_TOL_PX / 2.0) and coarse.line_tol_mm == coarse.arc_tol_mm
+    assert for_resolution(ArcConfig(), 8.0) == ArcConfig()  # the robot's own camera: as fine as before
+
+
+def test_a_coarse_photos_thin_dashes_are_bridged_and_wide_strokes_left_alone():
+    import cv2
+
+    from perception.pipeline import _bridged
+
+    thin = np.zeros((200, 200), bool)
+    for x in range(20, 180, 12):  # a 0.5 mm line in 1 mm dashes 0.5 mm apart, rectified at 8 px/mm
+        thin[98:102, x : x + 8] = True
+    joined = _bridged(thin, 8.0, 2.0)  # a photo of 2 px per mm: each gap is one of its pixels
+    assert cv2.connectedComponents(joined.astype(np.uint8))[0] == 2  # one stroke (and the background)
+    assert np.array_equal(_bridged(thin, 8.0, 5.0), thin)  # a fine photo: as it was
+    wide = np.zeros((200, 200), bool)
+    wide[90:110, 20:90] = wide[90:110, 95:180] = True  # 2.5 mm wide: 5 of the photo's pixels
+    assert np.array_equal(_bridged(wide, 8.0, 2.0), wide)

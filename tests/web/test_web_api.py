@@ -110,7 +110,7 @@ def test_bad_uploads_get_a_4xx_with_one_line_and_nothing_is_queued(served, data,
 def test_a_text_is_written_in_the_hershey_font_asked_for(served):
     client, jobs, out = served
     assert "scripts" in client.get("/api/info").json()["fonts"]
-    r = post(client, b"Hi", name="text.txt", kind="text", font="scripts", sheet_mm="140,40")
+    r = post(client, b"i", name="text.txt", kind="text", font="scripts", sheet_mm="60,60")  # a stroke and a dot
     assert r.status_code == 202, r.text
     doc = wait(client, r.json()["id"])
     assert doc["status"] == "done", doc
