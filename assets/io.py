@@ -23,9 +23,10 @@ def _default(o: Any):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def atomic_write(path: str | Path, write) -> None:
+def atomic_write(path: str | Path, write, private: bool = False) -> None:
     """Write a file atomically: `write(tmp_path)` fills a temporary file in the same folder, then
-    os.replace puts it in place, so a reader never sees half a file and an interruption leaves the old one."""
+    os.replace puts it in place, so a reader never sees half a file and an interruption leaves the old one.
+    private: readable by its owner only (0600: it holds a secret), from its first byte."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix or ".tmp")
@@ -34,7 +35,7 @@ def atomic_write(path: str | Path, write) -> None:
         write(Path(tmp))
         umask = os.umask(0)
         os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; an artifact is as readable as any other file
+        os.chmod(tmp, 0o600 if private else 0o666 & ~umask)  # mkstemp makes 0600; an artifact is as readable as any
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

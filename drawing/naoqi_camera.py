@@ -21,6 +21,8 @@ from drawing.naoqi_motion import ALMotion
 RESOLUTIONS = {0: (160, 120), 1: (320, 240), 2: (640, 480)}  # kQQVGA, kQVGA, kVGA
 COLOR_SPACES = {11: "RGB", 13: "BGR"}  # kRGBColorSpace, kBGRColorSpace
 MAX_SUBSCRIPTIONS = 6  # per subscriber name
+MAX_NAMES = 16  # subscriber names at once (ours: NAOqi states none; a client uses one)
+MAX_NAME_CHARS = 128
 MAX_FPS = 30
 
 
@@ -53,7 +55,13 @@ class ALVideoDevice:
             )
         if not 1 <= fps <= MAX_FPS:
             raise RuntimeError(f"fps must be in [1, {MAX_FPS}], got {fps}")
+        if not 0 < len(name) <= MAX_NAME_CHARS:
+            raise RuntimeError(f"a subscriber name has 1 to {MAX_NAME_CHARS} characters, got {len(name)}")
         with self.motion.lock:
+            names = {handle.rsplit("_", 1)[0] for handle in self.subscribers}
+            if name not in names and len(names) >= MAX_NAMES:
+                raise RuntimeError(f"ALVideoDevice: {len(names)} subscriber names are subscribed, the most this "
+                                   "robot keeps: unsubscribe one (getSubscribers lists them)")  # fmt: skip
             free = [f"{name}_{i}" for i in range(MAX_SUBSCRIPTIONS) if f"{name}_{i}" not in self.subscribers]
             if not free:
                 raise RuntimeError(
@@ -64,7 +72,8 @@ class ALVideoDevice:
             return free[0]
 
     def getSubscribers(self) -> list[str]:
-        return sorted(self.subscribers)
+        with self.motion.lock:
+            return sorted(self.subscribers)
 
     def unsubscribe(self, handle: str) -> bool:
         with self.motion.lock:

@@ -9,7 +9,14 @@ What a NAO does and this one does too (faithful mode; `timings=FAST` keeps the u
   drawing posture; Autonomous Life is on ("solitary") and moves the arms while it is; turning it off sends
   the robot to rest; Smart Stiffness is on, and relaxes the hand's grip: the pen slides and lays no ink;
 - a joint with stiffness 0 accepts a command and does not move; targets past a joint's limit are held at
-  the limit, silently; a non-finite angle, stiffness, speed or time is refused with an error;
+  the limit, silently (every sample of the motion, so that rounding never puts one past it); a non-finite
+  angle, stiffness, speed or time, a name that is no joint or chain, and an argument of the wrong type are
+  refused with an error that names the argument (the server prefixes NAOqi's `ALMotionProxy::method`);
+- a motion lasts at most `MAX_MOTION_S` and has at most `MAX_KEYFRAMES` keyframes per joint (NAOqi states
+  no limit; ours is checked before anything is sampled);
+- a blocking call waits for its motion off the robot's lock: another client's reads (getAngles,
+  getStiffnesses, the camera) are answered meanwhile, and `killAll` / `killTasksUsingResources` stop it
+  where it has got to (the blocked call then returns); `stopMove` stops the walk, which this NAO has not;
 - keyframes are followed as `drawing.naoqi_timing` says (smooth curve, ALMotion's cycle, the DCM's
   delay); `angleInterpolation` blocks for the motion's duration, `setAngles` returns at once and a later
   call on the same joints replaces its motion where it has got to (on the fast robot it blocks);
@@ -22,6 +29,7 @@ import threading
 
 import numpy as np
 
+from drawing.naoqi_arguments import JOINTS, finite, joint_names, per_joint, timed_keyframes
 from drawing.naoqi_timing import (
     FAST,
     REST_POSTURE,
@@ -38,8 +46,6 @@ from envs.kinematics import DRAWING_POSTURE
 from envs.simulator import StrokeConfig
 
 ROLL = ("LShoulderRoll", "LElbowRoll")
-JOINTS = ("LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "LHand")
-GROUPS = {"LArm": JOINTS, "Body": JOINTS, "Joints": JOINTS, "JointActuators": JOINTS}
 PEN_UP_BELOW_RAD = -0.02
 PEN_ON_BOARD_UP_TO_RAD = 0.15  # LShoulderPitch beyond this lowers the arm past the board: the pen is off it
 PEN_LIFT_RAD = -0.12
@@ -52,42 +58,8 @@ LIFE_STATES = ("solitary", "interactive", "disabled", "safeguard")
 LIFE_SWAY_RAD = 0.03  # how far Autonomous Life's idle motion moves an arm joint between two calls
 
 
-def joint_names(names) -> list[str]:
-    names = [names] if isinstance(names, str) else list(names)
-    out = []
-    for n in names:
-        if n in GROUPS:
-            out += list(GROUPS[n])
-        elif n in JOINTS:
-            out.append(n)
-        else:
-            raise RuntimeError(
-                f"joint {n!r} is not simulated: this NAO is a left arm ({', '.join(JOINTS)}; groups LArm, Body)"
-            )
-    return out
-
-
-def per_joint(values, n: int) -> list:
-    """NAOqi accepts one value for one joint, or a list with one entry (a value or a list) per joint."""
-    if n == 1 and not isinstance(values, list | tuple):
-        return [values]
-    values = list(values)
-    if n == 1 and values and not isinstance(values[0], list | tuple):
-        return [values]
-    if len(values) != n:
-        raise RuntimeError(f"{len(values)} value lists for {n} joints")
-    return values
-
-
 def on_board_pitch(pitch: float) -> bool:
     return PEN_UP_BELOW_RAD <= pitch <= PEN_ON_BOARD_UP_TO_RAD
-
-
-def finite(values, what: str) -> np.ndarray:
-    a = np.atleast_1d(np.asarray(values, dtype=float))
-    if not np.all(np.isfinite(a)):
-        raise RuntimeError(f"ALMotion: {what} must be finite numbers, got {values!r}")
-    return a
 
 
 class ALMotion:
@@ -112,7 +84,9 @@ class ALMotion:
             self.robot.move_to(np.array([REST_POSTURE[j] for j in ROLL]))
             self.command.update({j: REST_POSTURE[j] for j in ROLL})
         self.busy_until = 0.0  # when the last motion ends (clock s)
-        self._pending = None  # a setAngles motion still running: (start_s, end_s, curves by joint)
+        self._pending = None  # the motion still running: (start_s, end_s, curves by joint)
+        self._kills = 0  # killAll calls so far: a blocked call that sees it change returns
+        self._changed = threading.Condition(self.lock)
         self.calls, self.stiffness_drop_after = 0, stiffness_drop_after
 
     # -- stiffness ----------------------------------------------------------------------------------
@@ -120,15 +94,20 @@ class ALMotion:
         with self.lock:
             self._settle()
             self.stiffness = dict.fromkeys(JOINTS, 1.0)
-            if self.faithful:
-                self.smart_stiffness = True
-                self._run({j: ([2.0], [STAND_INIT[j]]) for j in JOINTS if j != "LHand"}, blocking=True)
+            if not self.faithful:
+                return
+            self.smart_stiffness = True
+            motion = self._run({j: ([2.0], [STAND_INIT[j]]) for j in JOINTS if j != "LHand"}, blocking=True)
+        self._block(motion)
 
     def rest(self) -> None:
         with self.lock:
             self._settle()
-            self._run({j: ([2.0], [REST_POSTURE[j]]) for j in JOINTS if j != "LHand"}, blocking=True)
+            motion = self._run({j: ([2.0], [REST_POSTURE[j]]) for j in JOINTS if j != "LHand"}, blocking=True)
+        self._block(motion)
+        with self.lock:
             self.stiffness = dict.fromkeys(JOINTS, 0.0)
+            self._sync_pen()
 
     def setStiffnesses(self, names, stiffnesses) -> None:
         joints = joint_names(names)
@@ -176,13 +155,15 @@ class ALMotion:
         goal = [float(finite(a, "angles")[-1]) for a in per_joint(angles, len(joints))]
         speed = float(finite(fractionMaxSpeed, "fractionMaxSpeed")[0])
         if not 0.0 < speed <= 1.0:
-            raise RuntimeError(f"ALMotion: fractionMaxSpeed must be in (0, 1], got {speed:g}")
+            raise RuntimeError(f"fractionMaxSpeed must be in (0, 1], got {speed:g}")
         with self.lock:
             self._settle()
             goal = [float(clip_to_limits(j, g)) for j, g in zip(joints, goal)]
             distance = max(abs(g - self.command[j]) for j, g in zip(joints, goal))
             duration = max(0.02, distance / (speed * MAX_SPEED_RAD_S))
-            self._run({j: ([duration], [g]) for j, g in zip(joints, goal)}, blocking=not self.faithful)
+            timed_keyframes(np.array([duration]), joints[0])  # a tiny fraction of the speed: too long a motion
+            motion = self._run({j: ([duration], [g]) for j, g in zip(joints, goal)}, blocking=not self.faithful)
+        self._block(motion)
 
     def angleInterpolation(self, names, angleLists, timeLists, isAbsolute) -> None:
         joints = joint_names(names)
@@ -191,11 +172,31 @@ class ALMotion:
         for j, a, t in zip(joints, angles, times):
             if a.shape != t.shape or np.any(np.diff(t) <= 0) or t[0] <= 0:
                 raise RuntimeError(f"{j}: angles and times must pair up, times rising from > 0 s")
+            timed_keyframes(t, j)
         with self.lock:
             self._settle()
             if not isAbsolute:
                 angles = [a + self.command[j] for j, a in zip(joints, angles)]
-            self._run({j: (t, a) for j, a, t in zip(joints, angles, times)}, blocking=True)
+            motion = self._run({j: (t, a) for j, a, t in zip(joints, angles, times)}, blocking=True)
+        self._block(motion)
+
+    # -- stopping -----------------------------------------------------------------------------------
+    def killAll(self) -> None:
+        """Stop every motion where it has got to; a call blocked on one returns."""
+        with self.lock:
+            self.finish_running(self.clock.now(), cut=True)
+            self._kills += 1
+            self._changed.notify_all()
+
+    def killTasksUsingResources(self, resourceNames) -> None:
+        """Stop the motion if it moves one of these joints (names or chains)."""
+        joints = set(joint_names(resourceNames))
+        with self.lock:
+            if self._pending is not None and joints & set(self._pending[2]):
+                self.killAll()
+
+    def stopMove(self) -> None:
+        """NAOqi's stopMove stops the walk; this NAO (a left arm) does not walk, so there is nothing to stop."""
 
     # -- the hand -----------------------------------------------------------------------------------
     def openHand(self, handName: str) -> None:
@@ -209,7 +210,8 @@ class ALMotion:
             raise RuntimeError(f"hand {name!r} is not simulated: this NAO has LHand")
         with self.lock:
             self._settle()
-            self._run({"LHand": ([HAND_S], [opening])}, blocking=True)
+            motion = self._run({"LHand": ([HAND_S], [opening])}, blocking=True)
+        self._block(motion)
 
     # -- the motion ---------------------------------------------------------------------------------
     def _settle(self) -> None:
@@ -230,27 +232,51 @@ class ALMotion:
             self.robot.move_to(q)  # an idle animation: ALMotion's command follows it
             self.command.update(zip(ROLL, q.tolist()))
 
-    def _run(self, plan: dict, blocking: bool) -> None:
-        """Start a motion now: plan = {joint: (times (k,), angles (k,))}; a limp joint keeps its place."""
+    def _run(self, plan: dict, blocking: bool):
+        """Start a motion now: plan = {joint: (times (k,), angles (k,))}; a limp joint keeps its place. Returns
+        what `_block` waits for when blocking (after the caller lets go of the lock), else None."""
         t0 = self.clock.now()
         plan = {j: (np.asarray(t, float), clip_to_limits(j, np.asarray(a, float))) for j, (t, a) in plan.items()}
         asked_s = max(float(t[-1]) for t, _ in plan.values())
         plan = {j: v for j, v in plan.items() if self.stiffness[j] > LIMP_BELOW}  # accepted, and nothing moves
         if not plan:
-            if blocking:
-                self.clock.wait_until(t0 + asked_s)
-            return
+            return (t0 + asked_s, None, self._kills) if blocking else None
         smooth = self.timings.smooth
-        curves = {j: keyframe_curve(t, a, self.command[j], smooth) for j, (t, a) in plan.items()}
+        curves = {j: _held_to_limits(j, keyframe_curve(t, a, self.command[j], smooth)) for j, (t, a) in plan.items()}
         end_s = max(float(t[-1]) for t, _ in plan.values())
-        if blocking:
-            self._execute(curves, end_s)
-            self.busy_until = t0 + end_s + self.timings.delay_s
-            self.clock.wait_until(self.busy_until)
-            self._life_moves()
-        else:
-            self._pending = (t0, t0 + end_s, curves)
-            self.busy_until = t0 + end_s + self.timings.delay_s
+        self._check_pen_down_length(curves, end_s)
+        self._pending = (t0, t0 + end_s, curves)
+        self.busy_until = t0 + end_s + self.timings.delay_s
+        return (self.busy_until, self._pending, self._kills) if blocking else None
+
+    def _block(self, motion) -> None:
+        """A blocking call's wait for its motion, off the lock (other clients' calls are answered meanwhile);
+        then the motion's physics, unless a later command or killAll has cut it already."""
+        if motion is None:
+            return
+        until, pending, kills = motion
+        if not self.clock.realtime:  # the physics first, then the clock jumps to the motion's end: the time the
+            with self.lock:  # physics took is part of the motion's, as on a NAO (a frame after it is fresh)
+                if pending is not None and self._pending is pending:
+                    self.finish_running(until)
+                    self._life_moves()
+            self.clock.wait_until(until)
+            return
+        with self._changed:
+            while self._kills == kills and (left := until - self.clock.now()) > 0:
+                self._changed.wait(left)
+        with self.lock:
+            if pending is not None and self._pending is pending:
+                self.finish_running(self.clock.now())
+                self._life_moves()
+
+    def _check_pen_down_length(self, curves: dict, end_s: float) -> None:
+        """A motion that keeps the pen on the board must fit in one simulated stroke: refused before it starts."""
+        final_pitch = curves["LShoulderPitch"](end_s) if "LShoulderPitch" in curves else None
+        lifts = final_pitch is not None and not on_board_pitch(float(final_pitch))
+        moves_rolls = any(j in curves for j in ROLL)
+        if self.robot.pen_is_down and moves_rolls and not lifts and end_s > MAX_DURATION_S:
+            raise RuntimeError(f"a motion with the pen down may last up to {MAX_DURATION_S:g} s, got {end_s:g} s")
 
     def finish_running(self, now: float, cut: bool = False) -> None:
         """Run the background motion's part that has happened: all of it once it is over; with cut, up to
@@ -313,6 +339,11 @@ class ALMotion:
             self.robot.pen_up()
 
 
+def _held_to_limits(joint: str, curve):
+    """The curve with every sample at the joint's limits: rounding in a smooth curve can put one an ulp past."""
+    return lambda x: clip_to_limits(joint, curve(x))
+
+
 class ALAutonomousLife:
     """getState / setState: "disabled" sends the robot to rest first, as NAOqi does."""
 
@@ -325,9 +356,7 @@ class ALAutonomousLife:
     def setState(self, state: str) -> None:
         if state not in LIFE_STATES:
             raise RuntimeError(f"ALAutonomousLife: state must be one of {', '.join(LIFE_STATES)}, got {state!r}")
+        if state == "disabled" and self.motion.life != "disabled":
+            self.motion.rest()  # blocks off the lock, as any motion
         with self.motion.lock:
-            if state == "disabled" and self.motion.life != "disabled":
-                self.motion.rest()
             self.motion.life = state
-
-

@@ -151,7 +151,7 @@ def serve(
     if truth:
         services["CpgdrawSimulator"] = (CpgdrawSimulator(robot), {"ink": ("m", ())})
     for name, (target, signatures) in services.items():
-        session.registerService(name, _bound(qi, target, signatures, delay))
+        session.registerService(name, _bound(qi, name, target, signatures, delay))
     url = next(e for e in session.endpoints() if e.startswith("tcp://"))
     return session, url, robot
 
@@ -169,6 +169,9 @@ MOTION_SIGNATURES = {
     "angleInterpolation": ("v", ("m", "m", "m", "b")),
     "openHand": ("v", ("s",)),
     "closeHand": ("v", ("s",)),
+    "killAll": ("v", ()),
+    "killTasksUsingResources": ("v", ("m",)),
+    "stopMove": ("v", ()),
 }
 LIFE_SIGNATURES = {"getState": ("s", ()), "setState": ("v", ("s",))}
 VIDEO_SIGNATURES = {
@@ -179,20 +182,27 @@ VIDEO_SIGNATURES = {
 }
 
 
-def _bound(qi, target, signatures: dict, delay_s: float = 0.0):
+def _bound(qi, service: str, target, signatures: dict, delay_s: float = 0.0):
     """A plain object whose methods call `target`'s, each with a LibQi signature (qi.bind), after delay_s
-    (a network's and NAOqi's latency)."""
+    (a network's and NAOqi's latency). A refusal is raised as NAOqi words it: "ALMotionProxy::setAngles: ..."
+    (one line; never a Python type or a file of ours). Calls run concurrently (LibQi's default runs one at
+    a time per object, so one client's blocking motion held every other's reads): the targets lock their state."""
 
+    @qi.multiThreaded()
     class Service:
         pass
 
     for name, (ret, params) in signatures.items():
         method = getattr(target, name)
 
-        def call(self, *args, _m=method):
+        def call(self, *args, _m=method, _where=f"{service}Proxy::{name}"):
             if delay_s:
                 time.sleep(delay_s)
-            return _m(*args)
+            try:
+                return _m(*args)
+            except Exception as e:  # noqa: BLE001  (every refusal reaches the client in NAOqi's form)
+                reason = re.sub(rf"^{service}:\s*", "", " ".join(str(e).split()))
+                raise RuntimeError(f"{_where}: {reason}") from None
 
         setattr(Service, name, qi.bind(ret, params)(call))
     return Service()

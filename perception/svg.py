@@ -10,6 +10,7 @@ nothing is dropped. Parsing (paths, shapes, transforms, viewBox) is svgelements'
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -60,17 +61,33 @@ def _has_size(path: Path) -> bool:
 
 
 ASPECT_TOLERANCE = 0.02  # as perception.images.check_aspect
-MAX_PATH_SHEETS = 20.0  # a path longer than this many sheet perimeters lies far outside the viewBox
+MAX_PATH_SHEETS = 20.0  # paths longer in all than this many sheet perimeters lie far outside the viewBox
 
 
-def read_svg(path: str | Path, sheet_mm, config: ArcConfig = EXACT) -> list[Primitive]:
+@dataclass(frozen=True)
+class SvgLimits:
+    """How much of an SVG is read, checked from its segments' lengths and counts before anything is sampled
+    (sampling and fitting cost ~0.1 s per 1,000 mm and per 100 subpaths): a file over them is refused.
+    max_sheets: the paths' total length on the sheet, in sheet perimeters (20: 4.8 m on the 60 x 60 sheet);
+    max_subpaths, max_segments: counts over the whole file. `cpgdraw serve-web` takes tighter ones."""
+
+    max_sheets: float = MAX_PATH_SHEETS
+    max_subpaths: int = 5000
+    max_segments: int = 50_000
+
+
+class SvgTooLarge(CpgdrawError):
+    """An SVG over its `SvgLimits`: what it would cost, not what it is, is the trouble."""
+
+
+def read_svg(path: str | Path, sheet_mm, config: ArcConfig = EXACT, limits: SvgLimits = SvgLimits()) -> list[Primitive]:
     """Lines, arcs and dots (sheet mm) of every visible path and shape of an SVG file, within 0.1 mm of its
     geometry (`perception.primitives.EXACT`); CpgdrawError if it has none, if its
-    viewport has another aspect than the sheet (it is never stretched, as a PNG is not), or if a path lies
-    far outside it (its length is checked before it is sampled)."""
-    svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm)
+    viewport has another aspect than the sheet (it is never stretched, as a PNG is not); SvgTooLarge if its
+    paths are longer or more than `limits` allow (checked before they are sampled)."""
+    svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm, limits)
     try:
-        prims = _primitives(svg, scale, h_mm, max_mm, config, path)
+        prims = _primitives(svg, scale, h_mm, max_mm, config, path, limits)
     except CpgdrawError:
         raise
     except (OverflowError, ValueError, ZeroDivisionError) as e:
@@ -80,7 +97,7 @@ def read_svg(path: str | Path, sheet_mm, config: ArcConfig = EXACT) -> list[Prim
     return prims
 
 
-def _parsed(path: Path, sheet_mm):
+def _parsed(path: Path, sheet_mm, limits: SvgLimits = SvgLimits()):
     """(the parsed SVG, the scale from its viewport to sheet mm, the sheet's height, the longest path allowed)."""
     try:
         import svgelements as se
@@ -107,54 +124,69 @@ def _parsed(path: Path, sheet_mm):
             f"{path} is {width:g} x {height:g} (aspect {width / height:.3f}) but the sheet is {w_mm:g} x {h_mm:g} mm "
             f"(aspect {w_mm / h_mm:.3f}); give --sheet-mm in the drawing's aspect, or change its viewBox"
         )
-    return svg, np.array([w_mm / width, -h_mm / height]), h_mm, 2 * (w_mm + h_mm) * MAX_PATH_SHEETS
+    return svg, np.array([w_mm / width, -h_mm / height]), h_mm, 2 * (w_mm + h_mm) * limits.max_sheets
 
 
-def _primitives(svg, scale: np.ndarray, h_mm: float, max_mm: float, config: ArcConfig, path) -> list[Primitive]:
+def _primitives(svg, scale, h_mm: float, max_mm: float, config: ArcConfig, path, limits: SvgLimits) -> list[Primitive]:
     prims: list[Primitive] = []
-    for mm, closed in _sampled(svg, scale, h_mm, max_mm, path):
+    for mm, closed in _sampled(svg, scale, h_mm, max_mm, path, limits):
         prims += split_path(mm, closed, config)  # a dot is a Dot
     return prims
 
 
-def _sampled(svg, scale: np.ndarray, h_mm: float, max_mm: float, path) -> list[tuple[np.ndarray, bool]]:
-    """(points (k, 2) sheet mm every <= SAMPLE_MM, closed) of every subpath of every shape, sampled by
-    svgelements; a zero-length subpath (a dot) is its one point."""
+def _measured(svg, scale: np.ndarray, max_mm: float, path, limits: SvgLimits) -> list:
+    """[(segments, closed, [length mm of each])] of every visible subpath, its lengths and counts within
+    `limits`: SvgTooLarge (nothing sampled yet) if not."""
     import svgelements as se
 
-    out = []
+    out, total_mm, segments_seen = [], 0.0, 0
     for shape in svg.elements():
         if not isinstance(shape, se.Shape) or not _visible(shape):
             continue
         for segments, closed in _subpaths(shape):
-            pts = []
-            for seg in segments:
-                length_mm = float(seg.length()) * float(np.abs(scale).max()) if seg.length() else 0.0
-                if not (np.isfinite(length_mm) and length_mm <= max_mm):
-                    raise CpgdrawError(f"{path}: a path is {length_mm:g} mm long on the sheet (at most "
-                                       f"{max_mm:g}): its coordinates lie far outside the viewBox")  # fmt: skip
-                n = max(2, int(np.ceil(length_mm / SAMPLE_MM)) + 1)
-                t = np.linspace(0.0, 1.0, n)
-                xy = np.array([[p.x, p.y] for p in (seg.point(v) for v in t)], dtype=float)
-                pts.append(xy if not pts else xy[1:])
-            if not pts:
-                continue
-            mm = np.vstack(pts) * scale + [0.0, h_mm]
-            if len(mm) > 2 and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
-                mm, closed = mm[:-1], True  # a path that ends where it began is a loop, with or without a "z"
-            if np.ptp(mm, axis=0).max() < 1e-9:
-                mm = mm[:1]  # a dot
-            out.append((mm, closed))
+            segments_seen += len(segments)
+            if len(out) >= limits.max_subpaths or segments_seen > limits.max_segments:
+                raise SvgTooLarge(f"{path} has over {limits.max_subpaths} subpaths or {limits.max_segments} "
+                                  "segments: more than cpgdraw reads from one file")  # fmt: skip
+            lengths = [float(seg.length() or 0.0) * float(np.abs(scale).max()) for seg in segments]
+            total_mm += sum(lengths)
+            if not (np.isfinite(total_mm) and total_mm <= max_mm):
+                raise SvgTooLarge(f"{path}: its paths are over {max_mm:g} mm long on the sheet, more than a "
+                                  "figure on it can be: its coordinates lie far outside the viewBox, or it is "
+                                  "too large a drawing")  # fmt: skip
+            out.append((segments, closed, lengths))
     return out
 
 
-def svg_reference(path: str | Path, sheet_mm):
+def _sampled(svg, scale: np.ndarray, h_mm: float, max_mm: float, path,
+             limits: SvgLimits = SvgLimits()) -> list[tuple[np.ndarray, bool]]:  # fmt: skip
+    """(points (k, 2) sheet mm every <= SAMPLE_MM, closed) of every subpath of every shape, sampled by
+    svgelements once all are measured; a zero-length subpath (a dot) is its one point."""
+    out = []
+    for segments, closed, lengths in _measured(svg, scale, max_mm, path, limits):
+        pts = []
+        for seg, length_mm in zip(segments, lengths):
+            n = max(2, int(np.ceil(length_mm / SAMPLE_MM)) + 1)
+            xy = np.array([[p.x, p.y] for p in (seg.point(v) for v in np.linspace(0.0, 1.0, n))], dtype=float)
+            pts.append(xy if not pts else xy[1:])
+        if not pts:
+            continue
+        mm = np.vstack(pts) * scale + [0.0, h_mm]
+        if len(mm) > 2 and np.linalg.norm(mm[0] - mm[-1]) < 1e-6:
+            mm, closed = mm[:-1], True  # a path that ends where it began is a loop, with or without a "z"
+        if np.ptp(mm, axis=0).max() < 1e-9:
+            mm = mm[:1]  # a dot
+        out.append((mm, closed))
+    return out
+
+
+def svg_reference(path: str | Path, sheet_mm, limits: SvgLimits = SvgLimits()):
     """The SVG's own geometry on the sheet (`perception.reference.Reference`, kind "svg"): every subpath of
     every shape as svgelements samples it from the file (closed ones closed), dots as points; what a drawing
     of it is scored against, whatever the parser made of it."""
     from perception.reference import Reference
 
-    svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm)
+    svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm, limits)
     parts = [np.vstack([mm, mm[:1]]) if closed and len(mm) > 2 else mm
-             for mm, closed in _sampled(svg, scale, h_mm, max_mm, path)]  # fmt: skip
+             for mm, closed in _sampled(svg, scale, h_mm, max_mm, path, limits)]  # fmt: skip
     return Reference.from_polylines(parts, "svg")

@@ -111,6 +111,10 @@ def web(sub) -> None:
                    help="calibration.json of that robot (default: the shipped one, the simulated NAO's)")  # fmt: skip
     p.add_argument("--out", type=out_path, default=Path("runs/web"),
                    help="a folder per drawing; the earlier ones are the page's gallery (default runs/web)")  # fmt: skip
+    p.add_argument("--keep-drawings", type=positive_int, default=500,
+                   help="keep at most this many ended drawings in --out, the oldest removed first (default 500)")
+    p.add_argument("--keep-mb", type=positive_int, default=5120,
+                   help="keep at most this many MB of ended drawings in --out, oldest removed first (default 5120)")
     p.add_argument("--video-size", type=positive_int, nargs=2, default=(480, 360), metavar=("W", "H"),
                    help="one panel of the film, px (default 480 360)")  # fmt: skip
     p.set_defaults(func=command("scripts.serve_web", "run_serve_web"))

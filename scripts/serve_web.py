@@ -9,7 +9,7 @@ from assets.errors import CpgdrawError
 
 def run_serve_web(args: argparse.Namespace) -> int:
     try:
-        from web import WorkerConfig, serve
+        from web import Retention, WorkerConfig, serve
     except ImportError as e:  # starlette, uvicorn or python-multipart missing
         raise CpgdrawError(f"serve-web needs the web extra ({e.name} is missing): pip install -e '.[web]'") from None
     for name in ("map", "arc_map", "calibration"):
@@ -22,7 +22,8 @@ def run_serve_web(args: argparse.Namespace) -> int:
     worker = WorkerConfig(robot_url=args.robot, map_path=_text(args.map), arc_map_path=_text(args.arc_map),
                           calibration_path=_text(args.calibration), film_width=width, film_height=height)  # fmt: skip
     try:
-        serve(args.out, args.host, args.port, args.url_file, worker)
+        serve(args.out, args.host, args.port, args.url_file, worker,
+              retention=Retention(args.keep_drawings, args.keep_mb * 1024 * 1024))  # fmt: skip
     except KeyboardInterrupt:  # Ctrl-C or SIGTERM after uvicorn's own shutdown: the drawings so far are kept
         pass
     print(f"stopped; the drawings are in {args.out}")

@@ -10,9 +10,10 @@ with drawing.draw_figure and tells each stroke as it is laid, over server-sent e
 """
 
 from web.app import create_app
-from web.jobs import Job, Jobs
+from web.jobs import Job, Jobs, Retention
 from web.server import is_loopback, serve
 from web.uploads import DrawRequest, UploadError
 from web.worker import WorkerConfig
 
-__all__ = ["DrawRequest", "Job", "Jobs", "UploadError", "WorkerConfig", "create_app", "is_loopback", "serve"]
+__all__ = ["DrawRequest", "Job", "Jobs", "Retention", "UploadError", "WorkerConfig", "create_app", "is_loopback",
+           "serve"]  # fmt: skip

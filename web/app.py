@@ -10,10 +10,14 @@
   GET    /api/drawings/{id}/files/{name}    result.json, drawing.mp4, compare.png, camera.png, figure.png, ...
   GET    /api/drawings/{id}/events          server-sent events: running, perceived, stroke, frame, then one of
                                             done, failed, cancelled (the summary), after which the stream ends
-  DELETE /api/drawings/{id}                 cancel (queued or running) -> 200 {"id", "status"}; 409 if ended
-Every refusal is a 4xx with {"error": one line}. With a token (a server reachable from the network), every
-request must carry it: `Authorization: Bearer TOKEN`, `?token=TOKEN` (the page's URL: it then sets a cookie for
-the page's own requests), or that cookie.
+  DELETE /api/drawings/{id}                 delete: its upload and files removed -> 200 {"id", "status": "deleted"};
+                                            one being drawn is cancelled first -> {"status": "deleting"}
+Every refusal is a 4xx with {"error": one line}, and no answer holds a path of the server's. With a token (a
+server reachable from the network), every request must carry it: `Authorization: Bearer TOKEN`,
+`?token=TOKEN` (the page's URL: it then sets a cookie for the page's own requests), or that cookie. Without one
+(a server on loopback), a request must name the server's own address as its Host (a DNS-rebinding page names
+its own), and a state-changing one that carries an Origin must come from the server's own page (403 if not:
+a page elsewhere in the browser may POST a form cross-site without asking).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import re
 import secrets
 from contextlib import asynccontextmanager
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
@@ -33,8 +38,9 @@ from starlette.responses import FileResponse, JSONResponse, Response, StreamingR
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from web.jobs import FINAL, Jobs
-from web.uploads import CONTROLLERS, CURVES, MAX_UPLOAD_BYTES, SHEETS, UploadError, parse_request
+from web.gallery import FINAL, without_paths
+from web.jobs import Jobs
+from web.uploads import CONTROLLERS, CURVES, LIMITS, MAX_UPLOAD_BYTES, SHEETS, UploadError, parse_request
 
 __all__ = ["TOKEN_COOKIE", "create_app"]
 
@@ -66,7 +72,7 @@ def create_app(jobs: Jobs, token: str | None = None, robot: str = "a simulated N
         Route("/api/drawings", api.submit, methods=["POST"]),
         Route("/api/drawings", api.gallery),
         Route("/api/drawings/{id}", api.summary),
-        Route("/api/drawings/{id}", api.cancel, methods=["DELETE"]),
+        Route("/api/drawings/{id}", api.delete, methods=["DELETE"]),
         Route("/api/drawings/{id}/files/{name}", api.file),
         Route("/api/drawings/{id}/events", api.events),
         Mount("/static", StaticFiles(directory=STATIC), name="static"),
@@ -74,11 +80,11 @@ def create_app(jobs: Jobs, token: str | None = None, robot: str = "a simulated N
     app = Starlette(routes=routes, lifespan=lifespan,
                     exception_handlers={HTTPException: _http_error, Exception: _server_error})  # fmt: skip
     app = _BodyLimit(app, MAX_BODY_BYTES)
-    return _TokenGate(app, token) if token else app
+    return _TokenGate(app, token) if token else _OwnOrigin(app)
 
 
 def error(message: str, status: int) -> JSONResponse:
-    return JSONResponse({"error": " ".join(message.split())}, status_code=status)
+    return JSONResponse({"error": without_paths(message)}, status_code=status)
 
 
 def too_large() -> JSONResponse:
@@ -110,7 +116,7 @@ class _Api:
 
         return JSONResponse({"robot": self.robot, "sheets": list(SHEETS), "curves": list(CURVES),
                              "controllers": list(CONTROLLERS), "fonts": list(font_names()),
-                             "max_upload_bytes": MAX_UPLOAD_BYTES})  # fmt: skip
+                             "max_upload_bytes": MAX_UPLOAD_BYTES, "limits": LIMITS.to_dict()})  # fmt: skip
 
     async def submit(self, request: Request) -> JSONResponse:
         if not request.headers.get("content-type", "").startswith("multipart/form-data"):
@@ -151,11 +157,9 @@ class _Api:
     async def summary(self, request: Request) -> JSONResponse:
         return JSONResponse(self._job(request).summary())
 
-    async def cancel(self, request: Request) -> JSONResponse:
+    async def delete(self, request: Request) -> JSONResponse:
         job = self._job(request)
-        if not self.jobs.cancel(job):
-            return error(f"drawing {job.id} has ended already ({job.status})", 409)
-        return JSONResponse({"id": job.id, "status": "cancelled" if job.status == "cancelled" else "cancelling"})
+        return JSONResponse({"id": job.id, "status": await run_in_threadpool(self.jobs.delete, job)})
 
     async def file(self, request: Request) -> Response:
         job, name = self._job(request), request.path_params["name"]
@@ -235,3 +239,49 @@ class _TokenGate:
         given = [auth[7:] if auth.lower().startswith("bearer ") else "", request.query_params.get("token", ""),
                  request.cookies.get(TOKEN_COOKIE, "")]  # fmt: skip
         return any(secrets.compare_digest(g.encode(), self.token.encode()) for g in given if g)
+
+
+LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1")
+SAFE_METHODS = ("GET", "HEAD", "OPTIONS")
+
+
+class _OwnOrigin:
+    """Pure ASGI, for a server without a token (on loopback): a request whose Host is not this server's address
+    (a loopback name or the address it is bound to, at its port) is refused, 403; so is a state-changing one
+    whose Origin is another's (another site, or "null"). A client that sends no Origin (curl, a script) is
+    not a browser's cross-site request and passes."""
+
+    def __init__(self, app):
+        self.app = app
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] == "http":
+            refusal = self._refusal(scope)
+            if refusal is not None:
+                await error(refusal, 403)(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
+
+    @staticmethod
+    def _refusal(scope) -> str | None:
+        bound_host, port = scope.get("server") or ("127.0.0.1", 80)
+        own = {*LOOPBACK_NAMES, str(bound_host).lower()}
+        headers = dict(scope["headers"])
+        host = headers.get(b"host", b"").decode("latin-1")
+        if _address(f"//{host}", port) not in {(h, port) for h in own}:
+            return f"this cpgdraw server answers requests to its own address only, not to Host {host!r}"
+        origin = headers.get(b"origin")
+        if origin is not None and scope["method"] not in SAFE_METHODS:
+            text = origin.decode("latin-1")
+            if not text.startswith("http://") or _address(text, port) not in {(h, port) for h in own}:
+                return f"a {scope['method']} from another page ({text!r}) is refused: use this server's own page"
+        return None
+
+
+def _address(url: str, default_port: int) -> tuple[str, int] | None:
+    """(host, port) of a URL (a Host header as //host:port); None if it is no address."""
+    try:
+        parts = urlsplit(url)
+        return (parts.hostname or "").lower(), parts.port or (80 if url.startswith("http://") else default_port)
+    except ValueError:
+        return None

@@ -1,8 +1,8 @@
 """The queue of drawings behind the page: one drawn at a time by the worker process, the rest waiting.
 
-Each drawing has a folder under the server's --out (its id), holding the figure as sent, job.json (its state,
-written when it is queued and when it ends) and, once drawn, the files of `cpgdraw draw` (result.json,
-drawing.mp4, compare.png, ...). The folders of earlier runs are the gallery.
+Each drawing has a folder under the server's --out (web.gallery); the folders of earlier runs are the gallery,
+kept within a `Retention` (the oldest ended drawings go first). A slot in the queue is taken under the lock
+before an upload is perceived, so the queue's limit holds however many uploads arrive at once.
 
 Threads: the event loop (requests) and one pump thread (the worker's events, the queue, a worker that died)
 share the jobs under one lock; subscribers (server-sent events) are asyncio queues fed with
@@ -14,72 +14,36 @@ from __future__ import annotations
 import asyncio
 import multiprocessing as mp
 import queue
-import re
-import secrets
 import shutil
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass, field
 from pathlib import Path
 
-from assets.io import read_json, write_json
+from assets.io import write_json
+from web import gallery
+from web.gallery import FINAL, ID_PATTERN, Job, Retention, without_paths
 from web.uploads import DrawRequest, UploadError, check_upload
 from web.worker import WorkerConfig, serve_jobs
 
-__all__ = ["FINAL", "Job", "Jobs"]
+__all__ = ["FINAL", "Job", "Jobs", "Retention"]
 
-FINAL = ("done", "failed", "cancelled")
-ID_PATTERN = re.compile(r"^[0-9]{8}-[0-9]{6}-[0-9a-f]{4}$")
 MAX_WAITING = 8  # drawings queued behind the one being drawn; more are refused (429) rather than piled up
 CANCEL_GRACE_S = 20.0  # a drawing asked to stop that has not within this long: its worker is ended
-JOB_FORMAT, JOB_VERSION = "cpgdraw.web.job", 1
-
-
-@dataclass
-class Job:
-    id: str
-    folder: Path
-    request: DrawRequest
-    created: float
-    status: str = "queued"
-    progress: float = 0.0
-    metrics: dict | None = None
-    warnings: list[str] = field(default_factory=list)
-    error: str | None = None
-    times_s: dict = field(default_factory=dict)  # from submission: started, first_stroke, finished
-    notes: list[str] = field(default_factory=list)  # how it was drawn (a line in pieces), apart from warnings
-    history: list[tuple[str, dict]] = field(default_factory=list)  # events for a late subscriber
-    subscribers: set = field(default_factory=set)
-    cancel_asked: float | None = None
-
-    def files(self) -> list[str]:
-        if not self.folder.is_dir():
-            return []
-        return sorted(p.name for p in self.folder.iterdir() if p.is_file() and not p.name.startswith("."))
-
-    def summary(self) -> dict:
-        """GET /api/drawings/{id}."""
-        return {"id": self.id, "status": self.status, "progress": round(self.progress, 4), "metrics": self.metrics,
-                "warnings": self.warnings, "notes": self.notes, "error": self.error, "files": self.files(),
-                "request": self.request.to_dict(), "created": self.created, "times_s": self.times_s}  # fmt: skip
-
-    def record(self) -> dict:
-        """job.json."""
-        doc = {"format": JOB_FORMAT, "version": JOB_VERSION, **self.summary()}
-        doc.pop("files")
-        return doc
 
 
 class Jobs:
     """The drawings of one server: submit, look up, cancel, subscribe; `start()` the worker, `stop()` it."""
 
-    def __init__(self, out: Path, worker: WorkerConfig = WorkerConfig(), max_waiting: int = MAX_WAITING):
+    def __init__(self, out: Path, worker: WorkerConfig = WorkerConfig(), max_waiting: int = MAX_WAITING,
+                 retention: Retention = Retention(), log=print):  # fmt: skip
         self.out, self.worker_config, self.max_waiting = Path(out), worker, max_waiting
+        self.retention, self.log = retention, log
         self.out.mkdir(parents=True, exist_ok=True)
         self._lock = threading.RLock()
         self._jobs: dict[str, Job] = {}
         self._waiting: deque[str] = deque()
+        self._reserved = 0  # slots taken by uploads being checked: counted against max_waiting
         self._running: str | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
         self._stopping = threading.Event()  # the server is stopping: no job handed out, no worker restarted
@@ -110,8 +74,14 @@ class Jobs:
         pipe stays full), then stop the pump and release the queues."""
         self._stopping.set()  # no job is handed out, no worker restarted
         with self._lock:
-            for job_id in [*self._waiting, *([self._running] if self._running else [])]:
+            for job_id in self._waiting:
                 self._finish(self._jobs[job_id], "failed", error="the server stopped before it was drawn")
+            if self._running:  # SIGTERM or Ctrl-C: what the worker says after this (cancelled) is not heard
+                self._finish(
+                    self._jobs[self._running],
+                    "failed",
+                    error="the server was stopped (SIGTERM or Ctrl-C) while it was being drawn",
+                )
             self._waiting.clear()
         if self._process is not None:
             self._cancel.set()
@@ -136,24 +106,29 @@ class Jobs:
     # -- the requests ----------------------------------------------------------------------------------
 
     def submit(self, request: DrawRequest, data: bytes) -> Job:
-        """Check the upload, give it a folder and queue it; UploadError (its status) if it cannot be drawn."""
+        """Check the upload, give it a folder and queue it; UploadError (its status) if it cannot be drawn.
+        The queue's slot is taken before the check (which perceives the upload, off the lock) and given back
+        if the upload is refused."""
         with self._lock:
-            if len(self._waiting) >= self.max_waiting:
-                raise UploadError(f"{len(self._waiting)} drawings are waiting already: try again later", 429)
-        job_id = f"{time.strftime('%Y%m%d-%H%M%S')}-{secrets.token_hex(2)}"
-        folder = self.out / job_id
-        folder.mkdir()
+            if len(self._waiting) + self._reserved >= self.max_waiting:
+                raise UploadError(f"{self.max_waiting} drawings are waiting already: try again later", 429)
+            self._reserved += 1
         try:
-            resolved, _ = check_upload(data, request, folder)
-        except BaseException:
-            shutil.rmtree(folder, ignore_errors=True)
-            raise
-        job = Job(job_id, folder, resolved, time.time())
-        with self._lock:
-            self._jobs[job_id] = job
-            self._waiting.append(job_id)
-            write_json(folder / "job.json", job.record())
-            self._dispatch()
+            job_id, folder = gallery.new_folder(self.out)
+            try:
+                resolved, _ = check_upload(data, request, folder)
+            except BaseException:
+                shutil.rmtree(folder, ignore_errors=True)
+                raise
+            job = Job(job_id, folder, resolved, time.time())
+            with self._lock:
+                self._jobs[job_id] = job
+                self._waiting.append(job_id)
+                write_json(folder / "job.json", job.record())
+                self._dispatch()
+        finally:
+            with self._lock:
+                self._reserved -= 1
         return job
 
     def get(self, job_id: str) -> Job | None:
@@ -164,18 +139,25 @@ class Jobs:
         with self._lock:
             return sorted(self._jobs.values(), key=lambda j: j.created, reverse=True)
 
-    def cancel(self, job: Job) -> bool:
-        """Cancel a queued or running drawing; False if it has ended already."""
+    def delete(self, job: Job) -> str:
+        """DELETE: a drawing that has ended or waits is removed now (its upload and outputs with it): "deleted";
+        one being drawn is cancelled and removed once it has stopped: "deleting"."""
         with self._lock:
-            if job.status in FINAL:
-                return False
-            if job.id in self._waiting:
+            if job.status not in FINAL and job.id in self._waiting:
                 self._waiting.remove(job.id)
                 self._finish(job, "cancelled")
-            elif job.cancel_asked is None:
+            if job.status in FINAL:
+                self._remove(job)
+                return "deleted"
+            job.delete_asked = True
+            if job.cancel_asked is None:
                 job.cancel_asked = time.monotonic()
                 self._cancel.set()
-            return True
+            return "deleting"
+
+    def _remove(self, job: Job) -> None:
+        self._jobs.pop(job.id, None)
+        shutil.rmtree(job.folder, ignore_errors=True)
 
     def subscribe(self, job: Job) -> asyncio.Queue:
         """An asyncio queue of (event, data): the job's events so far, then each new one."""
@@ -207,7 +189,7 @@ class Jobs:
             with self._lock:
                 if event == "ready":
                     self.ready.set()
-                elif job_id in self._jobs:
+                elif job_id in self._jobs and self._jobs[job_id].status not in FINAL:  # ended: e.g. stopped
                     self._on_event(self._jobs[job_id], event, data)
 
     def _on_event(self, job: Job, event: str, data: dict) -> None:
@@ -222,22 +204,32 @@ class Jobs:
         elif event == "perceived":
             job.times_s["perceived"] = round(now, 3)
         if event in FINAL:
-            self._finish(job, event, data.get("error"), data.get("metrics"), data.get("warnings", []),
-                         data.get("notes", []))
+            self._finish(
+                job, event, data.get("error"), data.get("metrics"), data.get("warnings", []), data.get("notes", [])
+            )
             return
         self._tell(job, event, {**data, "progress": round(job.progress, 4)})
 
     def _finish(self, job: Job, status: str, error=None, metrics=None, warnings=(), notes=()) -> None:
-        """End a job: its state written to job.json, subscribers told, the next waiting job started."""
+        """End a job: its state written to job.json, subscribers told, the next waiting job started; a job
+        whose DELETE came while it was drawn removed, and the oldest beyond the retention."""
+        error = None if error is None else without_paths(error)
         job.status, job.error, job.metrics, job.warnings = status, error, metrics, list(warnings)
         job.notes = list(notes)
         job.progress = 1.0 if status == "done" else job.progress
         job.times_s["finished"] = round(time.time() - job.created, 3)
         write_json(job.folder / "job.json", job.record())
         self._tell(job, status, job.summary())
+        if job.delete_asked:
+            self._remove(job)
+        self._retain()
         if self._running == job.id:
             self._running = None
             self._dispatch()
+
+    def _retain(self) -> None:
+        for old in gallery.over_retention([j for j in self._jobs.values() if j.status in FINAL], self.retention):
+            self._remove(old)
 
     def _tell(self, job: Job, event: str, data: dict) -> None:
         job.history.append((event, data))
@@ -246,8 +238,8 @@ class Jobs:
                 self._loop.call_soon_threadsafe(q.put_nowait, (event, data))
 
     def _dispatch(self) -> None:
-        """Hand the next waiting job to the worker when it is idle."""
-        if self._running is not None or not self._waiting or self._stopping.is_set():
+        """Hand the next waiting job to the worker when it is idle (before `start()`, jobs wait)."""
+        if self._running is not None or not self._waiting or self._stopping.is_set() or self._to_worker is None:
             return
         job = self._jobs[self._waiting.popleft()]
         self._running = job.id
@@ -276,20 +268,9 @@ class Jobs:
     # -- the gallery -----------------------------------------------------------------------------------
 
     def _load_earlier(self) -> None:
-        """The drawings in --out from earlier runs; one that had not ended then failed with the server."""
-        for folder in sorted(self.out.iterdir()):
-            if not (ID_PATTERN.match(folder.name) and (folder / "job.json").is_file()):
-                continue
-            try:
-                doc = read_json(folder / "job.json")
-                request = DrawRequest(tuple(doc["request"]["sheet_mm"]), doc["request"]["curves"],
-                                      doc["request"]["controller"], doc["request"]["kind"],
-                                      doc["request"].get("font", "futural"))  # fmt: skip
-            except (ValueError, KeyError, TypeError, OSError):
-                continue  # not one of ours, or spoilt: left alone
-            job = Job(folder.name, folder, request, float(doc.get("created", 0.0)), doc.get("status", "failed"),
-                      float(doc.get("progress", 0.0)), doc.get("metrics"), list(doc.get("warnings") or []),
-                      doc.get("error"), dict(doc.get("times_s") or {}), list(doc.get("notes") or []))  # fmt: skip
-            if job.status not in FINAL:
-                job.status, job.error = "failed", "the server stopped before it was drawn"
+        """The drawings in --out from earlier runs (web.gallery), a killed worker's staging removed."""
+        for name in gallery.clean_staging(self.out):
+            self.log(f"removed {name}: a drawing's staging that a stopped worker left")
+        for job in gallery.load_earlier(self.out, lambda message: self.log(f"warning: {message}")):
             self._jobs[job.id] = job
+        self._retain()

@@ -14,7 +14,7 @@ from pathlib import Path
 from assets.errors import CpgdrawError
 from assets.io import atomic_write
 from web.app import create_app
-from web.jobs import Jobs
+from web.jobs import Jobs, Retention
 from web.worker import WorkerConfig
 
 __all__ = ["is_loopback", "serve"]
@@ -45,8 +45,9 @@ def _bound(host: str, port: int) -> socket.socket:
 
 
 def serve(out: Path, host: str = "127.0.0.1", port: int = 8000, url_file: Path | None = None,
-          worker: WorkerConfig = WorkerConfig(), log=print) -> None:  # fmt: skip
-    """Serve the page until Ctrl-C or SIGTERM; the drawings go into folders under `out`."""
+          worker: WorkerConfig = WorkerConfig(), log=print, retention: Retention = Retention()) -> None:  # fmt: skip
+    """Serve the page until Ctrl-C or SIGTERM; the drawings go into folders under `out`, the oldest ended ones
+    removed beyond `retention`."""
     import uvicorn
 
     token = None if is_loopback(host) else secrets.token_urlsafe(18)
@@ -63,8 +64,9 @@ def serve(out: Path, host: str = "127.0.0.1", port: int = 8000, url_file: Path |
             log(f"listening on {host}: every request needs the token above (in the URL, or "
                 "'Authorization: Bearer TOKEN')", flush=True)  # fmt: skip
         if url_file is not None:
-            atomic_write(url_file, lambda p: p.write_text(url + "\n"))
+            atomic_write(url_file, lambda p: p.write_text(url + "\n"), private=True)  # the token is in it
 
-    app = create_app(Jobs(out, worker), token, robot, on_ready=ready)
+    jobs = Jobs(out, worker, retention=retention, log=lambda message: log(message, flush=True))
+    app = create_app(jobs, token, robot, on_ready=ready)
     config = uvicorn.Config(app, log_level="warning", lifespan="on", timeout_graceful_shutdown=2)
     uvicorn.Server(config).run(sockets=[sock])

@@ -7,22 +7,24 @@ An upload is one of four kinds, each drawn as `cpgdraw draw` (or `write`) draws 
   text      a short UTF-8 text written in the Hershey font the field `font` names (`cpgdraw write --font`)
 The check perceives the upload as the drawing will (the flat picture, the photo's markers, the SVG's paths), in
 well under a second, so that a figure with no lines, of the wrong aspect or off the sheet is refused at once
-with the reason, instead of failing later in the queue.
+with the reason, instead of failing later in the queue. What an upload may cost is bounded before that work
+is done (`LIMITS`: bytes and pixels from the header, an SVG's path length and counts from its segments) and
+after it (the lines, arcs and dots the robot would draw): over a limit is 413 (too large) or 422.
 """
 
 from __future__ import annotations
 
 import io
 import warnings
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from PIL import Image
 
 from assets.errors import CpgdrawError
 
-__all__ = ["CONTROLLERS", "CURVES", "KINDS", "MAX_PICTURE_PIXELS", "MAX_UPLOAD_BYTES", "SHEETS", "DrawRequest",
-           "UploadError", "check_upload", "parse_request"]  # fmt: skip
+__all__ = ["CONTROLLERS", "CURVES", "KINDS", "LIMITS", "MAX_PICTURE_PIXELS", "MAX_UPLOAD_BYTES", "SHEETS",
+           "DrawRequest", "UploadLimits", "UploadError", "check_upload", "parse_request"]  # fmt: skip
 
 MAX_UPLOAD_BYTES = 8 * 1024 * 1024  # a phone's JPEG photo; the canvas's PNG is ~20 kB
 MAX_PICTURE_PIXELS = 4096 * 4096  # perception rectifies the sheet at 8 px/mm: a 140 mm sheet needs 1120 px
@@ -32,6 +34,33 @@ CURVES = ("arcs", "lines", "none")  # drawing.figure.CURVES
 CONTROLLERS = ("cpg", "ik")  # drawing.figure.CONTROLLERS
 SUFFIX = {"picture": ".png", "photo": ".jpg", "svg": ".svg", "text": ".txt"}
 MAX_TEXT_CHARS = 60  # a line across the wide sheet at the smallest height
+
+
+@dataclass(frozen=True)
+class UploadLimits:
+    """The most one upload may ask of the server (docs/web.md). figure_mm: an SVG's paths, all together, on
+    the sheet (an icon is 100-400 mm, a line of Hershey text ~1,500); subpaths and segments: an SVG's counts,
+    checked before anything is sampled; primitives: the lines, arcs and dots to draw (each a stroke of ~1 s
+    or more: 300 is a drawing of several minutes); picture_pixels: a raster's, from its header."""
+
+    figure_mm: float = 3000.0
+    subpaths: int = 400
+    segments: int = 4000
+    primitives: int = 300
+    picture_pixels: int = MAX_PICTURE_PIXELS
+    upload_bytes: int = MAX_UPLOAD_BYTES
+    text_chars: int = MAX_TEXT_CHARS
+
+    def svg_limits(self, sheet_mm):
+        from perception.svg import SvgLimits
+
+        return SvgLimits(self.figure_mm / (2 * sum(sheet_mm)), self.subpaths, self.segments)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+LIMITS = UploadLimits()
 
 
 class UploadError(CpgdrawError):
@@ -128,20 +157,24 @@ def _kind(data: bytes, asked: str) -> str:
     return "photo" if fmt == "JPEG" else "picture"
 
 
-def _perceived(path: Path, request: DrawRequest) -> int:
-    """How many lines and arcs the drawing will start from, perceived as the worker will; CpgdrawError if none,
-    or if the figure runs off the sheet."""
+def _perceived(path: Path, request: DrawRequest, limits: UploadLimits = LIMITS) -> int:
+    """How many lines, arcs and dots the drawing will start from, perceived as the worker will; CpgdrawError
+    if none, if the figure runs off the sheet, or UploadError if it is more than `limits` allow."""
     from perception import ArcConfig, check_lines, perceive, perceive_pattern
     from perception.images import check_aspect, read_image
-    from perception.svg import read_svg
+    from perception.svg import SvgTooLarge, read_svg
 
     if request.kind == "svg":
-        return len(read_svg(path, request.sheet_mm))
+        try:
+            return _counted(len(read_svg(path, request.sheet_mm, limits=limits.svg_limits(request.sheet_mm))), limits)
+        except SvgTooLarge as e:
+            raise UploadError(f"{e} (the page draws at most {limits.figure_mm:g} mm of path, {limits.subpaths} "
+                              f"subpaths and {limits.segments} segments)", 413) from None  # fmt: skip
     if request.kind == "text":
         from perception.hershey import hershey_primitives, hershey_strokes
 
-        text = path.read_text(encoding="utf-8").strip()
-        return len(hershey_primitives(hershey_strokes(text, request.font, request.sheet_mm, fit=True)))
+        strokes = hershey_strokes(path.read_text(encoding="utf-8").strip(), request.font, request.sheet_mm, fit=True)
+        return _counted(len(hershey_primitives(strokes)), limits)
     arcs = None if request.curves == "none" else ArcConfig()
     image = read_image(path)
     if request.kind == "picture":
@@ -150,7 +183,14 @@ def _perceived(path: Path, request: DrawRequest) -> int:
     else:
         seen = perceive(image, request.sheet_mm, arcs=arcs)
     check_lines(seen, request.sheet_mm)
-    return len(seen.lines) + len(seen.arcs)
+    return _counted(len(seen.primitives), limits)
+
+
+def _counted(primitives: int, limits: UploadLimits) -> int:
+    if primitives > limits.primitives:
+        raise UploadError(f"the figure has {primitives} lines, arcs and dots: the page draws at most "
+                          f"{limits.primitives}", 413)  # fmt: skip
+    return primitives
 
 
 def _one_line(error: Exception) -> str:

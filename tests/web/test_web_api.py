@@ -73,10 +73,11 @@ def test_an_l_is_drawn_and_its_files_and_events_are_served(served):
     assert strokes[-1]["done"] == strokes[-1]["of"] == 2 and strokes[-1]["progress"] == 1.0
     ink = np.concatenate([np.array(s["trace_mm"]) for s in strokes])
     assert ink.min() > 10 and ink.max() < 50  # the L's ink, in sheet mm
-    assert client.delete(f"/api/drawings/{job_id}").status_code == 409  # it has ended
     gallery = client.get("/api/drawings").json()["drawings"]
     assert job_id in [d["id"] for d in gallery]
     assert json.loads((out / job_id / "job.json").read_text())["status"] == "done"
+    assert client.delete(f"/api/drawings/{job_id}").json()["status"] == "deleted"  # ended: removed now
+    assert client.get(f"/api/drawings/{job_id}").status_code == 404 and not (out / job_id).exists()
 
 
 @pytest.mark.parametrize(
@@ -136,16 +137,28 @@ def test_requests_that_are_no_drawing_are_refused_in_one_line(served):
     assert r.status_code == 413 and "MB" in r.json()["error"]
 
 
-def test_a_queued_drawing_and_a_running_one_are_cancelled(served):
-    client, jobs, _ = served
+def gone(client, job_id: str, timeout_s=30.0) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if client.get(f"/api/drawings/{job_id}").status_code == 404:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def test_a_queued_drawing_and_a_running_one_are_deleted_with_their_files(served):
+    client, jobs, out = served
     picture = png(render_pattern(L_MM))
     first, second = (post(client, picture).json()["id"] for _ in range(2))
+    assert (out / second / "figure.png").is_file()
     r = client.delete(f"/api/drawings/{second}")
-    assert r.status_code == 200 and r.json()["status"] == "cancelled"  # it was waiting: cancelled at once
+    assert r.status_code == 200 and r.json()["status"] == "deleted"  # it was waiting: removed at once
+    assert client.get(f"/api/drawings/{second}").status_code == 404 and not (out / second).exists()
     wait(client, first, statuses=("running",))
-    assert client.delete(f"/api/drawings/{first}").json()["status"] == "cancelling"
-    assert wait(client, first)["status"] == "cancelled"  # at its next stroke, the worker still up
-    assert client.get(f"/api/drawings/{second}").json()["status"] == "cancelled"
+    assert client.delete(f"/api/drawings/{first}").json()["status"] == "deleting"
+    assert gone(client, first) and not (out / first).exists()  # cancelled at its next stroke, then removed
+    third = post(client, picture).json()["id"]  # the worker is still up
+    assert wait(client, third)["status"] == "done"
 
 
 def test_a_token_is_required_of_every_request_when_one_is_set(tmp_path):

@@ -207,14 +207,16 @@ function watch(id) {
   };
   on("done", (s) => { end(s); $("progress").value = 1; $("status").textContent = "drawn."; showResult(s); });
   on("failed", (s) => { end(s); $("status").textContent = "not drawn."; showError(s.error); });
-  on("cancelled", (s) => { end(s); $("status").textContent = "cancelled."; });
+  on("cancelled", (s) => { end(s); $("status").textContent = "cancelled and deleted."; });
 }
 
 async function cancel() {
   if (!state.job) return;
   const r = await fetch(`/api/drawings/${state.job}`, { method: "DELETE" });
-  if (!r.ok) showError((await r.json()).error);
-  else $("status").textContent = "cancelling…";
+  if (!r.ok) { showError((await r.json()).error); return; }
+  // DELETE removes the drawing with its upload: at once if it waited, once it has stopped if it was drawn
+  const { status } = await r.json();
+  $("status").textContent = status === "deleted" ? "cancelled and deleted." : "cancelling, then deleting…";
 }
 
 // -- the result and the gallery ---------------------------------------------------------------------------
