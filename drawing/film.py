@@ -6,6 +6,8 @@ Frames come from recorded physics states during strokes and from kinematic poses
 
 from __future__ import annotations
 
+import queue
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,15 +35,20 @@ class FilmConfig:
     lift_mm: float = 12.0  # how far the pen is drawn up in the hand between lines (picture only)
     transfer_frames: int = 10
     folder: str | None = None  # stream drawing.mp4 and drawing.gif into this folder: no frame kept in memory
+    # the offscreen buffer's multisampling: 0 renders 2.5x faster on Mesa's CPU rasteriser, its edges a
+    # little harder (docs/results.md compares the two); 4 is the model's, as the robot's camera renders
+    samples: int = 0
 
 
 FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
+QUEUED_FRAMES = 16  # frames waiting for the encoder at most (a 968 x 360 frame is 1 MB)
 GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
 
 
 class VideoFiles:
     """drawing.mp4 written frame by frame (FFmpeg), drawing.gif from at most GIF_FRAMES half-size frames,
-    final.png: memory stays flat however long the drawing is."""
+    final.png: memory stays flat however long the drawing is. The encoding runs on a thread of its own, behind
+    a queue of at most QUEUED_FRAMES frames, so that rendering the next frames and encoding these overlap."""
 
     def __init__(self, folder: Path, fps: int):
         self.folder, self.fps = Path(folder), fps
@@ -49,24 +56,48 @@ class VideoFiles:
         self._gif: list[np.ndarray] = []
         self._every, self._seen = 2, 0
         self.last: np.ndarray | None = None
+        self._queue: queue.Queue = queue.Queue(maxsize=QUEUED_FRAMES)
+        self._failed: BaseException | None = None
+        self._thread = threading.Thread(target=self._encode, name="cpgdraw-film-encoder", daemon=True)
+        self._thread.start()
 
     def append(self, frame: np.ndarray) -> None:
-        self._mp4.append_data(frame)
+        if self._failed is not None:
+            raise self._failed
         self.last = frame
-        if self._seen % self._every == 0:
-            h, w = frame.shape[:2]
-            self._gif.append(cv2.resize(frame, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-            if len(self._gif) > GIF_FRAMES:
-                self._gif, self._every = self._gif[::2], self._every * 2
-        self._seen += 1
+        self._queue.put(frame)  # blocks while QUEUED_FRAMES wait: memory stays flat
+
+    def _encode(self) -> None:
+        while (frame := self._queue.get()) is not None:
+            if self._failed is not None:
+                continue  # drain: the drawing hears of the failure at its next frame
+            try:
+                self._mp4.append_data(frame)
+                if self._seen % self._every == 0:
+                    h, w = frame.shape[:2]
+                    self._gif.append(cv2.resize(frame, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
+                    if len(self._gif) > GIF_FRAMES:
+                        self._gif, self._every = self._gif[::2], self._every * 2
+                self._seen += 1
+            except BaseException as e:  # FFmpeg gone, the disk full: told to the drawing, not lost on a thread
+                self._failed = e
+
+    def _drain(self) -> None:
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
 
     def abort(self) -> None:
+        self._drain()
         self._mp4.close()
         self._gif = []
 
     def finish(self) -> list[str]:
         """Close the files; their names."""
+        self._drain()
         self._mp4.close()
+        if self._failed is not None:
+            raise self._failed
         if not self._gif:
             (self.folder / "drawing.mp4").unlink(missing_ok=True)
             return []
@@ -83,7 +114,7 @@ class Film:
 
     def __init__(self, sim: StrokeSimulator, config: FilmConfig = FilmConfig()):
         self.config = config
-        self.renderer = SceneRenderer(sim.model, sim.sheet, config.width, config.height)
+        self.renderer = SceneRenderer(sim.model, sim.sheet, config.width, config.height, samples=config.samples)
         self.stride = max(1, int(round(1.0 / (config.fps * sim.model.opt.timestep))))
         self.frames: list[np.ndarray] = []
         self.video = VideoFiles(Path(config.folder), config.fps) if config.folder else None

@@ -79,41 +79,62 @@ class LinePlanner:
     def stroke(self, a: np.ndarray, b: np.ndarray, q_start=None) -> PlannedLine:
         """One stroke a -> b: start joints (q_start if given), then the map's action (rehearsed) or the IK
         waypoints."""
+        return self.strokes([(a, b)], q_start)[0]
+
+    def strokes(self, ends: list, q_start=None) -> list[PlannedLine]:
+        """`stroke` of each (a, b) in `ends`, the first from q_start if given; their rehearsals (independent of
+        each other: each piece starts where the calibration says) at once, on both cores."""
         t0 = time.perf_counter()
-        if q_start is not None:
-            q_start = np.asarray(q_start, float)
-        elif self.controller == "ik" and self.ik_model is not None:
-            q_start = np.clip(self.ik_model.joints_for(a), ROLL_LOW, ROLL_HIGH)
-        else:
-            q_start = self.calibration.joints_for(to_frame(a, self.sheet_mm, self.cal_sheet))
+        starts = [self._start_joints(np.asarray(a, float), q_start if k == 0 else None)
+                  for k, (a, _) in enumerate(ends)]  # fmt: skip
         if self.controller != "cpg":
-            program = ik_line(self.model, a, b).program
-            return PlannedLine(a, b, q_start, program, None, time.perf_counter() - t0)
+            return [PlannedLine(np.asarray(a, float), np.asarray(b, float), q, ik_line(self.model, a, b).program,
+                                None, time.perf_counter() - t0) for (a, b), q in zip(ends, starts)]  # fmt: skip
+        actions = [self._map_action(np.asarray(a, float), np.asarray(b, float)) for a, b in ends]
+        rehearsed = [None] * len(ends)
+        if self.rehearsal is not None:
+            requests = [self._rehearse_request(q, act, np.asarray(a, float), np.asarray(b, float))
+                        for (a, b), q, act in zip(ends, starts, actions)]  # fmt: skip
+            rehearsed = self.rehearsal.lines(requests)
+        plan_s = (time.perf_counter() - t0) / len(ends)
+        return [self._planned(np.asarray(a, float), np.asarray(b, float), q, act, r, plan_s)
+                for (a, b), q, act, r in zip(ends, starts, actions, rehearsed)]  # fmt: skip
+
+    def _start_joints(self, a: np.ndarray, q_start=None) -> np.ndarray:
+        if q_start is not None:
+            return np.asarray(q_start, float)
+        if self.controller == "ik" and self.ik_model is not None:
+            return np.clip(self.ik_model.joints_for(a), ROLL_LOW, ROLL_HIGH)
+        return self.calibration.joints_for(to_frame(a, self.sheet_mm, self.cal_sheet))
+
+    def _map_action(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         d = b - a
         map_a = to_frame(a, self.sheet_mm, self.cmap.sheet_mm)
-        action = self.cmap.plan(map_a, float(np.degrees(np.arctan2(d[1], d[0]))), float(np.linalg.norm(d)))
+        return self.cmap.plan(map_a, float(np.degrees(np.arctan2(d[1], d[0]))), float(np.linalg.norm(d)))
+
+    @staticmethod
+    def _planned(a, b, q_start, action, r, plan_s: float) -> PlannedLine:
         rehearsal = None
-        if self.rehearsal is not None:
-            r = self._rehearse(q_start, action, a, b)
+        if r is not None:
             action = r.action
             rehearsal = {
                 "strokes": r.strokes, "model_error_mm": r.error_mm, "model_end_error_mm": r.end_error_mm,
                 "model_straightness_mm": r.straightness_mm, "map_end_error_mm": r.map_end_error_mm,
             }  # fmt: skip
         program = CPGAction.from_action(action)  # 2 alphas (v0 map) or alphas, rho, delta (v1 map)
-        return PlannedLine(a, b, q_start, program, action, time.perf_counter() - t0, rehearsal)
+        return PlannedLine(a, b, q_start, program, action, plan_s, rehearsal)
 
-    def _rehearse(self, q_start, action, a, b):
-        """The rehearsal of one line, aimed as `DrawConfig.rehearse_aim` says: "joints", from the start joints to
-        the joints the calibration gives for the end (where the model's pen is then: the calibration says where,
-        the model only how); "displacement", the line's own vector from wherever the model's pen lands; "end",
-        the end point itself (trusting the model's kinematics)."""
+    def _rehearse_request(self, q_start, action, a, b) -> dict:
+        """The rehearsal of one line (`Rehearsal.line`'s arguments), aimed as `DrawConfig.rehearse_aim` says:
+        "joints", from the start joints to the joints the calibration gives for the end (where the model's pen
+        is then: the calibration says where, the model only how); "displacement", the line's own vector from
+        wherever the model's pen lands; "end", the end point itself (trusting the model's kinematics)."""
         model, aim = self.rehearsal.sheet_mm, self.config.rehearse_aim
         if aim == "joints":
             q_end = self.calibration.joints_for(to_frame(b, self.sheet_mm, self.cal_sheet), extrapolate=True)
-            return self.rehearsal.line(q_start, action, self.rehearsal.model_start_mm(q_end))
+            return {"q_start": q_start, "action": action, "end_mm": self.rehearsal.model_start_mm(q_end)}
         start = None if aim == "end" else to_frame(a, self.sheet_mm, model)
-        return self.rehearsal.line(q_start, action, to_frame(b, self.sheet_mm, model), start_mm=start)
+        return {"q_start": q_start, "action": action, "end_mm": to_frame(b, self.sheet_mm, model), "start_mm": start}
 
     def _halves(self, a, b, whole: PlannedLine, q_start=None) -> list[PlannedLine] | None:
         """Strokes for a line one action cannot draw well, or None. With rehearsal: the model says so (its
@@ -128,12 +149,12 @@ class LinePlanner:
             map_a = to_frame(a, self.sheet_mm, self.cmap.sheet_mm)
             if self.cmap.straight_in_one(map_a, whole.angle_deg, whole.length_mm):
                 return None
-            return [self.stroke(p, q, q_start if k == 0 else None) for k, (p, q) in enumerate(_cuts(a, b, 2))]
+            return self.strokes(_cuts(a, b, 2), q_start)
         best, best_error = None, whole.rehearsal["model_error_mm"]
         for n in range(2, most + 1):
             if best_error <= c.split_above_mm or whole.length_mm / n < c.min_piece_mm:
                 break
-            pieces = [self.stroke(p, q, q_start if k == 0 else None) for k, (p, q) in enumerate(_cuts(a, b, n))]
+            pieces = self.strokes(_cuts(a, b, n), q_start)
             worst = max(p.rehearsal["model_error_mm"] for p in pieces)
             if worst < 0.8 * best_error:  # a piece more only for a clear gain: each start lands off by itself
                 best, best_error = pieces, worst

@@ -39,7 +39,10 @@ class SceneRenderer:
     sheet exactly, pixel (u, v) is sheet point (u W / w, (1 - v / h) H).
     """
 
-    def __init__(self, model: mujoco.MjModel, sheet: SheetFrame, width: int = 640, height: int = 480):
+    def __init__(self, model: mujoco.MjModel, sheet: SheetFrame, width: int = 640, height: int = 480,
+                 samples: int | None = None):  # fmt: skip
+        """samples: the multisampling of this renderer's offscreen buffer (None: the model's, 4); read when its
+        GL context is made, so that the film may render without it and the robot's camera as before."""
         if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
             raise CpgdrawError(
                 f"render size {width}x{height} exceeds the offscreen buffer "
@@ -48,7 +51,13 @@ class SceneRenderer:
         self.model, self.sheet = model, sheet
         self.physics = Physics(model)
         self._data = mujoco.MjData(model)
-        self.renderer = mujoco.Renderer(model, height, width)
+        kept = int(model.vis.quality.offsamples)
+        if samples is not None:
+            model.vis.quality.offsamples = int(samples)
+        try:
+            self.renderer = mujoco.Renderer(model, height, width)
+        finally:
+            model.vis.quality.offsamples = kept
         self._no_shell = mujoco.MjvOption()
         self._no_shell.geomgroup[SHELL_GROUP] = 0
         self.tex_id = model.texture("paper").id
@@ -174,7 +183,8 @@ class SceneRenderer:
         the pen reaches it."""
         painted = 0
         for k in list(range(stride - 1, len(states), stride)) + [len(states) - 1]:
-            self.paint_ink(tip_mm[painted : k + 1], inked[painted : k + 1])
+            # the texture is uploaded only when this frame laid ink (6 ms on Mesa: most of a frame's cost)
+            self.paint_ink(tip_mm[painted : k + 1], inked[painted : k + 1], upload=bool(inked[painted : k + 1].any()))
             painted = k
             yield [self.render_state(states[k], c) for c in cameras]
 

@@ -15,6 +15,8 @@ learned on that robot (`transfer.fine_tune`) is not rehearsed (`draw_figure` dec
 
 from __future__ import annotations
 
+import queue
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -60,28 +62,62 @@ class Rehearsed:
 
 
 class Rehearsal:
-    """The nominal simulator of a sheet, to rehearse lines in; `line(q_start, action, end_mm)`."""
+    """The nominal simulator of a sheet, to rehearse lines in; `line(q_start, action, end_mm)` one line,
+    `lines([...])` several independent ones (a line's pieces) at once, one per core."""
 
-    def __init__(self, sheet_mm, config: RehearsalConfig = RehearsalConfig(), nthread: int | None = 1):
-        # one thread: the batches are 1-4 strokes, where the pool's hand-offs cost more than they save
+    def __init__(self, sheet_mm, config: RehearsalConfig = RehearsalConfig(), nthread: int | None = 1,
+                 workers: int = 2):  # fmt: skip
+        # one thread per rollout: the batches are 1-4 strokes, where the pool's hand-offs cost more than they
+        # save; independent lines instead go to `workers` threads, each with a simulator of its own (MuJoCo
+        # releases the GIL while it steps, so they run on both cores)
         self.sheet_mm = (float(sheet_mm[0]), float(sheet_mm[1]))
         self.config = config
         self.sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=nthread)
+        self.workers = max(1, int(workers))
+        self._spare: queue.SimpleQueue = queue.SimpleQueue()
+        self._spares: list[StrokeSimulator] = []
+        self._pool: ThreadPoolExecutor | None = None
 
     def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+        for sim in self._spares:
+            sim.close()
         self.sim.close()
+
+    def lines(self, requests: list[dict]) -> list[Rehearsed]:
+        """`line(**request)` for each request, at once on up to `workers` threads; the same results as one after
+        the other (each line's strokes are its own)."""
+        if len(requests) <= 1 or self.workers == 1:
+            return [self.line(**r) for r in requests]
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="cpgdraw-rehearsal")
+            for _ in range(self.workers):
+                sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=1)
+                self._spares.append(sim)
+                self._spare.put(sim)
+        return list(self._pool.map(self._on_spare, requests))
+
+    def _on_spare(self, request: dict) -> Rehearsed:
+        sim = self._spare.get()
+        try:
+            return self.line(**request, sim=sim)
+        finally:
+            self._spare.put(sim)
 
     def model_start_mm(self, q_start) -> np.ndarray:
         """Where the nominal model's pen settles at the start joints q_start (2,) rad."""
         _, tip, _ = self.sim.settle(np.asarray(q_start, float)[None], readout=True)
         return tip[0]
 
-    def line(self, q_start, action, end_mm, start_mm=None) -> Rehearsed:
+    def line(self, q_start, action, end_mm, start_mm=None, sim: StrokeSimulator | None = None) -> Rehearsed:
         """Refine `action` (k,) so that the model's stroke from q_start is straight and ends at end_mm (map-frame
         mm), or with start_mm given draws the line start_mm -> end_mm from wherever the model's pen lands
-        (its displacement: the model's kinematics are not trusted to place the stroke)."""
+        (its displacement: the model's kinematics are not trusted to place the stroke). sim: the simulator to
+        use (default this rehearsal's own)."""
+        sim = sim or self.sim
         q = np.asarray(q_start, float).reshape(2)
-        settled, tip, _ = self.sim.settle(q[None], readout=True)  # once: every model stroke starts from here
+        settled, tip, _ = sim.settle(q[None], readout=True)  # once: every model stroke starts from here
         start = tip[0]
         d = np.asarray(end_mm, float) - (start if start_mm is None else np.asarray(start_mm, float))
         end_mm = start + d
@@ -99,7 +135,7 @@ class Rehearsal:
 
         def measure(_start, actions, _aims):
             n = len(actions)
-            return farthest_reach(self.sim.run(np.repeat(settled, n, 0), np.repeat(q[None], n, 0), actions).measure)
+            return farthest_reach(sim.run(np.repeat(settled, n, 0), np.repeat(q[None], n, 0), actions).measure)
 
         out = straighten(measure, start, target, np.asarray(action, float)[None], np.array([c.max_strokes > 1]), fit)
         first = out.initial
