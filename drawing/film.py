@@ -6,6 +6,7 @@ Frames come from recorded physics states during strokes and from kinematic poses
 
 from __future__ import annotations
 
+import copy
 import queue
 import threading
 from dataclasses import dataclass
@@ -13,10 +14,12 @@ from pathlib import Path
 
 import cv2
 import imageio.v2 as imageio
+import mujoco
 import numpy as np
 
 from envs.render import SceneRenderer
 from envs.simulator import StrokeSimulator
+from envs.top_view import TopView
 
 
 @dataclass(frozen=True)
@@ -38,10 +41,21 @@ class FilmConfig:
     # the offscreen buffer's multisampling: 0 renders 2.5x faster on Mesa's CPU rasteriser, its edges a
     # little harder (docs/results.md compares the two); 4 is the model's, as the robot's camera renders
     samples: int = 0
+    # the close-up composed from the paper texture and the pen's pose (envs.top_view: 0.7 ms against 2.4 ms a
+    # render and 2 ms a texture upload; docs/results.md shows both), not rendered
+    compose_top: bool = True
+    wide_every: int = 2  # the wide shot is rendered every this many frames (at 15 fps), the close-up every frame
+    # the wide shot's paper texture (its ink, 60 px wide there) is uploaded at most every this many frames
+    # while a stroke lays ink, and always at its end (2-5 ms an upload)
+    upload_every: int = 4
+    # the arm swung out of the camera's view for a look at the board, and back: this many frames each way
+    # (a look and its way back are two swings of every stroke: at transfer_frames they were half the film)
+    look_frames: int = 3
 
 
 FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
 QUEUED_FRAMES = 16  # frames waiting for the encoder at most (a 968 x 360 frame is 1 MB)
+QUEUED_JOBS = 32  # film jobs waiting for the film's thread at most (a stroke's recorded states are ~0.3 MB)
 GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
 
 
@@ -52,7 +66,10 @@ class VideoFiles:
 
     def __init__(self, folder: Path, fps: int):
         self.folder, self.fps = Path(folder), fps
-        self._mp4 = imageio.get_writer(self.folder / "drawing.mp4", format="FFMPEG", fps=fps, macro_block_size=8)
+        # x264's "veryfast" preset: a third less of the CPU than its default, and a smaller file here (flat
+        # colours, little motion); the quality is its constant-rate factor's, the same
+        self._mp4 = imageio.get_writer(self.folder / "drawing.mp4", format="FFMPEG", fps=fps, macro_block_size=8,
+                                       ffmpeg_params=["-preset", "veryfast"])  # fmt: skip
         self._gif: list[np.ndarray] = []
         self._every, self._seen = 2, 0
         self.last: np.ndarray | None = None
@@ -109,32 +126,94 @@ class VideoFiles:
 
 
 class Film:
-    """Composed frames, kept in `frames` or streamed to `config.folder`; owns a renderer whose paper texture
-    gets the same ink as the board."""
+    """Composed frames, kept in `frames` or streamed to `config.folder`. Its renderer (with a copy of the model, so
+    that its paper texture is its own) lives on a thread of its own: pose, transfer, stroke, paint_ink and
+    set_pattern queue their frames' work there (at most QUEUED_JOBS jobs wait: memory stays flat) and return, so
+    the drawing goes on while its film is rendered on the other core. `finish` and `frames` wait for the queue;
+    an error on the film's thread is raised at the next call."""
 
     def __init__(self, sim: StrokeSimulator, config: FilmConfig = FilmConfig()):
         self.config = config
-        self.renderer = SceneRenderer(sim.model, sim.sheet, config.width, config.height, samples=config.samples)
         self.stride = max(1, int(round(1.0 / (config.fps * sim.model.opt.timestep))))
-        self.frames: list[np.ndarray] = []
+        self._frames: list[np.ndarray] = []
         self.video = VideoFiles(Path(config.folder), config.fps) if config.folder else None
         self.files: list[str] = []  # written into config.folder once finished
+        self._last: np.ndarray | None = None
+        self._jobs: queue.Queue = queue.Queue(maxsize=QUEUED_JOBS)
+        self._failed: BaseException | None = None
+        self.renderer: SceneRenderer | None = None
+        made = threading.Event()
+        model = copy.copy(sim.model)  # its own paper texture: the robot's camera uploads from sim.model's
+        self._thread = threading.Thread(target=self._serve, args=(model, sim.sheet, made), daemon=True,
+                                        name="cpgdraw-film")  # fmt: skip
+        self._thread.start()
+        made.wait()
+        self._raise()
+
+    # -- the film's thread ----------------------------------------------------------------------------------
+    def _serve(self, model, sheet, made: threading.Event) -> None:
+        try:
+            self.renderer = SceneRenderer(model, sheet, self.config.width, self.config.height,
+                                          samples=self.config.samples)  # fmt: skip
+            self._top = None
+            if self.config.compose_top and "top" in self.config.cameras:
+                self._top = TopView(self.renderer)  # its light and the pen's colours from one render
+                off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
+                self.renderer.physics.pose(self.renderer._data, sheet.joints_for(off_centre), 0.0)
+                self._top.calibrate(self.renderer._data, self.renderer.render(self.renderer._data, "top"))
+            self._wide: dict[str, np.ndarray] = {}
+            self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
+        except BaseException as e:
+            self._failed = e
+            return
+        finally:
+            made.set()
+        while (job := self._jobs.get()) is not None:
+            try:
+                if self._failed is None:
+                    job()
+            except BaseException as e:  # told to the drawing at its next call
+                self._failed = e
+            finally:
+                self._jobs.task_done()
+        self._jobs.task_done()
+        self.renderer.close()
+
+    def _queue(self, job) -> None:
+        self._raise()
+        self._jobs.put(job)
+
+    def _raise(self) -> None:
+        if self._failed is not None:
+            failed, self._failed = self._failed, None
+            raise failed
+
+    def wait(self) -> None:
+        """Until every queued frame is made."""
+        if self._thread.is_alive():
+            self._jobs.join()
+        self._raise()
 
     def _add(self, frame: np.ndarray) -> None:
+        self._last = frame
         if self.video is not None:
             self.video.append(frame)
         else:
-            self.frames.append(frame)
+            self._frames.append(frame)
+
+    @property
+    def frames(self) -> list[np.ndarray]:
+        self.wait()
+        return self._frames
 
     @property
     def last_frame(self) -> np.ndarray | None:
-        """The newest frame (streamed or kept), or None before the first: what a live view shows."""
-        if self.video is not None:
-            return self.video.last
-        return self.frames[-1] if self.frames else None
+        """The newest frame made, or None before the first: what a live view shows."""
+        return self._last
 
     def finish(self) -> list[str]:
         """Close a streamed film's files (once); their names in config.folder."""
+        self.wait()
         if self.video is not None:
             self.files, self.video = self.video.finish(), None
         return self.files
@@ -148,26 +227,90 @@ class Film:
             out += [gap, p]
         return np.concatenate(out, axis=1)
 
-    def pose(self, q_roll, lifted: bool) -> None:
-        lift = self.config.lift_mm if lifted else 0.0
-        self._add(self._compose([self.renderer.render_pose(q_roll, c, lift) for c in self.config.cameras]))
+    def _pictures(self) -> list[np.ndarray]:
+        """One frame's pictures of the renderer's data as it is: the close-up composed (or rendered), the wide
+        shot rendered every `wide_every` frames (the texture uploaded first if ink was laid since)."""
+        data, out = self.renderer._data, []
+        wide_now = self._frame_index % max(1, self.config.wide_every) == 0
+        for camera in self.config.cameras:
+            if camera == "top" and self._top is not None:
+                out.append(self._top.compose(data))
+            elif wide_now or camera not in self._wide:
+                due = self._frame_index - self._uploaded_at >= self.config.upload_every or not self._in_stroke
+                if self._dirty and due:
+                    self.renderer.upload()
+                    self._dirty, self._uploaded_at = False, self._frame_index
+                self._wide[camera] = self.renderer.render(data, camera)
+                out.append(self._wide[camera])
+            else:
+                out.append(self._wide[camera])
+        self._frame_index += 1
+        return out
 
-    def transfer(self, q_from, q_to) -> None:
+    def _ink(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
+        if tip_mm.size:
+            self.renderer.paint_ink(tip_mm, inked, upload=False)
+            self._dirty = True
+
+    # -- what the robot does (queued) -----------------------------------------------------------------------
+    def pose(self, q_roll, lifted: bool) -> None:
+        q, lift = np.array(q_roll, float), self.config.lift_mm if lifted else 0.0
+
+        def film() -> None:
+            self.renderer.physics.pose(self.renderer._data, q, lift)
+            self._add(self._compose(self._pictures()))
+
+        self._queue(film)
+
+    def transfer(self, q_from, q_to, look: bool = False) -> None:
         """The lifted pen moving from q_from to q_to (joint-space interpolation), in frames as many as the move
         is long: transfer_frames for a swing of FULL_SWING_RAD or more, one for the few-milliradian moves that
-        take up the gear play (a look at the board and the way back are two swings of every stroke)."""
-        q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
+        take up the gear play; look: a swing out of the camera's view for a look at the board, or back, in at
+        most look_frames."""
+        q_from, q_to = np.array(q_from, float), np.array(q_to, float)
+        most = self.config.look_frames if look else self.config.transfer_frames
         share = float(np.max(np.abs(q_to - q_from))) / FULL_SWING_RAD
-        frames = int(np.clip(np.ceil(share * self.config.transfer_frames), 1, self.config.transfer_frames))
+        frames = int(np.clip(np.ceil(share * most), 1, max(1, most)))
         for t in np.linspace(0, 1, frames + 1)[1:]:
             self.pose((1 - t) * q_from + t * q_to, lifted=True)
 
     def stroke(self, states: np.ndarray, tip_mm: np.ndarray, inked: np.ndarray) -> None:
-        for pictures in self.renderer.film_stroke(states, tip_mm, inked, self.stride, self.config.cameras):
-            self._add(self._compose(pictures))
+        states, tip_mm, inked = np.array(states), np.array(tip_mm), np.array(inked)
+
+        def film() -> None:  # the ink laid as the pen reaches it; a frame every `stride` physics steps
+            r, painted = self.renderer, 0
+            last = len(states) - 1
+            for k in list(range(self.stride - 1, len(states), self.stride)) + [last]:
+                self._in_stroke = k < last
+                if inked[painted : k + 1].any():
+                    self._ink(tip_mm[painted : k + 1], inked[painted : k + 1])
+                painted = k
+                mujoco.mj_setState(r.model, r._data, states[k], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+                mujoco.mj_forward(r.model, r._data)
+                self._add(self._compose(self._pictures()))
+
+        self._queue(film)
+
+    def paint_ink(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
+        """Ink laid without a filmed stroke (a dot where the pen landed): on the film's paper too."""
+        tip_mm, inked = np.array(tip_mm), np.array(inked)
+        self._queue(lambda: self._ink(tip_mm, inked))
+
+    def set_pattern(self, pattern: np.ndarray | None) -> None:
+        """A fresh sheet with this figure printed on it (None: blank), its ink gone."""
+        pattern = None if pattern is None else np.array(pattern)
+
+        def fresh() -> None:
+            self.renderer.set_pattern(pattern)  # uploads
+            self._dirty = False
+            self._wide.clear()
+
+        self._queue(fresh)
 
     def close(self) -> None:
+        if self._thread.is_alive():
+            self._jobs.put(None)
+            self._thread.join()
         if self.video is not None:
             self.video.abort()  # an unfinished film: its files go with the staging folder
             self.video = None
-        self.renderer.close()

@@ -9,7 +9,7 @@ import numpy as np
 
 from assets.errors import CpgdrawError
 from drawing.film import Film, FilmConfig
-from drawing.robot import MotorProgram, Robot, StrokeLog, check_joint_angles
+from drawing.robot import REST_RAD, MotorProgram, Robot, StrokeLog, check_joint_angles
 from envs.episode import MAX_DURATION_S, batch_info, row_info
 from envs.render import SceneRenderer, distort
 from envs.robot_spec import RobotSpec
@@ -76,8 +76,8 @@ class SimRobot(Robot):
         if self.pen_is_down:
             raise CpgdrawError("lift the pen (pen_up) before moving the arm to another posture")
         q = check_joint_angles(q_roll)
-        if self.film:
-            self.film.transfer(self._q, q)
+        if self.film:  # to or from the rest posture: the arm swung out of the camera's view for a look
+            self.film.transfer(self._q, q, look=bool(np.allclose(q, REST_RAD) or np.allclose(self._q, REST_RAD)))
         # with gear play the links trail their rotors by half the play, against the way the arm came
         self._lag = -np.sign(q - self._q) * np.asarray(self.sim.robot.backlash_rad) / 2
         self._q, self._q_sensed = q, q + self._lag  # the encoders sit on the links
@@ -150,6 +150,8 @@ class SimRobot(Robot):
         self._ink, self._camera_painted = [], 0
         for r in self._renderers():
             r.set_pattern(self._pattern)
+        if self.film:
+            self.film.set_pattern(self._pattern)
         self.wipes += 1
 
     # -- the world around the robot (what a person does) ----------------------------------------------
@@ -162,6 +164,8 @@ class SimRobot(Robot):
         self._ink, self._camera_painted = [], 0
         for r in self._renderers():
             r.set_pattern(self._pattern)
+        if self.film:
+            self.film.set_pattern(self._pattern)
 
     # -- simulator truth ------------------------------------------------------------------------------
     def pen_tip_mm(self) -> np.ndarray:
@@ -190,7 +194,7 @@ class SimRobot(Robot):
 
     # -- internals ------------------------------------------------------------------------------------
     def _renderers(self) -> list[SceneRenderer]:
-        return [r for r in (self._camera, self.film.renderer if self.film else None) if r is not None]
+        return [self._camera] if self._camera is not None else []  # the film's renderer is the film's own
 
     def _camera_renderer(self) -> SceneRenderer:
         if self._camera is None:
@@ -207,11 +211,13 @@ class SimRobot(Robot):
     def _lay_ink(self, tip_mm: np.ndarray, inked: np.ndarray, filmed: bool = False) -> None:
         self._ink.append((tip_mm, inked))
         if self.film and not filmed:  # a filmed stroke painted its ink frame by frame already
-            self.film.renderer.paint_ink(tip_mm, inked)
+            self.film.paint_ink(tip_mm, inked)
 
     def close(self) -> None:
         for r in self._renderers():
             r.close()
+        if self.film:
+            self.film.close()
         self.sim.close()
         for sim in self._other_sims.values():
             sim.close()

@@ -14,7 +14,7 @@ against 3x the drawing. One run, machine as it is (the numbers move by 20-30% fr
 
     python scripts/bench_speed.py
     python scripts/bench_speed.py --figures A --repeats 1
-    python scripts/bench_speed.py --figures --compare docs/film_samples.png   # the film's frame, 4 vs 0 samples
+    python scripts/bench_speed.py --figures --compare docs/film_samples.png   # a film frame made both ways
 """
 
 from __future__ import annotations
@@ -92,25 +92,35 @@ def one_drawing(name: str, film: bool) -> dict:
             "least": least, "p95": drawing.metrics["p95_mm"], "max": drawing.metrics["max_mm"]}  # fmt: skip
 
 
-def compare_samples(path: Path) -> None:
-    """One film frame (the pen over the sheet) with the model's 4x multisampling above, the film's 0 below."""
+def compare_frames(path: Path) -> None:
+    """One film frame (the pen over an inked sheet) as it was made (both panels rendered, 4x multisampled) above
+    as it is made now (the wide shot rendered without multisampling, the close-up composed) below."""
     import imageio.v2 as imageio
     import mujoco
 
     from envs.render import SceneRenderer
     from envs.simulator import StrokeSimulator
+    from envs.top_view import TopView
 
     sim = StrokeSimulator()
     data = mujoco.MjData(sim.model)
+    picture, _ = figure("A")
     rows = []
     for samples in (4, 0):
         renderer = SceneRenderer(sim.model, sim.sheet, 480, 360, samples=samples)
-        renderer.physics.pose(data, np.array([0.35, -0.96]), 0.0)
-        rows.append(np.concatenate([renderer.render(data, "front"), renderer.render(data, "top")], axis=1))
+        renderer.set_pattern(picture)
+        renderer.paint_ink(np.array([[17.0, 12.0], [30.0, 48.0], [43.0, 12.0]]), np.ones(3, bool))
+        renderer.physics.pose(data, sim.sheet.joints_for(np.array([43.0, 12.0])), 0.0)
+        top = renderer.render(data, "top")
+        if samples == 0:
+            view = TopView(renderer)
+            view.calibrate(data, top)
+            top = view.compose(data)
+        rows.append(np.concatenate([renderer.render(data, "front"), np.full((360, 8, 3), 40, np.uint8), top], 1))
         renderer.close()
     imageio.imwrite(path, np.concatenate(rows, axis=0))
     sim.close()
-    print(f"wrote {path}: above 4 samples (the robot's camera), below 0 (the film's)")
+    print(f"wrote {path}: above as the film was made (rendered, 4 samples), below as it is made now")
 
 
 def main() -> int:
@@ -118,10 +128,10 @@ def main() -> int:
     p.add_argument("--figures", nargs="*", default=[TWELVE, "A", "X", "Y", "Z"])
     p.add_argument("--repeats", type=int, default=2, help="drawings per figure without film; the fastest counts")
     p.add_argument("--no-film", action="store_true", help="skip the filmed drawings")
-    p.add_argument("--compare", type=Path, default=None, help="write a frame with and without multisampling here")
+    p.add_argument("--compare", type=Path, default=None, help="write a film frame made the old way and the new here")
     args = p.parse_args()
     if args.compare:
-        compare_samples(args.compare)
+        compare_frames(args.compare)
     if not args.figures:
         return 0
     if args.repeats < 1:

@@ -62,3 +62,48 @@ def test_the_film_renders_without_multisampling_and_the_robots_camera_with():
         assert robot.film.config.samples == 0
     finally:
         robot.close()
+
+
+def test_the_composed_close_up_looks_as_the_rendered_one():
+    import mujoco
+
+    from envs.render import SceneRenderer
+    from envs.simulator import StrokeSimulator
+    from envs.top_view import TopView
+
+    sim = StrokeSimulator()
+    renderer = SceneRenderer(sim.model, sim.sheet, 240, 180, samples=0)
+    data = mujoco.MjData(sim.model)
+    try:
+        renderer.paint_ink(np.array([[10.0, 10.0], [50.0, 45.0]]), np.ones(2, bool))
+        view = TopView(renderer)
+        renderer.physics.pose(data, sim.sheet.joints_for(np.array([45.0, 15.0])), 0.0)
+        view.calibrate(data, renderer.render(data, "top"))
+        for p, lift in (((30.0, 30.0), 0.0), ((15.0, 45.0), 12.0), ((50.0, 20.0), 0.0)):  # not where calibrated
+            renderer.physics.pose(data, sim.sheet.joints_for(np.array(p)), lift)
+            rendered, composed = renderer.render(data, "top").astype(int), view.compose(data).astype(int)
+            diff = np.abs(rendered - composed).max(axis=2)
+            # the pen where it is: what differs much is the rim of its silhouette, a pixel wide
+            assert diff.mean() < 3.0 and np.mean(diff > 40) < 0.02, (p, diff.mean(), np.mean(diff > 40))
+    finally:
+        renderer.close()
+        sim.close()
+
+
+def test_a_looks_swing_is_filmed_in_few_frames_and_a_kept_film_has_every_frame():
+    from drawing.robot import REST_RAD
+    from drawing.sim_robot import SimRobot
+
+    robot = SimRobot((60.0, 60.0), film=FilmConfig(width=160, height=120))
+    try:
+        start = np.array([0.35, -0.96])
+        robot.move_to(start)
+        before = len(robot.film.frames)
+        robot.move_to(REST_RAD)  # out of the camera's view, for a look
+        assert len(robot.film.frames) - before == FilmConfig().look_frames
+        robot.move_to(start)
+        robot.move_to(start + 0.6)  # a full swing elsewhere: transfer_frames
+        assert len(robot.film.frames) - before == 2 * FilmConfig().look_frames + FilmConfig().transfer_frames
+        assert robot.film.frames[-1].shape == (120, 2 * 160 + 8, 3)
+    finally:
+        robot.close()

@@ -1,0 +1,146 @@
+"""The film's close-up of the sheet composed, not rendered: the board's paper texture seen by the `top` camera,
+and the pen drawn where its geoms are.
+
+The top camera looks straight down on a flat board, so its view of the board is a homography of the paper
+texture (the 4 corners of the texture projected through the camera: pinhole, MuJoCo's fovy), times the light
+that falls on it (one gain per colour channel, measured once against a render). Over it the pen is drawn from
+its visual geoms' poses, lowest part first: each cylinder the hull of its two end circles as the camera sees
+them, in the colour a render gives it, its top face a lighter disc. Everything else of the robot is hidden in
+this view (the shell, group 2). Rendering the view costs 3-7 ms a frame on Mesa's CPU rasteriser plus 2 ms to
+upload the texture when ink was laid; this costs about 1 ms, and `scripts/bench_speed.py --compare` shows the two
+side by side.
+"""
+
+from __future__ import annotations
+
+import cv2
+import mujoco
+import numpy as np
+
+PEN_GEOM_GROUP = 1  # the pen's visual geoms (the board's paper is in it too, and is not a cylinder)
+
+
+class TopView:
+    """Compose the `camera` view of `renderer`'s board (a SceneRenderer: its paper texture, model and sheet)."""
+
+    def __init__(self, renderer, camera: str = "top"):
+        model = renderer.model
+        self.renderer, self.camera = renderer, model.camera(camera).id
+        self.width, self.height = renderer.renderer.width, renderer.renderer.height
+        self.f = 0.5 * self.height / np.tan(np.radians(model.cam_fovy[self.camera]) / 2)
+        paper = model.geom("paper").id
+        self._paper = paper
+        self._pen = [g for g in range(model.ngeom) if model.geom_group[g] == PEN_GEOM_GROUP
+                     and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER]  # fmt: skip
+        self._colours: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._gain = np.ones(3)
+        self._H: np.ndarray | None = None
+
+    # -- geometry -------------------------------------------------------------------------------------------
+    def project(self, data: mujoco.MjData, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(pixels (n, 2) as (column, row) from the top left, depths (n,) m) of world points (n, 3)."""
+        pos, rot = data.cam_xpos[self.camera], data.cam_xmat[self.camera].reshape(3, 3)
+        c = (np.asarray(world, float) - pos) @ rot  # camera frame: x right, y up, looking along -z
+        depth = -c[:, 2]
+        u = 0.5 * self.width + self.f * c[:, 0] / depth
+        v = 0.5 * self.height - self.f * c[:, 1] / depth
+        return np.column_stack([u, v]), depth
+
+    def _homography(self, data: mujoco.MjData) -> np.ndarray:
+        r = self.renderer
+        corners_px = np.array([[0, 0], [r.tex_w, 0], [r.tex_w, r.tex_h], [0, r.tex_h]], float)
+        sheet_mm = np.column_stack([corners_px[:, 0] / r.px_per_mm - r.board_half_mm[0] + r.sheet.width_mm / 2,
+                                    r.sheet.height_mm / 2 + r.board_half_mm[1]
+                                    - corners_px[:, 1] * 2 * r.board_half_mm[1] / r.tex_h])  # fmt: skip
+        top_z = data.geom_xpos[self._paper][2] + self.renderer.model.geom_size[self._paper][2]
+        world = np.column_stack([r.sheet.to_torso(sheet_mm), np.full(4, top_z)])
+        image, _ = self.project(data, world)
+        return cv2.getPerspectiveTransform(corners_px.astype(np.float32), image.astype(np.float32))
+
+    # -- calibration against a render -----------------------------------------------------------------------
+    def calibrate(self, data: mujoco.MjData, rendered: np.ndarray) -> None:
+        """The board's light (per channel) and each pen part's colour, from a render of this view at `data`."""
+        self._H = self._homography(data)
+        board = self._board().astype(float)
+        pen = np.zeros(rendered.shape[:2], bool)
+        for g in self._pen:
+            pen |= self._part_mask(data, g) > 0
+        lit = rendered.astype(float)
+        # the light's gain where the render is not clipped at white: clipping is applied again when composing
+        fair = ~pen[..., None] & (lit < 250) & (board > 20)
+        self._gain = np.array([np.median(lit[..., k][fair[..., k]] / board[..., k][fair[..., k]])
+                               if fair[..., k].any() else 1.0 for k in range(3)])  # fmt: skip
+        above = np.zeros(rendered.shape[:2], bool)
+        for g in sorted(self._pen, key=lambda g: -data.geom_xpos[g][2]):  # highest first: what hides the rest
+            cap = self._part_mask(data, g, cap=True) > 0
+            side = (self._part_mask(data, g) > 0) & ~cap
+            self._colours[g] = (_colour(rendered, side & ~above), _colour(rendered, cap & ~above))
+            above |= side | cap
+        levels = np.arange(256, dtype=float)[:, None] * self._gain[None]  # the light as one lookup per channel
+        self._lut = np.clip(np.round(levels), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+
+    # -- composing ------------------------------------------------------------------------------------------
+    def _board(self) -> np.ndarray:
+        return cv2.warpPerspective(self.renderer.paper, self._H, (self.width, self.height), flags=cv2.INTER_LINEAR,
+                                   borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
+
+    def compose(self, data: mujoco.MjData) -> np.ndarray:
+        """The view at `data` (forward kinematics done): the board's texture in its light, the pen over it."""
+        if self._H is None:
+            raise RuntimeError("TopView.calibrate first")
+        image = cv2.LUT(self._board(), self._lut)
+        for g in sorted(self._pen, key=lambda g: data.geom_xpos[g][2]):  # lowest first: higher parts hide them
+            side, cap = self._colours.get(g, (DARK, DARK))
+            ends, radii = self._ends(data, g)
+            _hull(image, ends, radii, side)
+            cv2.circle(image, _px(ends[1]), int(round(radii[1] * 16)), tuple(float(v) for v in cap), -1, cv2.LINE_AA, 4)
+        return image
+
+    def _ends(self, data: mujoco.MjData, g: int) -> tuple[np.ndarray, np.ndarray]:
+        """The projected centres (2, 2) of a cylinder's lower and upper end faces, and their radii in pixels."""
+        radius, half = self.renderer.model.geom_size[g][:2]
+        axis = data.geom_xmat[g].reshape(3, 3)[:, 2]
+        ends = data.geom_xpos[g] + np.outer([-half, half], axis)
+        ends = ends[np.argsort(ends[:, 2])]  # lower end first
+        px, depth = self.project(data, ends)
+        return px, self.f * radius / depth
+
+    def _part_mask(self, data: mujoco.MjData, g: int, cap: bool | None = None) -> np.ndarray:
+        mask = np.zeros((self.height, self.width), np.uint8)
+        ends, radii = self._ends(data, g)
+        if cap:
+            cv2.circle(mask, _px(ends[1]), int(round(radii[1] * 16)), 255, -1, cv2.LINE_AA, 4)
+        else:
+            _hull(mask, ends, radii, 255)
+        return mask
+
+
+DARK = np.array([30.0, 30.0, 35.0])
+
+
+def _inner(mask: np.ndarray) -> np.ndarray:
+    """The mask less its antialiased rim (one pixel)."""
+    return cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+
+
+def _colour(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The median colour under the mask, its antialiased rim left out where enough is left (a band seen only as
+    a thin ring keeps its rim)."""
+    for m in (_inner(mask), mask):
+        if m.sum() >= 4:
+            return np.median(image[m].astype(float), axis=0)
+    return DARK
+
+
+def _px(p: np.ndarray) -> tuple[int, int]:
+    return int(round(p[0] * 16)), int(round(p[1] * 16))  # 4 bits of sub-pixel position for cv2
+
+
+def _hull(image: np.ndarray, ends: np.ndarray, radii: np.ndarray, colour) -> None:
+    """Fill the convex hull of two circles (a cylinder seen from its axis' side) in `colour`."""
+    angles = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
+    ring = np.column_stack([np.cos(angles), np.sin(angles)])
+    points = np.concatenate([ends[0] + radii[0] * ring, ends[1] + radii[1] * ring])
+    hull = cv2.convexHull(np.round(points * 16).astype(np.int32))
+    value = colour if np.isscalar(colour) else tuple(float(v) for v in colour)
+    cv2.fillConvexPoly(image, hull, value, cv2.LINE_AA, 4)
