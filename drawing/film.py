@@ -118,11 +118,20 @@ class VideoFiles:
         if not self._gif:
             (self.folder / "drawing.mp4").unlink(missing_ok=True)
             return []
-        imageio.mimsave(self.folder / "drawing.gif", self._gif, format="GIF", duration=1000 * self._every / self.fps,
-                        loop=0)  # fmt: skip
+        _write_gif(self.folder / "drawing.gif", self._gif, 1000 * self._every / self.fps)
         imageio.imwrite(self.folder / "final.png", self.last, format="png")
         self._gif = []
         return ["drawing.gif", "drawing.mp4", "final.png"]
+
+
+def _write_gif(path: Path, frames: list[np.ndarray], duration_ms: float) -> None:
+    """The GIF of `frames`, every one in the palette of the last (which holds all the ink): 0.05 s for 120
+    frames, where a palette made for each frame took 1.3-2 s."""
+    from PIL import Image
+
+    palette = Image.fromarray(frames[-1]).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=False)
 
 
 class Film:

@@ -66,8 +66,14 @@ class LinePlanner:
         """The strokes of line a -> b (sheet mm), and a warning when it is drawn in more than one; q_start: the
         joints to start from (a join: where the last stroke's encoders ended), else the calibration's."""
         a, b = np.asarray(a, float), np.asarray(b, float)
-        whole = self.stroke(a, b, q_start)
-        pieces = self._halves(a, b, whole, q_start)
+        halves = None
+        if self._may_cut(a, b) and self.rehearsal is not None:
+            # the whole line and its halves rehearsed at once (the halves are the first cut tried if the whole
+            # draws badly in the model): on two cores the halves cost no wall time, and nothing else changes
+            whole, *halves = self._batch([(a, b), *_cuts(a, b, 2)], [q_start, q_start, None])
+        else:
+            whole = self.stroke(a, b, q_start)
+        pieces = self._halves(a, b, whole, q_start, halves)
         if pieces is None:
             return [whole], None
         if whole.rehearsal:
@@ -84,9 +90,17 @@ class LinePlanner:
     def strokes(self, ends: list, q_start=None) -> list[PlannedLine]:
         """`stroke` of each (a, b) in `ends`, the first from q_start if given; their rehearsals (independent of
         each other: each piece starts where the calibration says) at once, on both cores."""
+        return self._batch(ends, [q_start] + [None] * (len(ends) - 1))
+
+    def _may_cut(self, a: np.ndarray, b: np.ndarray) -> bool:
+        c = self.config
+        return self.controller == "cpg" and c.pieces_if_not_straight > 1 and np.linalg.norm(b - a) / 2 >= c.min_piece_mm
+
+    def _batch(self, ends: list, q_starts: list) -> list[PlannedLine]:
+        """`stroke` of each (a, b) in `ends` from its q_starts entry (None: the calibration's joints), the
+        rehearsals at once."""
         t0 = time.perf_counter()
-        starts = [self._start_joints(np.asarray(a, float), q_start if k == 0 else None)
-                  for k, (a, _) in enumerate(ends)]  # fmt: skip
+        starts = [self._start_joints(np.asarray(a, float), q) for (a, _), q in zip(ends, q_starts)]
         if self.controller != "cpg":
             return [PlannedLine(np.asarray(a, float), np.asarray(b, float), q, ik_line(self.model, a, b).program,
                                 None, time.perf_counter() - t0) for (a, b), q in zip(ends, starts)]  # fmt: skip
@@ -136,14 +150,14 @@ class LinePlanner:
         start = None if aim == "end" else to_frame(a, self.sheet_mm, model)
         return {"q_start": q_start, "action": action, "end_mm": to_frame(b, self.sheet_mm, model), "start_mm": start}
 
-    def _halves(self, a, b, whole: PlannedLine, q_start=None) -> list[PlannedLine] | None:
+    def _halves(self, a, b, whole: PlannedLine, q_start=None, halves=None) -> list[PlannedLine] | None:
         """Strokes for a line one action cannot draw well, or None. With rehearsal: the model says so (its
         stroke stays over split_above_mm off), and of 2 to pieces_if_not_straight equal pieces the fewest
         whose worst draws it best in the model; without: the map's timing would leave the action space
         (`CoordinationMap.straight_in_one`), and pieces_if_not_straight pieces."""
         c = self.config
         most = c.pieces_if_not_straight
-        if self.controller != "cpg" or most <= 1 or whole.length_mm / 2 < c.min_piece_mm:
+        if not self._may_cut(a, b):
             return None
         if whole.rehearsal is None:
             map_a = to_frame(a, self.sheet_mm, self.cmap.sheet_mm)
@@ -154,7 +168,7 @@ class LinePlanner:
         for n in range(2, most + 1):
             if best_error <= c.split_above_mm or whole.length_mm / n < c.min_piece_mm:
                 break
-            pieces = self.strokes(_cuts(a, b, n), q_start)
+            pieces = halves if n == 2 and halves is not None else self.strokes(_cuts(a, b, n), q_start)
             worst = max(p.rehearsal["model_error_mm"] for p in pieces)
             if worst < 0.8 * best_error:  # a piece more only for a clear gain: each start lands off by itself
                 best, best_error = pieces, worst

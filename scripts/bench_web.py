@@ -12,11 +12,13 @@ simulation, the film and the events' way back. One screenshot of the page after 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
 import tempfile
 import time
+import urllib.request
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -63,7 +65,21 @@ def serve(folder: Path) -> tuple[subprocess.Popen, str]:
         server.terminate()
         raise SystemExit("serve-web did not start")
     url = urlsplit(url_file.read_text().strip())
-    return server, f"http://127.0.0.1:{url.port}/"
+    base = f"http://127.0.0.1:{url.port}/"
+    # the drawing worker starts (imports, then one short line drawn to warm its caches) after the page is
+    # served: the times below are from a ready worker, as a person sketching for a few seconds finds it
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 120:
+        with urllib.request.urlopen(base + "api/info") as answer:
+            ready = json.loads(answer.read()).get("worker_ready")
+        if ready is None:  # a server from before issue 37 does not say: 10 s is more than its worker takes
+            time.sleep(10.0)
+            break
+        if ready:
+            break
+        time.sleep(0.2)
+    print(f"the drawing worker was ready {time.monotonic() - t0:.1f} s after the page was served")
+    return server, base
 
 
 def draw_once(page, url: str, figure: str | None, folder: Path) -> dict:

@@ -8,7 +8,10 @@ acquisition's first start, the sheet centre).
 from __future__ import annotations
 
 import argparse
+import multiprocessing as mp
+import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import gymnasium as gym
 import imageio.v2 as imageio
@@ -34,12 +37,19 @@ def run_demo(args: argparse.Namespace) -> int:
         if letter not in CURVED_FIGURES:
             figure_lines(letter)  # an unknown figure fails before any work
     with output_folder(args, "demo") as (out, work):
-        for letter in args.letters:
-            with filmed(work / letter, args) as (film, staging):  # the video streams to disk: memory stays flat
-                drawing = draw_builtin(letter, film=film)
-                save_drawing(work / letter, drawing, builtin_figure(letter)[0], letter, staging)
-            rows.append((letter, drawing.metrics_vs_figure))
-            print(f"{letter}: {len(drawing.strokes)} strokes, {drawing.timing_s['total']:.1f} s -> {out / letter}")
+        # one figure per process, two at a time: a drawing and its film hold Python's GIL, so two processes use
+        # both cores where threads would take turns (each figure's result is the same as drawn alone)
+        workers = max(1, min(2, os.cpu_count() or 1, len(args.letters)))
+        film_size = argparse.Namespace(width=args.width, height=args.height)  # what `filmed` reads (picklable)
+        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+        try:
+            done = pool.map(_draw_letter, args.letters, [work / letter for letter in args.letters],
+                            [film_size] * len(args.letters))  # fmt: skip
+            for letter, metrics, strokes, seconds in done:
+                rows.append((letter, metrics))
+                print(f"{letter}: {strokes} strokes, {seconds:.1f} s -> {out / letter}", flush=True)
+        finally:  # stopped (SIGTERM, Ctrl-C, a failure): the figures not begun are not drawn
+            pool.shutdown(wait=True, cancel_futures=True)
     print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}{'p95':>10}{'max':>10}")
     for letter, m in rows:
         print(f"{letter:8}{100 * m['coverage']:9.1f}%{100 * m['precision']:10.1f}%{m['chamfer_mm']:8.2f} mm"
@@ -49,6 +59,14 @@ def run_demo(args: argparse.Namespace) -> int:
         f"reports {args.out}/<letter>/result.json, pictures {args.out}/<letter>/compare.png"
     )
     return 0
+
+
+def _draw_letter(letter: str, folder, args: argparse.Namespace) -> tuple[str, dict, int, float]:
+    """One built-in figure drawn, filmed (the video streams to disk: memory stays flat) and saved into folder."""
+    with filmed(folder, args) as (film, staging):
+        drawing = draw_builtin(letter, film=film)
+        save_drawing(folder, drawing, builtin_figure(letter)[0], letter, staging)
+    return letter, drawing.metrics_vs_figure, len(drawing.strokes), drawing.timing_s["total"]
 
 
 def run_directions(args: argparse.Namespace) -> int:

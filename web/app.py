@@ -116,7 +116,8 @@ class _Api:
 
         return JSONResponse({"robot": self.robot, "sheets": list(SHEETS), "curves": list(CURVES),
                              "controllers": list(CONTROLLERS), "fonts": list(font_names()),
-                             "max_upload_bytes": MAX_UPLOAD_BYTES, "limits": LIMITS.to_dict()})  # fmt: skip
+                             "max_upload_bytes": MAX_UPLOAD_BYTES, "limits": LIMITS.to_dict(),
+                             "worker_ready": self.jobs.ready.is_set()})  # fmt: skip
 
     async def submit(self, request: Request) -> JSONResponse:
         if not request.headers.get("content-type", "").startswith("multipart/form-data"):

@@ -50,12 +50,34 @@ class WorkerConfig:
     film_height: int = 360
 
 
+def _warm_up(config: WorkerConfig) -> None:
+    """One short line drawn and filmed on a simulated NAO before the first job: the shipped map and
+    calibration, the CPG's response cache, the rehearsal's simulators and the renderers are made once here
+    (1.5 s), not in the page's first drawing."""
+    import tempfile
+
+    from drawing import DrawConfig, FilmConfig, Primitives, SimRobot, draw_figure
+    from perception import make_line
+
+    with tempfile.TemporaryDirectory(prefix="cpgdraw-warm-up-") as tmp:
+        film = FilmConfig(width=config.film_width, height=config.film_height, folder=tmp)
+        robot = SimRobot((60.0, 60.0), film=film)
+        try:
+            line = make_line(np.array([20.0, 30.0]), np.array([40.0, 30.0]))
+            draw_figure(Primitives([line]), (60.0, 60.0), robot=robot, config=DrawConfig(probe_mm=0.0))
+            robot.film.finish()
+        finally:
+            robot.close()
+
+
 def serve_jobs(jobs, events, cancel, config: WorkerConfig) -> None:
     """The worker process's loop: draw each job from `jobs` until None arrives."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the server stops us in order
     import drawing  # noqa: F401  (the imports cost seconds: paid once, before the first job)
 
+    if config.robot_url is None:
+        _warm_up(config)
     events.put(("", "ready", {}))
     while True:
         job = jobs.get()
