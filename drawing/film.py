@@ -55,6 +55,8 @@ class FilmConfig:
 
 FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
 QUEUED_FRAMES = 16  # frames waiting for the encoder at most (a 968 x 360 frame is 1 MB)
+STILL_QPOS = 1e-4  # rad (and m for the pen's slide): a stroke's frame that moved less than this, and whose tip
+STILL_TIP_MM = 0.05  # moved less than this, shows nothing new
 QUEUED_JOBS = 32  # film jobs waiting for the film's thread at most (a stroke's recorded states are ~0.3 MB)
 GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
 
@@ -287,7 +289,7 @@ class Film:
         states, tip_mm, inked = np.array(states), np.array(tip_mm), np.array(inked)
 
         def film() -> None:  # the ink laid as the pen reaches it; a frame every `stride` physics steps
-            r, painted = self.renderer, 0
+            r, painted, shown = self.renderer, 0, None
             last = len(states) - 1
             for k in list(range(self.stride - 1, len(states), self.stride)) + [last]:
                 self._in_stroke = k < last
@@ -295,6 +297,14 @@ class Film:
                     self._ink(tip_mm[painted : k + 1], inked[painted : k + 1])
                 painted = k
                 mujoco.mj_setState(r.model, r._data, states[k], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+                # nothing moved (the arm, the pen in the hand, the tip on the sheet: where it stands its ink is
+                # laid already): the frame before, not rendered again
+                still = shown is not None and np.max(np.abs(r._data.qpos - shown[0])) < STILL_QPOS
+                if still and np.linalg.norm(tip_mm[k] - shown[1]) < STILL_TIP_MM and self._last is not None:
+                    self._add(self._last)
+                    self._frame_index += 1
+                    continue
+                shown = (r._data.qpos.copy(), tip_mm[k].copy())
                 mujoco.mj_forward(r.model, r._data)
                 self._add(self._compose(self._pictures()))
 

@@ -107,3 +107,20 @@ def test_a_looks_swing_is_filmed_in_few_frames_and_a_kept_film_has_every_frame()
         assert robot.film.frames[-1].shape == (120, 2 * 160 + 8, 3)
     finally:
         robot.close()
+
+
+def test_a_stroke_that_stands_still_is_not_rendered_again_frame_by_frame():
+    from drawing.robot import CPGAction
+    from drawing.sim_robot import SimRobot
+
+    robot = SimRobot((60.0, 60.0), film=FilmConfig(width=160, height=120))
+    try:
+        robot.move_to((0.35, -0.96))
+        robot.pen_down()
+        before = len(robot.film.frames)
+        robot.stroke(CPGAction((0.0, 0.0)))  # no alpha: the arm holds where it is for the stroke's second
+        frames = robot.film.frames[before:]
+        repeated = sum(a is b for a, b in zip(frames, frames[1:]))
+        assert len(frames) >= 25 and repeated >= len(frames) // 2  # still frames are the frame before, as is
+    finally:
+        robot.close()
