@@ -1,6 +1,5 @@
 site_name: cpgdraw
 site_description: Learning of Central Pattern Generator coordination in robot drawing, on MuJoCo and Gymnasium
-repo_url: https://github.com/cpgdraw/cpgdraw
 docs_dir: docs
 site_dir: site
 strict: true

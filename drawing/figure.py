@@ -86,6 +86,8 @@ class DrawConfig:
     probe_mm: float = 8.0
     # a stroke that starts where the last one was to end starts from that one's end encoders (drawing.tour)
     join_strokes: bool = True
+    # a sheet larger than the map and calibration learned is scaled into it (else CpgdrawError; `cpgdraw draw --fit`)
+    fit: bool = False
 
 
 @dataclass
@@ -181,7 +183,6 @@ def draw_figure(
     drawer: Drawer = Drawer(),
     config: DrawConfig = DrawConfig(),
     record: bool | FilmConfig = False,
-    fit: bool = False,
     reference: Reference | np.ndarray | None = None,
     watch: Callable[[str, dict], None] | None = None,
 ) -> Drawing:
@@ -190,7 +191,6 @@ def draw_figure(
     figure: a `drawing.seeing` kind: Picture(image) covering the sheet, Photo(image) of a sheet with its 4
     markers, Primitives(lines and arcs), OnSheet(); an image array is a Picture, None is OnSheet.
     robot: a `Robot` (default: a new SimRobot, filmed when record is True or a FilmConfig).
-    fit: a sheet larger than the maps and calibration learned is scaled into it (else CpgdrawError).
     reference: the figure as given, scored against: a `perception.reference.Reference` (an SVG file's own
     geometry) or true segments (n, 2, 2) mm (a built-in figure's); None: a Primitives' own reference or its
     items, a Picture's dark strokes thinned, a Photo's or the sheet's as the camera saw them.
@@ -211,7 +211,7 @@ def draw_figure(
     cmap = drawer.cmap or default_map(sheet_mm)
     calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
-    sheet_mm, reference, warnings = _fitted(sheet_mm, fit, np.minimum(cmap.sheet_mm, cal_sheet), reference)
+    sheet_mm, reference, warnings = _fitted(sheet_mm, config.fit, np.minimum(cmap.sheet_mm, cal_sheet), reference)
     plan = StrokePlan(drawer, cmap, calibration, sheet_mm, config, watch, _rehearsal(drawer.controller, cmap, config))
     own_robot = robot is None
     try:

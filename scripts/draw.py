@@ -68,8 +68,8 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
         robot = SimRobot(tuple(args.sheet_mm), robot=spec, film=film)
     sheet_mm = tuple(args.sheet_mm)
     config = DrawConfig(curves=args.curves, progress=not args.quiet, rehearse=args.rehearse,
-                        correct_starts=not args.fixed_starts)  # fmt: skip
-    options = dict(robot=robot, drawer=drawer, config=config, fit=args.fit)
+                        correct_starts=not args.fixed_starts, fit=args.fit)  # fmt: skip
+    options = dict(robot=robot, drawer=drawer, config=config)
     if args.figure is not None:
         pattern = builtin_figure(args.figure, sheet_mm)[0]  # an unknown name fails before any work
         drawing = draw_builtin(args.figure, sheet_mm, film=film, **options)
