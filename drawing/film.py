@@ -17,7 +17,7 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from envs.render import SceneRenderer
+from envs.render import SceneRenderer, frame_steps
 from envs.simulator import StrokeSimulator
 from envs.top_view import TopView
 
@@ -170,8 +170,8 @@ class Film:
             if self.config.compose_top and "top" in self.config.cameras:
                 self._top = TopView(self.renderer)  # its light and the pen's colours from one render
                 off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
-                self.renderer.physics.pose(self.renderer._data, sheet.joints_for(off_centre), 0.0)
-                self._top.calibrate(self.renderer._data, self.renderer.render(self.renderer._data, "top"))
+                self.renderer.physics.pose(self.renderer.data, sheet.joints_for(off_centre), 0.0)
+                self._top.calibrate(self.renderer.data, self.renderer.render(self.renderer.data, "top"))
             self._wide: dict[str, np.ndarray] = {}
             self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
         except BaseException as e:
@@ -241,7 +241,7 @@ class Film:
     def _pictures(self) -> list[np.ndarray]:
         """One frame's pictures of the renderer's data as it is: the close-up composed (or rendered), the wide
         shot rendered every `wide_every` frames (the texture uploaded first if ink was laid since)."""
-        data, out = self.renderer._data, []
+        data, out = self.renderer.data, []
         wide_now = self._frame_index % max(1, self.config.wide_every) == 0
         for camera in self.config.cameras:
             if camera == "top" and self._top is not None:
@@ -268,7 +268,7 @@ class Film:
         q, lift = np.array(q_roll, float), self.config.lift_mm if lifted else 0.0
 
         def film() -> None:
-            self.renderer.physics.pose(self.renderer._data, q, lift)
+            self.renderer.physics.pose(self.renderer.data, q, lift)
             self._add(self._compose(self._pictures()))
 
         self._queue(film)
@@ -291,21 +291,21 @@ class Film:
         def film() -> None:  # the ink laid as the pen reaches it; a frame every `stride` physics steps
             r, painted, shown = self.renderer, 0, None
             last = len(states) - 1
-            for k in list(range(self.stride - 1, len(states), self.stride)) + [last]:
+            for k in frame_steps(len(states), self.stride):
                 self._in_stroke = k < last
                 if inked[painted : k + 1].any():
                     self._ink(tip_mm[painted : k + 1], inked[painted : k + 1])
                 painted = k
-                mujoco.mj_setState(r.model, r._data, states[k], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+                mujoco.mj_setState(r.model, r.data, states[k], mujoco.mjtState.mjSTATE_FULLPHYSICS)
                 # nothing moved (the arm, the pen in the hand, the tip on the sheet: where it stands its ink is
                 # laid already): the frame before, not rendered again
-                still = shown is not None and np.max(np.abs(r._data.qpos - shown[0])) < STILL_QPOS
+                still = shown is not None and np.max(np.abs(r.data.qpos - shown[0])) < STILL_QPOS
                 if still and np.linalg.norm(tip_mm[k] - shown[1]) < STILL_TIP_MM and self._last is not None:
                     self._add(self._last)
                     self._frame_index += 1
                     continue
-                shown = (r._data.qpos.copy(), tip_mm[k].copy())
-                mujoco.mj_forward(r.model, r._data)
+                shown = (r.data.qpos.copy(), tip_mm[k].copy())
+                mujoco.mj_forward(r.model, r.data)
                 self._add(self._compose(self._pictures()))
 
         self._queue(film)

@@ -177,12 +177,17 @@ class SceneRenderer:
         self.physics.pose(self._data, q_roll, pen_lift_mm)
         return self.render(self._data, camera)
 
+    @property
+    def data(self) -> mujoco.MjData:
+        """This renderer's own MjData: what `render(self.data, camera)` shows after a pose or a state is set."""
+        return self._data
+
     def film_stroke(self, states, tip_mm, inked, stride: int, cameras: tuple[str, ...]):
         """Paint a recorded stroke's ink step by step and render every `stride`-th step (and the last):
         yields, frame by frame, one picture per camera (one frame in memory at a time). The ink is laid as
         the pen reaches it."""
         painted = 0
-        for k in list(range(stride - 1, len(states), stride)) + [len(states) - 1]:
+        for k in frame_steps(len(states), stride):
             # the texture is uploaded only when this frame laid ink (6 ms on Mesa: most of a frame's cost)
             self.paint_ink(tip_mm[painted : k + 1], inked[painted : k + 1], upload=bool(inked[painted : k + 1].any()))
             painted = k
@@ -190,6 +195,11 @@ class SceneRenderer:
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def frame_steps(steps: int, stride: int) -> list[int]:
+    """The physics steps of a recorded stroke that are filmed: every `stride`-th, and the last."""
+    return list(range(stride - 1, steps, stride)) + [steps - 1]
 
 
 _LENS_MAPS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
