@@ -22,6 +22,7 @@ from drawing.seeing import Picture, as_figure, camera_meter, see
 from drawing.shipped import default_calibration, default_map
 from drawing.sim_robot import SimRobot
 from drawing.tour import StrokePlan, draw_all, order_strokes
+from envs.robot_spec import RobotSpec
 from envs.scene import DEFAULT_SHEET_MM
 from perception import ArcConfig, Line, Perception, check_lines
 from perception.patterns import builtin_figure
@@ -173,6 +174,9 @@ class Drawer:
     calibration: object | None = None
     ik_model: object | None = None
     arc_map: ArcMap | None = None
+    # the simulator the lines are rehearsed in: the nominal NAO (None), or this robot's learned dynamics
+    # (drawing.dynamics.learn_dynamics(...).spec: nominal kinematics, the robot's servos, friction and play)
+    rehearsal_robot: RobotSpec | None = None
 
 
 def draw_figure(
@@ -212,7 +216,7 @@ def draw_figure(
     calibration = drawer.calibration or default_calibration(sheet_mm)
     cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
     sheet_mm, reference, warnings = _fitted(sheet_mm, config.fit, np.minimum(cmap.sheet_mm, cal_sheet), reference)
-    plan = StrokePlan(drawer, cmap, calibration, sheet_mm, config, watch, _rehearsal(drawer.controller, cmap, config))
+    plan = StrokePlan(drawer, cmap, calibration, sheet_mm, config, watch, _rehearsal(drawer, cmap, config))
     own_robot = robot is None
     try:
         robot = robot or SimRobot(sheet_mm, film=record or None)
@@ -283,7 +287,7 @@ def _drawing(robot, seen, camera, strokes, messages, timing, cmap, drawer, refer
     )
 
 
-def _rehearsal(controller: str, cmap: CoordinationMap, config: DrawConfig) -> Rehearsal | None:
+def _rehearsal(drawer: Drawer, cmap: CoordinationMap, config: DrawConfig) -> Rehearsal | None:
     """The nominal simulator to rehearse the map's lines in, or None: the IK baseline, "off", or "auto"
     with a map learned on the robot (the model would pull its actions back to the simulation's)."""
     if config.rehearse not in REHEARSE:
@@ -291,6 +295,6 @@ def _rehearsal(controller: str, cmap: CoordinationMap, config: DrawConfig) -> Re
     if config.rehearse_aim not in REHEARSE_AIMS:
         raise CpgdrawError(f"rehearse_aim must be one of {', '.join(REHEARSE_AIMS)}, got {config.rehearse_aim!r}")
     learned_on_robot = cmap.corrections is not None or bool(cmap.meta.get("fine_tuned")) or "from" in cmap.meta
-    if controller != "cpg" or config.rehearse == "off" or (config.rehearse == "auto" and learned_on_robot):
+    if drawer.controller != "cpg" or config.rehearse == "off" or (config.rehearse == "auto" and learned_on_robot):
         return None
-    return Rehearsal(cmap.sheet_mm)
+    return Rehearsal(cmap.sheet_mm, robot=drawer.rehearsal_robot)

@@ -16,7 +16,10 @@ For one robot variant (envs.RobotSpec, seen only by the simulator), everything l
   in the nominal simulator (drawing.planner) and each start corrected from the ink of the strokes before
   (drawing.starts); it learns nothing beyond the calibration;
 - fine_tuned_ink_starts: fine_tuned with the starts corrected from the ink (a map learned on the robot is not
-  rehearsed).
+  rehearsed);
+- draw_learned: draw_default with its lines rehearsed in a simulator of the robot's own dynamics and its
+  calibration corrected by the ends of the learning lines the robot drew and sensed (drawing.dynamics: gated
+  rounds, encoders and camera only).
 Accuracy is measured from the ink the simulated pen laid (physics truth), never from the learner's record.
 """
 
@@ -29,9 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from assets import DEFAULT_SHEET_MM
+from assets.errors import CpgdrawError
 from drawing.calibrate import calibrate
+from drawing.dynamics import DynamicsConfig, LearnedDynamics, learn_dynamics
 from drawing.figure import DrawConfig, Drawer, draw_figure
 from drawing.identify import ArmModel, identify_arm
+from drawing.planner import LinePlanner
 from drawing.robot_learning import BoardExecutor, BudgetSpent, CountingRobot, RobotCost
 from drawing.shipped import default_map
 from drawing.sim_robot import SimRobot
@@ -47,11 +53,12 @@ from transfer.acquisition import DEFAULT_STARTS_MM
 from transfer.coordination_map import CoordinationMap
 from transfer.fine_tune import FineTuneConfig, fine_tune
 from transfer.learning import LearnConfig, Learner
+from transfer.rehearse import Rehearsal
 from transfer.secant import acquire_secant
 
 METRICS = ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm")
 CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts",
-               "draw_default", "fine_tuned_ink_starts")  # fmt: skip
+               "draw_default", "fine_tuned_ink_starts", "draw_learned")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -63,6 +70,13 @@ class MismatchConfig:
     scratch_wipes: int = 20
     figures: str = "AXYZOS"
     robots: int = 10  # variants in a study (`cpgdraw mismatch --robots`)
+    drawers: tuple[str, ...] = CONTROLLERS  # the drawers compared; only the learning they need is done
+    dynamics: DynamicsConfig = DynamicsConfig()
+
+    def __post_init__(self):
+        unknown = sorted(set(self.drawers) - set(CONTROLLERS))
+        if unknown or not self.drawers:
+            raise CpgdrawError(f"unknown drawer(s) {unknown}; valid: {', '.join(CONTROLLERS)}")
 
 
 class ArmCalibration:
@@ -79,12 +93,13 @@ class ArmCalibration:
 class Learned:
     calibration: Calibration
     arm: ArmModel
-    fine_map: CoordinationMap
-    scratch_map: CoordinationMap
+    fine_map: CoordinationMap | None
+    scratch_map: CoordinationMap | None
     cost: dict  # RobotCost per stage: calibration, fine_tune, scratch
     fine_tune_log: dict
     identification: dict
     seconds: float
+    dynamics: LearnedDynamics | None = None
 
 
 def learn_scratch(executor: BoardExecutor, max_strokes: int, seed: int) -> CoordinationMap:
@@ -135,9 +150,13 @@ def variant_robot(spec: RobotSpec, via_naoqi: bool = False):
 def learn_on_robot(
     spec: RobotSpec, config: MismatchConfig = MismatchConfig(), seed: int = 0, via_naoqi: bool = False
 ) -> Learned:
-    """Calibrate, fine-tune and learn from scratch on one variant, through the Robot protocol only."""
+    """Calibrate, then fine-tune, learn from scratch and learn the dynamics on one variant (those of the stages
+    that config.drawers need), through the Robot protocol only."""
     t0 = time.perf_counter()
-    costs = {}
+    costs = {stage: RobotCost() for stage in ("fine_tune", "scratch", "dynamics")}
+    needs = {stage for d in config.drawers for stage in COST_OF[d]}
+    fine_map = scratch_map = dynamics = None
+    log: dict = {}
     with variant_robot(spec, via_naoqi) as (base, _):
         robot = CountingRobot(base)
         run = calibrate(robot, config.calibration_postures, seed, focus=True)
@@ -145,18 +164,32 @@ def learn_on_robot(
         costs["calibration"] = robot.cost
         costs["calibration"].postures = run.postures_tried
         arm, fit = identify_arm(run.positions_mm, run.joints_rad, make_sheet())
-        robot.cost = RobotCost()
-        executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.fine_tune_wipes)
-        fine_map, log = fine_tune(default_map(), executor, FineTuneConfig(max_strokes=config.fine_tune_strokes), seed)
-        costs["fine_tune"] = robot.cost
-        robot.cost = RobotCost()
-        scratch_map = learn_scratch(
-            BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.scratch_wipes),
-            config.scratch_strokes,
-            seed,
-        )
-        costs["scratch"] = robot.cost
-    return Learned(run.calibration, arm, fine_map, scratch_map, costs, log, fit, time.perf_counter() - t0)
+        if "fine_tune" in needs:
+            robot.cost = RobotCost()
+            executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.fine_tune_wipes)
+            tune = FineTuneConfig(max_strokes=config.fine_tune_strokes)
+            fine_map, log = fine_tune(default_map(), executor, tune, seed)
+            costs["fine_tune"] = robot.cost
+        if "scratch" in needs:
+            robot.cost = RobotCost()
+            executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.scratch_wipes)
+            scratch_map = learn_scratch(executor, config.scratch_strokes, seed)
+            costs["scratch"] = robot.cost
+        if "dynamics" in needs:
+            robot.cost = RobotCost()
+            executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.dynamics.wipes)
+            planner_of = lambda spec: default_planner(run.calibration, spec)  # noqa: E731
+            dynamics = learn_dynamics(executor, planner_of, config.dynamics, seed)
+            costs["dynamics"] = robot.cost
+    return Learned(run.calibration, arm, fine_map, scratch_map, costs, log, fit, time.perf_counter() - t0, dynamics)
+
+
+def default_planner(calibration, spec: RobotSpec | None = None) -> LinePlanner:
+    """draw_default's line planner on the default sheet, its rehearsal in a simulator of `spec`."""
+    cmap = default_map()
+    rehearsal = Rehearsal(cmap.sheet_mm, robot=spec)
+    sheet = make_sheet(DEFAULT_SHEET_MM)
+    return LinePlanner("cpg", cmap, calibration, DEFAULT_SHEET_MM, DrawConfig(), model=sheet, rehearsal=rehearsal)
 
 
 def fk_shift_mm(spec: RobotSpec, n: int = 25) -> float:
@@ -197,8 +230,19 @@ def drawer_options(controller: str, learned: Learned) -> dict:
         "cpg_identified_starts": (Drawer(cmap=fine, calibration=ArmCalibration(learned.arm, sheet)), AS_DEFINED),
         "draw_default": (Drawer(cmap=default_map(), calibration=cal), DrawConfig()),
         "fine_tuned_ink_starts": (Drawer(cmap=fine, calibration=cal), ink_starts),
+        "draw_learned": (_learned_drawer(learned), DrawConfig()),
     }[controller]  # fmt: skip
     return {"drawer": drawer, "config": config}
+
+
+def _learned_drawer(learned: Learned) -> Drawer:
+    """draw_default with what the learning lines taught: lines rehearsed in a simulator of the robot's own
+    dynamics, and the calibration corrected by the lines' ends (the camera's ink, the encoders)."""
+    dynamics = learned.dynamics
+    if dynamics is None:
+        raise CpgdrawError("draw_learned needs the dynamics learned on the robot (MismatchConfig.drawers)")
+    cal = dynamics.self_calibrated(learned.calibration)
+    return Drawer(cmap=default_map(), calibration=cal, rehearsal_robot=dynamics.spec)
 
 
 def draw_figures(spec: RobotSpec, controller: str, learned: Learned, figures: str, via_naoqi: bool = False) -> dict:
@@ -234,6 +278,7 @@ COST_OF = {  # which learning stages each drawer needed on the robot
     "cpg_identified_starts": ("calibration", "fine_tune"),
     "draw_default": ("calibration",),
     "fine_tuned_ink_starts": ("calibration", "fine_tune"),
+    "draw_learned": ("calibration", "dynamics"),
 }
 
 
@@ -251,7 +296,7 @@ def mismatch_robot(seed: int, config: MismatchConfig = MismatchConfig(), via_nao
     spec = RobotSpec.sample(seed)
     learned = learn_on_robot(spec, config, seed, via_naoqi)
     results = {}
-    for c in CONTROLLERS:
+    for c in config.drawers:
         results[c] = {**draw_figures(spec, c, learned, config.figures, via_naoqi), "cost": drawer_cost(c, learned)}
     return {
         "seed": seed,
@@ -261,11 +306,13 @@ def mismatch_robot(seed: int, config: MismatchConfig = MismatchConfig(), via_nao
         "learning_seconds": learned.seconds,
         "identification": learned.identification,
         "fine_tune": learned.fine_tune_log,
+        "dynamics": learned.dynamics.to_dict() if learned.dynamics else None,
     }
 
 
 # the comparisons the docs draw: (A, B) for the paired difference A - B
-PAIRS = (("fine_tuned", "draw_default"), ("fine_tuned", "ik_identified"), ("draw_default", "paper_recipe"),
+PAIRS = (("draw_learned", "draw_default"), ("draw_learned", "ik_identified"),
+         ("fine_tuned", "draw_default"), ("fine_tuned", "ik_identified"), ("draw_default", "paper_recipe"),
          ("draw_default", "ik_identified"), ("fine_tuned", "paper_recipe"), ("fine_tuned_ink_starts", "draw_default"),
          ("ik_identified", "ik_nominal"), ("scratch", "fine_tuned"))  # fmt: skip
 
@@ -295,7 +342,7 @@ def summarise(robots: list[dict]) -> tuple[dict, dict]:
     variant by variant, so that what the variants share cancels. A difference stands where its ci95 excludes 0."""
     if not robots:
         return {}, {}
-    figures = sorted(robots[0]["results"][CONTROLLERS[0]]["figures"])
+    figures = sorted(next(iter(robots[0]["results"].values()))["figures"])
     drawers = [c for c in CONTROLLERS if all(c in r["results"] for r in robots)]
     summary = {c: {m: interval([_cell(r, c, m, figures) for r in robots]) for m in METRICS} for c in drawers}
     paired = {}

@@ -30,6 +30,7 @@ from assets import DEFAULT_SHEET_MM
 from assets.errors import CpgdrawError
 from drawing.robot import (
     NAOQI_DT_S,
+    PEN_MOVE_S,
     REST_RAD,
     SPEED_LIMIT_RAD_S,
     MotorProgram,
@@ -160,13 +161,13 @@ class NaoqiRobot(Robot):
 
     def pen_down(self) -> None:
         if not self._pen_down:
-            self._call("ALMotion", "angleInterpolation", PEN_JOINT, 0.0, 0.5, True)
+            self._call("ALMotion", "angleInterpolation", PEN_JOINT, 0.0, PEN_MOVE_S, True)
             self._pen_down = True
             self._check({PEN_JOINT: 0.0}, MOVE_TOLERANCE_RAD, "lowering the pen")
 
     def pen_up(self) -> None:
         if self._pen_down:
-            self._call("ALMotion", "angleInterpolation", PEN_JOINT, PEN_LIFT_RAD, 0.5, True)
+            self._call("ALMotion", "angleInterpolation", PEN_JOINT, PEN_LIFT_RAD, PEN_MOVE_S, True)
             self._pen_down = False
             self._check({PEN_JOINT: PEN_LIFT_RAD}, MOVE_TOLERANCE_RAD, "lifting the pen")
 

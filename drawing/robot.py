@@ -220,6 +220,7 @@ def check_joint_angles(q_roll) -> np.ndarray:
 
 SPEED_LIMIT_RAD_S = 5.0  # our limit for a stroke on a NAO: 70% of the roll joints' 7.19 rad/s (CPG strokes peak ~3.4)
 NAOQI_DT_S = 0.02  # NAOqi's motion cycle: a stroke's targets are sent every 20 ms
+PEN_MOVE_S = 0.5  # the pen lowered or lifted: NaoqiRobot's LShoulderPitch angleInterpolation takes this long
 
 
 def peak_speed(program: MotorProgram, q_start) -> float:

@@ -8,8 +8,9 @@ that is never wiped by magic. Strokes are placed so that they do not hide each o
 moved (at most `PlacementConfig.max_shift_mm`) until its path crosses no ink seen before; when no such
 place is left, the executor asks a person to wipe the board (`Robot.request_wipe`) and counts it.
 
-Robot time is `RobotCost.robot_minutes`: strokes x their duration, plus MOVE_S per lifted-pen move,
-LOOK_S per camera image and WIPE_S per wipe.
+Robot time is `RobotCost.robot_minutes`, as `NaoqiRobot` on NAOqi 2.8 spends it: strokes x their duration, plus
+MOVE_S per lifted-pen move, PEN_MOVE_S per pen lowered or lifted (0.5 s angleInterpolation each), LOOK_S per
+camera image and WIPE_S per wipe.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from assets.errors import CpgdrawError
 from cpg.arc import ArcProgram
 from drawing.executor import execute_stroke
 from drawing.robot import (
+    PEN_MOVE_S,
     SPEED_LIMIT_RAD_S,
     CPGAction,
     CPGArcAction,
@@ -57,10 +59,12 @@ class RobotCost:
     looks: int = 0
     wipes: int = 0
     postures: int = 0  # calibration postures visited (each also counted in moves)
+    pens: int = 0  # the pen lowered or lifted (a call that changes nothing is not counted: NAOqi's neither)
 
     @property
     def robot_minutes(self) -> float:
-        return (self.stroke_s + MOVE_S * self.moves + LOOK_S * self.looks + WIPE_S * self.wipes) / 60.0
+        seconds = self.stroke_s + MOVE_S * self.moves + PEN_MOVE_S * self.pens + LOOK_S * self.looks
+        return (seconds + WIPE_S * self.wipes) / 60.0
 
     def __add__(self, other: RobotCost) -> RobotCost:
         return RobotCost(**{k: getattr(self, k) + getattr(other, k) for k in asdict(self)})
@@ -78,6 +82,7 @@ class CountingRobot(Robot):
         self.camera_fovy_deg = robot.camera_fovy_deg
         self.control_dt_s, self.dry_run = robot.control_dt_s, robot.dry_run
         self.cost = RobotCost()
+        self._pen_is_down: bool | None = None  # not known until first asked
 
     def move_to(self, q_roll) -> None:
         self._robot.move_to(q_roll)
@@ -85,9 +90,13 @@ class CountingRobot(Robot):
 
     def pen_down(self) -> None:
         self._robot.pen_down()
+        self.cost.pens += self._pen_is_down is not True
+        self._pen_is_down = True
 
     def pen_up(self) -> None:
         self._robot.pen_up()
+        self.cost.pens += self._pen_is_down is not False
+        self._pen_is_down = False
 
     def stroke(self, program: MotorProgram) -> StrokeLog:
         log = self._robot.stroke(program)

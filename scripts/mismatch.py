@@ -1,4 +1,4 @@
-"""`cpgdraw mismatch`: eight drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
+"""`cpgdraw mismatch`: nine drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
 
 Each variant is a Dask task (a LocalCluster of --workers processes, or --scheduler ADDRESS), as in `cpgdraw
 study`. mismatch.json holds every robot, `summary[drawer][metric]` and `paired["A - B"][metric]`, each the mean
@@ -22,6 +22,7 @@ from tqdm import tqdm
 
 import assets
 from assets.errors import CpgdrawError
+from drawing.dynamics import DynamicsConfig
 from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, summarise
 from scripts.runs import command_line, output_folder
 from transfer.study import open_client, run_tasks
@@ -42,6 +43,7 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     config = MismatchConfig(
         calibration_postures=args.postures, fine_tune_strokes=args.fine_tune_strokes,
         fine_tune_wipes=args.fine_tune_wipes, scratch_strokes=args.scratch_strokes, figures=args.figures,
+        drawers=tuple(args.drawers), dynamics=DynamicsConfig(rounds=args.dynamics_rounds),
     )  # fmt: skip
     path = work / "mismatch.json"
     settings = json.loads(json.dumps(dataclasses.asdict(config)))  # as it reads back from the file
@@ -101,6 +103,11 @@ def _summarised(doc: dict, seeds: list[int]) -> list[dict]:
     return robots
 
 
+def drawn(robots: list[dict]) -> list[str]:
+    """The drawers every robot of the run was drawn with, in CONTROLLERS' order."""
+    return [c for c in CONTROLLERS if robots and all(c in r["results"] for r in robots)]
+
+
 def print_summary(summary: dict, paired: dict) -> None:
     """Per drawer, then per comparison: chamfer, p95 and max, mean [95% interval] over the variants; a
     difference whose interval excludes 0 is starred."""
@@ -139,10 +146,11 @@ def print_markdown(robots: list[dict], summary: dict, paired: dict) -> None:
     print("\n| A - B | chamfer mm | p95 mm | max mm |\n|---|---|---|---|")
     for name, row in paired.items():
         print(f"| {name} | " + " | ".join(ci(row[m], signed=True) for m in metrics) + " |")
-    print("\n| robot (nominal-FK shift) | " + " | ".join(CONTROLLERS) + " |\n|---|" + "---|" * len(CONTROLLERS))
+    drawers = drawn(robots)
+    print("\n| robot (nominal-FK shift) | " + " | ".join(drawers) + " |\n|---|" + "---|" * len(drawers))
     for r in robots:
         cells = [f"{r['results'][c]['chamfer_mm']:.2f} / {r['results'][c]['p95_mm']:.2f} / "
-                 f"{r['results'][c]['max_mm']:.2f}" for c in CONTROLLERS]  # fmt: skip
+                 f"{r['results'][c]['max_mm']:.2f}" for c in drawers]  # fmt: skip
         print(f"| {r['seed']} ({r['fk_shift_mm']:.1f} mm) | " + " | ".join(cells) + " |")
 
 
@@ -151,7 +159,7 @@ def print_table(robots: list[dict]) -> None:
     print(f"{'robot':>5} {'drawer':>22} {'chamfer':>8} {'p95':>6} {'max':>6} {'cover':>6} {'jerk':>8} "
           f"{'strokes':>7} {'wipes':>5} {'minutes':>7}")  # fmt: skip
     for r in robots:
-        for c in CONTROLLERS:
+        for c in drawn(robots):
             m, cost = r["results"][c], r["results"][c]["cost"]
             print(f"{r['seed']:>5} {c:>22} {m['chamfer_mm']:6.2f}mm {m['p95_mm']:6.2f} {m['max_mm']:6.2f} "
                   f"{100 * m['coverage']:5.1f}% {m['jerk']:8.0f} {cost['strokes']:>7} {cost['wipes']:>5} "
@@ -160,10 +168,11 @@ def print_table(robots: list[dict]) -> None:
 
 def plot_drawings(robots: list[dict], path: Path) -> None:
     """Per robot (rows) and controller (columns): the ink of all letters over their true lines."""
-    fig, axes = plt.subplots(len(robots), len(CONTROLLERS), figsize=(3.2 * len(CONTROLLERS), 3.0 * len(robots)))
+    drawers = drawn(robots)
+    fig, axes = plt.subplots(len(robots), len(drawers), figsize=(3.2 * len(drawers), 3.0 * len(robots)))
     axes = np.atleast_2d(axes)
     for row, r in zip(axes, robots):
-        for ax, c in zip(row, CONTROLLERS):
+        for ax, c in zip(row, drawers):
             res = r["results"][c]
             for k, (name, lr) in enumerate(res["figures"].items()):
                 for a, b in figure_of(name)[1]:  # the figures overlap on the sheet: each in its own colour
@@ -179,10 +188,11 @@ def plot_drawings(robots: list[dict], path: Path) -> None:
 
 def plot_summary(robots: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 3.4))
+    drawers = drawn(robots)
     x = np.arange(len(robots))
-    width = 0.8 / len(CONTROLLERS)
-    for k, c in enumerate(CONTROLLERS):
-        ax.bar(x + (k - (len(CONTROLLERS) - 1) / 2) * width, [r["results"][c]["chamfer_mm"] for r in robots], width,
+    width = 0.8 / len(drawers)
+    for k, c in enumerate(drawers):
+        ax.bar(x + (k - (len(drawers) - 1) / 2) * width, [r["results"][c]["chamfer_mm"] for r in robots], width,
                label=c)  # fmt: skip
     ax.set(xticks=x, xticklabels=[f"robot {r['seed']}" for r in robots], ylabel="chamfer (mm)", yscale="log")
     ax.legend(fontsize=8)

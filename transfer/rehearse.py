@@ -23,6 +23,7 @@ import numpy as np
 
 from assets.errors import CpgdrawError
 from envs.measure import LineMeasure
+from envs.robot_spec import RobotSpec
 from envs.scene import make_sheet
 from envs.simulator import StrokeSimulator
 from transfer.straighten import StraightenConfig, straighten
@@ -66,13 +67,15 @@ class Rehearsal:
     `lines([...])` several independent ones (a line's pieces) at once, one per core."""
 
     def __init__(self, sheet_mm, config: RehearsalConfig = RehearsalConfig(), nthread: int | None = 1,
-                 workers: int = 2):  # fmt: skip
+                 workers: int = 2, robot: RobotSpec | None = None):  # fmt: skip
         # one thread per rollout: the batches are 1-4 strokes, where the pool's hand-offs cost more than they
         # save; independent lines instead go to `workers` threads, each with a simulator of its own (MuJoCo
         # releases the GIL while it steps, so they run on both cores)
+        # robot: the simulator's RobotSpec, the nominal NAO's unless the robot's own dynamics were learned
+        # (drawing.dynamics): then lines are rehearsed the way this robot's servos move its arm
         self.sheet_mm = (float(sheet_mm[0]), float(sheet_mm[1]))
-        self.config = config
-        self.sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=nthread)
+        self.config, self.robot = config, robot
+        self.sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=nthread, robot=robot)
         self.workers = max(1, int(workers))
         self._spare: queue.SimpleQueue = queue.SimpleQueue()
         self._spares: list[StrokeSimulator] = []
@@ -93,7 +96,7 @@ class Rehearsal:
         if self._pool is None:
             self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="cpgdraw-rehearsal")
             for _ in range(self.workers):
-                sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=1)
+                sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=1, robot=self.robot)
                 self._spares.append(sim)
                 self._spare.put(sim)
         return list(self._pool.map(self._on_spare, requests))
