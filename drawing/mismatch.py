@@ -57,6 +57,7 @@ from transfer.rehearse import Rehearsal
 from transfer.secant import acquire_secant
 
 METRICS = ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm")
+SUMMARISED = (*METRICS, "jerk", "commands")  # jerk: mean squared jerk of the ink (mm^2/s^6); commands: as sent
 CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts",
                "draw_default", "fine_tuned_ink_starts", "draw_learned")  # fmt: skip
 
@@ -318,8 +319,8 @@ PAIRS = (("draw_learned", "draw_default"), ("draw_learned", "ik_identified"),
 
 
 def _cell(robot: dict, drawer: str, metric: str, figures) -> float:
-    """One variant's mean of a metric over its figures."""
-    return float(np.mean([robot["results"][drawer]["figures"][f][metric] for f in figures]))
+    """One variant's mean of a metric over its figures (NaN where a record has no such metric)."""
+    return float(np.mean([robot["results"][drawer]["figures"][f].get(metric, np.nan) for f in figures]))
 
 
 def interval(values, seed: int = 0) -> dict:
@@ -344,10 +345,29 @@ def summarise(robots: list[dict]) -> tuple[dict, dict]:
         return {}, {}
     figures = sorted(next(iter(robots[0]["results"].values()))["figures"])
     drawers = [c for c in CONTROLLERS if all(c in r["results"] for r in robots)]
-    summary = {c: {m: interval([_cell(r, c, m, figures) for r in robots]) for m in METRICS} for c in drawers}
+    summary = {c: {m: interval([_cell(r, c, m, figures) for r in robots]) for m in SUMMARISED} for c in drawers}
     paired = {}
     for a, b in PAIRS:
         if a in drawers and b in drawers:
             paired[f"{a} - {b}"] = {m: interval([_cell(r, a, m, figures) - _cell(r, b, m, figures) for r in robots])
-                                    for m in METRICS}  # fmt: skip
+                                    for m in SUMMARISED}  # fmt: skip
     return summary, paired
+
+
+# what a variant's robustness is read against: its gear-train friction and its command latency
+FACTORS = {"friction_nm": lambda spec: float(np.sum(spec["friction_nm"])), "latency_s": lambda spec: spec["latency_s"]}
+
+
+def slope_interval(robots: list[dict], a: str, b: str, factor: str, metric: str = "chamfer_mm", seed: int = 0) -> dict:
+    """How the paired difference A - B of a metric moves with a property of the variant (FACTORS): the least
+    squares slope over the variants and its bootstrap 95% interval (pairs resampled, percentile, 9999
+    resamples, a fixed seed). An interval that excludes 0 says that one drawer suffers more from it."""
+    figures = sorted(next(iter(robots[0]["results"].values()))["figures"])
+    x = np.array([FACTORS[factor](r["spec"]) for r in robots])
+    y = np.array([_cell(r, a, metric, figures) - _cell(r, b, metric, figures) for r in robots])
+    slope = lambda i: float(np.polyfit(x[i], y[i], 1)[0]) if np.ptp(x[i]) > 0 else np.nan  # noqa: E731
+    rng = np.random.default_rng(seed)
+    boot = np.array([slope(rng.integers(0, len(x), len(x))) for _ in range(9999)])
+    lo, hi = np.nanpercentile(boot, [2.5, 97.5]) if len(x) > 2 else (np.nan, np.nan)
+    return {"slope": slope(np.arange(len(x))), "ci95": [float(lo), float(hi)], "n": len(x),
+            "range": [float(x.min()), float(x.max())]}  # fmt: skip

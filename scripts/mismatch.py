@@ -23,7 +23,7 @@ from tqdm import tqdm
 import assets
 from assets.errors import CpgdrawError
 from drawing.dynamics import DynamicsConfig
-from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, summarise
+from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, slope_interval, summarise
 from scripts.runs import command_line, output_folder
 from transfer.study import open_client, run_tasks
 
@@ -152,6 +152,30 @@ def print_markdown(robots: list[dict], summary: dict, paired: dict) -> None:
         cells = [f"{r['results'][c]['chamfer_mm']:.2f} / {r['results'][c]['p95_mm']:.2f} / "
                  f"{r['results'][c]['max_mm']:.2f}" for c in drawers]  # fmt: skip
         print(f"| {r['seed']} ({r['fk_shift_mm']:.1f} mm) | " + " | ".join(cells) + " |")
+    print_beyond_accuracy(robots, summary, paired, ci)
+
+
+def print_beyond_accuracy(robots: list[dict], summary: dict, paired: dict, ci) -> None:
+    """Where the CPG drawers and identified IK differ beyond accuracy: jerk and commands sent (mean [95% CI]),
+    and how their chamfer gap moves with the variant's friction and latency (slope [95% CI])."""
+    print("\n| drawer | jerk mm^2/s^6 | commands per figure |\n|---|---|---|")
+    for c, row in summary.items():
+        if "jerk" in row:
+            print(f"| {c} | {ci(row['jerk'])} | {ci(row['commands'])} |")
+    print("\n| A - B | jerk | commands |\n|---|---|---|")
+    for name, row in paired.items():
+        if "jerk" in row:
+            print(f"| {name} | {ci(row['jerk'], signed=True)} | {ci(row['commands'], signed=True)} |")
+    drawers = drawn(robots)
+    if len(robots) < 3 or "ik_identified" not in drawers:
+        return
+    print("\n| chamfer A - B per unit of | slope [95% CI] | variants' range |\n|---|---|---|")
+    for a in ("draw_learned", "draw_default"):
+        for factor, unit in (("friction_nm", "N m of friction (both joints)"), ("latency_s", "s of latency")):
+            if a in drawers:
+                v = slope_interval(robots, a, "ik_identified", factor)
+                print(f"| {a} - ik_identified, {unit} | {ci({'mean': v['slope'], 'ci95': v['ci95']}, signed=True)} "
+                      f"| {v['range'][0]:.3f} - {v['range'][1]:.3f} |")  # fmt: skip
 
 
 def print_table(robots: list[dict]) -> None:

@@ -171,6 +171,23 @@ def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
     assert np.isnan(interval([0.2])["ci95"][0])
 
 
+def test_a_gap_that_grows_with_friction_has_a_slope_whose_interval_excludes_zero():
+    from drawing.mismatch import slope_interval
+
+    rng = np.random.default_rng(1)
+    robots = []
+    for seed in range(10):
+        friction, latency = rng.uniform(0, 0.03, 2), float(rng.uniform(0, 0.02))
+        gap = 4.0 * friction.sum() + 0.005 * rng.standard_normal()  # A suffers from friction, not from latency
+        robot = _robot(seed, {"draw_learned": 0.3 + gap, "ik_identified": 0.3})
+        robot["spec"] = {"friction_nm": friction.tolist(), "latency_s": latency}
+        robots.append(robot)
+    friction = slope_interval(robots, "draw_learned", "ik_identified", "friction_nm")
+    assert friction["slope"] == pytest.approx(4.0, abs=0.5) and friction["ci95"][0] > 0 and friction["n"] == 10
+    lo, hi = slope_interval(robots, "draw_learned", "ik_identified", "latency_s")["ci95"]
+    assert lo < 0 < hi  # no claim
+
+
 def test_an_arcs_ends_are_found_across_the_widest_gap_of_its_pixels():
     from drawing.executor import seen_arc_ends
 
