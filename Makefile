@@ -43,11 +43,11 @@ docs: setup
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 bench: setup
-	$(BIN)/python scripts/bench_env.py
+	$(BIN)/python benchmarks/bench_env.py
 
 assets: setup
 	@# the only way the shipped data changes: each file's recorded command, rerun (hours on 2 cores)
-	$(BIN)/python scripts/regenerate_assets.py
+	$(BIN)/python benchmarks/regenerate_assets.py
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache site

@@ -7,11 +7,11 @@ for bad input.
 
 from pathlib import Path
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 DEFAULT_SHEET_MM = (60.0, 60.0)  # the paper's sheet, W x H mm; every other one is centred on the same board point
-from assets.io import atomic_write, load_format, read_json, write_json
-from assets.outputs import ASSETS_DIR, check_out, new_staging, partial_folder, publish, run_lock, staged_output
+from cpgdraw.assets.io import atomic_write, load_format, read_json, write_json
+from cpgdraw.assets.outputs import ASSETS_DIR, check_out, new_staging, partial_folder, publish, run_lock, staged_output
 
 
 def path(name: str) -> Path:

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 
 def _default(o: Any):

@@ -3,10 +3,10 @@
 Knows nothing of MuJoCo: it turns signed alphas into joint-offset trajectories.
 """
 
-from cpg.arc import ArcProgram, arc_targets, fit_arc_action
-from cpg.motor import CPGConfig, joint_offsets, joint_targets, motor_neuron, pattern_formation, retimed_offsets
-from cpg.patterns import PATTERNS, RGPattern, get_pattern
-from cpg.rhythm import RGConfig, rg_response
+from cpgdraw.cpg.arc import ArcProgram, arc_targets, fit_arc_action
+from cpgdraw.cpg.motor import CPGConfig, joint_offsets, joint_targets, motor_neuron, pattern_formation, retimed_offsets
+from cpgdraw.cpg.patterns import PATTERNS, RGPattern, get_pattern
+from cpgdraw.cpg.rhythm import RGConfig, rg_response
 
 __all__ = [
     "ArcProgram",

@@ -7,7 +7,7 @@ smooth loops, not steps. Each joint therefore gets one plateau chain (its net di
 line) and `n_bends` quiescent chains whose current pulses start one after the other through the
 stroke; a quiescent RG answers its pulse with a transient (paper section 2), so each chain adds one bend
 to the joint's path. The action is the signed alpha of every chain (eq 8). How this was chosen against
-the oscillatory and almost-oscillatory patterns, by measurement, is in `scripts/arc_options.py`.
+the oscillatory and almost-oscillatory patterns, by measurement, is in `benchmarks/arc_options.py`.
 
 `fit_arc_action` is the inverse used for planning: the action whose motor program best follows a
 desired joint path (least squares on the CPG's own equations, no robot model).
@@ -19,8 +19,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from cpg.motor import CPGConfig, joint_offsets, retimed_offsets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.cpg.motor import CPGConfig, joint_offsets, retimed_offsets
 
 
 @dataclass(frozen=True)

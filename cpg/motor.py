@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from cpg.patterns import RGPattern
-from cpg.rhythm import RGConfig, rg_response
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.cpg.patterns import RGPattern
+from cpgdraw.cpg.rhythm import RGConfig, rg_response
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from cpg.patterns import RGPattern, get_pattern
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.cpg.patterns import RGPattern, get_pattern
 
 
 @dataclass(frozen=True)

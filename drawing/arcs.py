@@ -6,14 +6,14 @@ import time
 
 import numpy as np
 
-from drawing.executor import execute_stroke, seen_arc_ends
-from drawing.robot import CPGArcAction, Robot, SimulatorTruth
-from envs.arc_measure import chamfer_mm, fit_circle, swept_deg
-from envs.kinematics import ROLL_HIGH, ROLL_LOW
-from envs.scene import to_frame
-from perception import Arc, Line, Perception
-from perception.primitives import Dot
-from transfer.arc_map import ArcMap
+from cpgdraw.envs.arc_measure import chamfer_mm, fit_circle, swept_deg
+from cpgdraw.envs.kinematics import ROLL_HIGH, ROLL_LOW
+from cpgdraw.envs.scene import to_frame
+from cpgdraw.perception import Arc, Line, Perception
+from cpgdraw.perception.primitives import Dot
+from cpgdraw.robots.executor import execute_stroke, seen_arc_ends
+from cpgdraw.robots.protocol import CPGArcAction, Robot, SimulatorTruth
+from cpgdraw.transfer.arc_map import ArcMap
 
 
 def oriented(p, a: np.ndarray):
@@ -25,7 +25,7 @@ def oriented(p, a: np.ndarray):
 
 def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarray, Perception]:
     """Primitives handed over (an SVG's): rendered on the sheet for the film, a Perception without camera."""
-    from perception.patterns import render_primitives
+    from cpgdraw.perception.patterns import render_primitives
 
     picture = render_primitives(primitives, sheet_mm)
     if isinstance(robot, SimulatorTruth):
@@ -39,7 +39,7 @@ def given_primitives(robot: Robot, primitives: list, sheet_mm) -> tuple[np.ndarr
 
 def draw_arc(robot, arc_map: ArcMap, cal, sheet_mm, cal_sheet, arc: Arc, meter, q_start=None) -> dict:
     """One arc: start joints and the arc's joint path from the calibration, one NaoDrawArc-v0 action, drawn
-    and measured by the one executor (`drawing.executor`: the camera's `meter`, or None for a dry run).
+    and measured by the one executor (`robots.executor`: the camera's `meter`, or None for a dry run).
     q_start: the joints to start from (a join: where the last stroke's encoders ended); the path then sets off
     from there and bends back to the calibration's by the arc's end, so that offsets do not add up. The
     top-level measures are the camera's (its ink is unordered pixels: a circle fitted, the ends across the

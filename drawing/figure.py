@@ -13,23 +13,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from drawing.film import FilmConfig
-from drawing.planner import stroke_end_errors
-from drawing.robot import REST_RAD, Robot, SimulatorTruth
-from drawing.scoring import figure_metrics, ink_of, parts_not_drawn, reference_of
-from drawing.seeing import Picture, as_figure, camera_meter, see
-from drawing.shipped import default_calibration, default_map
-from drawing.sim_robot import SimRobot
-from drawing.tour import StrokePlan, draw_all, order_strokes
-from envs.robot_spec import RobotSpec
-from envs.scene import DEFAULT_SHEET_MM
-from perception import ArcConfig, Line, Perception, check_lines
-from perception.patterns import builtin_figure
-from perception.reference import Reference
-from transfer.arc_map import ArcMap
-from transfer.coordination_map import CoordinationMap
-from transfer.rehearse import Rehearsal
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing.planner import stroke_end_errors
+from cpgdraw.drawing.scoring import figure_metrics, ink_of, parts_not_drawn, reference_of
+from cpgdraw.drawing.seeing import Picture, as_figure, camera_meter, see
+from cpgdraw.drawing.shipped import default_calibration, default_map
+from cpgdraw.drawing.tour import StrokePlan, draw_all, order_strokes
+from cpgdraw.envs.robot_spec import RobotSpec
+from cpgdraw.envs.scene import DEFAULT_SHEET_MM
+from cpgdraw.perception import ArcConfig, Line, Perception, check_lines
+from cpgdraw.perception.patterns import builtin_figure
+from cpgdraw.perception.reference import Reference
+from cpgdraw.robots.film import FilmConfig
+from cpgdraw.robots.protocol import REST_RAD, Robot, SimulatorTruth
+from cpgdraw.robots.sim_robot import SimRobot
+from cpgdraw.transfer.arc_map import ArcMap
+from cpgdraw.transfer.coordination_map import CoordinationMap
+from cpgdraw.transfer.rehearse import Rehearsal
 
 __all__ = ["DrawConfig", "Drawer", "Drawing", "draw_builtin", "draw_figure", "figure_metrics", "order_strokes",
            "stroke_end_errors"]  # fmt: skip
@@ -80,7 +80,7 @@ class DrawConfig:
     # than max_joint_path_mm; a note says so
     joint_path_above_mm: float = 0.3
     max_joint_path_mm: float = 25.0
-    # each stroke's ink and encoders correct the calibration for the next starts (drawing.starts)
+    # each stroke's ink and encoders correct the calibration for the next starts (robot_learning.starts)
     correct_starts: bool = True
     # with correct_starts: a stroke that starts farther than this from all ink seen so far (and is no join) is
     # preceded by a probe, a dot at its start seen by the camera, so that it starts where the ink says (0: none)
@@ -165,7 +165,7 @@ def resolve_sheet(sheet_mm, fit: bool, learned_mm) -> tuple[tuple[float, float],
 class Drawer:
     """Who plans the strokes. controller "cpg": one action per line from `cmap` (a CoordinationMap) and per
     arc from `arc_map`; "ik": the IK baseline (arcs as polylines), through `ik_model` (anything with
-    `joints_for(p_mm)`, e.g. drawing.identify's ArmModel, which then places the starts too; default the nominal
+    `joints_for(p_mm)`, e.g. robot_learning.identify's ArmModel, which then places the starts too; default the nominal
     kinematics, starts from the calibration). calibration: places the starts (anything with `joints_for` and
     `meta`). None: the shipped map, arc map and calibration of the smallest shipped sheet holding the figure."""
 
@@ -175,7 +175,7 @@ class Drawer:
     ik_model: object | None = None
     arc_map: ArcMap | None = None
     # the simulator the lines are rehearsed in: the nominal NAO (None), or this robot's learned dynamics
-    # (drawing.dynamics.learn_dynamics(...).spec: nominal kinematics, the robot's servos, friction and play)
+    # (robot_learning.dynamics.learn_dynamics(...).spec: nominal kinematics, the robot's servos, friction and play)
     rehearsal_robot: RobotSpec | None = None
 
 

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from drawing.robot import JointTrajectory
-from envs.scene import SheetFrame
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.scene import SheetFrame
+from cpgdraw.robots.protocol import JointTrajectory
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,7 @@ class IKPlan:
 
 
 def ik_line(
-    sheet: SheetFrame,  # or any kinematic model with joints_for(p_mm), e.g. drawing.identify.ArmModel
+    sheet: SheetFrame,  # or any kinematic model with joints_for(p_mm), e.g. robot_learning.identify.ArmModel
     start_mm,
     end_mm,
     duration_s: float = 1.0,

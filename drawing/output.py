@@ -13,9 +13,9 @@ import cv2
 import imageio.v2 as imageio
 import numpy as np
 
-import assets
-from drawing.figure import Drawing
-from drawing.robot import SimulatorTruth
+from cpgdraw import assets
+from cpgdraw.drawing.figure import Drawing
+from cpgdraw.robots.protocol import SimulatorTruth
 
 __all__ = ["VIDEO_FPS", "drawing_files", "result_document", "save_drawing"]
 

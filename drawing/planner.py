@@ -1,9 +1,9 @@
 """The line planner: a line of the figure -> the strokes that draw it (start joints and one motor program each).
 
-plan: start joints from the calibration (corrected by the ink: `drawing.starts`), the map's action (SOM + IDW)
+plan: start joints from the calibration (corrected by the ink: `robot_learning.starts`), the map's action (SOM + IDW)
 or the IK baseline's waypoints; with rehearsal (`transfer.rehearse`) the map's action refined in the nominal
 simulator, and a line the model cannot draw within `DrawConfig.split_above_mm` in one action drawn in two.
-draw: `draw_line(robot, planned, meter)` executes one planned stroke on any `Robot` (`drawing.executor`) and
+draw: `draw_line(robot, planned, meter)` executes one planned stroke on any `Robot` (`robots.executor`) and
 gives the stroke's record (result.json's "strokes"), measured with the robot's senses.
 """
 
@@ -14,16 +14,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assets import DEFAULT_SHEET_MM
-from drawing.executor import execute_stroke, seen_line
-from drawing.ik_baseline import ik_line
-from drawing.robot import CPGAction, MotorProgram, Robot
-from envs.kinematics import ROLL_HIGH, ROLL_LOW
-from envs.measure import wrap_deg
-from envs.scene import to_frame
-from perception.stroke_meter import StrokeMeter
-from transfer.coordination_map import CoordinationMap
-from transfer.rehearse import Rehearsal
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.drawing.ik_baseline import ik_line
+from cpgdraw.envs.kinematics import ROLL_HIGH, ROLL_LOW
+from cpgdraw.envs.measure import wrap_deg
+from cpgdraw.envs.scene import to_frame
+from cpgdraw.perception.stroke_meter import StrokeMeter
+from cpgdraw.robots.executor import execute_stroke, seen_line
+from cpgdraw.robots.protocol import CPGAction, MotorProgram, Robot
+from cpgdraw.transfer.coordination_map import CoordinationMap
+from cpgdraw.transfer.rehearse import Rehearsal
 
 
 @dataclass(frozen=True)
@@ -181,7 +181,7 @@ def _cuts(a, b, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
 
 
 def draw_line(robot: Robot, planned: PlannedLine, meter: StrokeMeter | None) -> dict:
-    """One planned line drawn by the robot (`drawing.executor`) and measured with its senses: its stroke record
+    """One planned line drawn by the robot (`robots.executor`) and measured with its senses: its stroke record
     (result.json's "strokes"), with its planning time in plan_s and its drawing and looking time in draw_s.
     The top-level measures are the camera's; a simulated robot's physics ink is kept apart under "truth"."""
     t0 = time.perf_counter()

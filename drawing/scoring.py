@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from drawing.seeing import Picture, Primitives
-from perception import Perception, primitive_segments
-from perception.reference import Reference, not_drawn, picture_reference, skeleton_reference
+from cpgdraw.drawing.seeing import Picture, Primitives
+from cpgdraw.perception import Perception, primitive_segments
+from cpgdraw.perception.reference import Reference, not_drawn, picture_reference, skeleton_reference
 
 
 def reference_of(figure, seen: Perception, sheet_mm) -> Reference:

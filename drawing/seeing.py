@@ -7,7 +7,7 @@ A figure is one of four kinds, each with its own way to primitives (lines and ar
   Primitives(list) lines and arcs given directly (an SVG's): no perception
   OnSheet()        whatever is on the robot's sheet now, seen by its camera
 The ink of a stroke is what the robot's camera sees of the board after it (`camera_meter`, a `StrokeMeter`),
-on every robot; a simulated robot's physics trace is kept beside it for evaluation only (`drawing.executor`).
+on every robot; a simulated robot's physics trace is kept beside it for evaluation only (`robots.executor`).
 """
 
 from __future__ import annotations
@@ -16,12 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from drawing.arcs import given_primitives
-from drawing.robot import Robot, SimulatorTruth, look
-from perception import ArcConfig, Perception, perceive, perceive_pattern
-from perception.images import check_aspect
-from perception.stroke_meter import StrokeMeter
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing.arcs import given_primitives
+from cpgdraw.perception import ArcConfig, Perception, perceive, perceive_pattern
+from cpgdraw.perception.images import check_aspect
+from cpgdraw.perception.stroke_meter import StrokeMeter
+from cpgdraw.robots.protocol import Robot, SimulatorTruth, look
 
 
 @dataclass(frozen=True)

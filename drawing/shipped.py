@@ -6,11 +6,11 @@ smallest shipped sheet that contains it (`drawing.figure.to_frame` shifts betwee
 
 from __future__ import annotations
 
-import assets
-from assets import DEFAULT_SHEET_MM
-from assets.errors import CpgdrawError
-from perception.calibration import Calibration
-from transfer.coordination_map import CoordinationMap
+from cpgdraw import assets
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.calibration import Calibration
+from cpgdraw.transfer.coordination_map import CoordinationMap
 
 WIDE_SHEET_MM = (140.0, 40.0)  # the landscape sheet over the arm's reachable band (README: the whole workspace)
 SHIPPED: dict[tuple[float, float], dict[str, str]] = {

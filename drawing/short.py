@@ -8,7 +8,7 @@ MOVE_S and held for SETTLE_S, sent as NAOqi-style keyframes (`JointTrajectory`, 
 small CPG action (the map extrapolated under its shortest learned lines, rehearsed) the joint move drew the
 icons' and fonts' 0.5-3 mm strokes better: docs/quality.md, "Short strokes".
 
-Every stroke here is drawn and measured by the one executor (`drawing.executor`): what decides is what the
+Every stroke here is drawn and measured by the one executor (`robots.executor`): what decides is what the
 robot sensed; a simulated robot's physics ink is kept under "truth", for evaluation only.
 """
 
@@ -18,10 +18,10 @@ import time
 
 import numpy as np
 
-from drawing.executor import execute_stroke, seen_line
-from drawing.robot import JointTrajectory, Robot
-from envs.kinematics import ROLL_HIGH, ROLL_LOW
-from perception.primitives import Arc, Dot, primitive_points
+from cpgdraw.envs.kinematics import ROLL_HIGH, ROLL_LOW
+from cpgdraw.perception.primitives import Arc, Dot, primitive_points
+from cpgdraw.robots.executor import execute_stroke, seen_line
+from cpgdraw.robots.protocol import JointTrajectory, Robot
 
 DOT_S = 0.2  # the pen rests this long where it lands (its ink is a dot of the pen's width)
 MOVE_S, SETTLE_S = 0.45, 0.15  # a short stroke's motion, then a rest for the servos to arrive

@@ -16,17 +16,17 @@ from collections.abc import Callable
 import numpy as np
 from tqdm import tqdm
 
-from drawing.arcs import draw_arc, oriented
-from drawing.planner import LinePlanner, draw_line
-from drawing.short import ShortPath, chained, draw_short
-from drawing.starts import InkCorrectedCalibration
-from envs.arc_measure import RADIUS_RANGE_MM
-from envs.kinematics import HOME_ROLL_RAD
-from envs.scene import make_sheet, to_frame
-from perception import Arc, Perception
-from perception.primitives import DOT_MM, Dot, arc_as_chords
-from transfer.arc_map import ArcMap
-from transfer.rehearse import Rehearsal
+from cpgdraw.drawing.arcs import draw_arc, oriented
+from cpgdraw.drawing.planner import LinePlanner, draw_line
+from cpgdraw.drawing.short import ShortPath, chained, draw_short
+from cpgdraw.envs.arc_measure import RADIUS_RANGE_MM
+from cpgdraw.envs.kinematics import HOME_ROLL_RAD
+from cpgdraw.envs.scene import make_sheet, to_frame
+from cpgdraw.perception import Arc, Perception
+from cpgdraw.perception.primitives import DOT_MM, Dot, arc_as_chords
+from cpgdraw.robot_learning.starts import InkCorrectedCalibration
+from cpgdraw.transfer.arc_map import ArcMap
+from cpgdraw.transfer.rehearse import Rehearsal
 
 JOIN_MM = 0.3  # a stroke that starts this close to where the last one was to end continues its ink
 

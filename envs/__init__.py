@@ -12,16 +12,16 @@ import warnings
 
 import gymnasium as gym
 
-from envs.episode import ACTION_DIMS, ARC_ENV_ID, ENV_ID, ENV_ID_V1, action_bounds
-from envs.goal import GOAL_ENV_ID, GOAL_ENV_ID_V1, GOAL_OF, GoalConditionedLine
-from envs.measure import PAPER_ANGLES_DEG, PENALTY, LineMeasure, measure_lines, objectives, wrap_deg
-from envs.robot_spec import RobotSpec
-from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, SheetFrame, load_model, make_sheet
-from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeConfig, StrokeSimulator
+from cpgdraw.envs.episode import ACTION_DIMS, ARC_ENV_ID, ENV_ID, ENV_ID_V1, action_bounds
+from cpgdraw.envs.goal import GOAL_ENV_ID, GOAL_ENV_ID_V1, GOAL_OF, GoalConditionedLine
+from cpgdraw.envs.measure import PAPER_ANGLES_DEG, PENALTY, LineMeasure, measure_lines, objectives, wrap_deg
+from cpgdraw.envs.robot_spec import RobotSpec
+from cpgdraw.envs.scene import DEFAULT_SHEET_MM, MARGIN_MM, SheetFrame, load_model, make_sheet
+from cpgdraw.envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeConfig, StrokeSimulator
 
 _ENTRY_POINTS = {
-    ENV_ID: ("envs.nao_draw_line_v0:NaoDrawLineEnv", "envs.vector:NaoDrawLineVectorEnv"),
-    ENV_ID_V1: ("envs.nao_draw_line_v1:NaoDrawLineV1Env", "envs.vector:NaoDrawLineV1VectorEnv"),
+    ENV_ID: ("cpgdraw.envs.nao_draw_line_v0:NaoDrawLineEnv", "cpgdraw.envs.vector:NaoDrawLineVectorEnv"),
+    ENV_ID_V1: ("cpgdraw.envs.nao_draw_line_v1:NaoDrawLineV1Env", "cpgdraw.envs.vector:NaoDrawLineV1VectorEnv"),
 }
 # v0 is the paper's action and stays current beside v1; Gymnasium would call it out of date on every make
 warnings.filterwarnings("ignore", message=r".*NaoDrawLine(Goal)?-v0 is out of date", category=DeprecationWarning)
@@ -29,10 +29,10 @@ for _id, (_entry, _vector) in _ENTRY_POINTS.items():
     if _id not in gym.registry:
         gym.register(id=_id, entry_point=_entry, vector_entry_point=_vector)
 if ARC_ENV_ID not in gym.registry:
-    gym.register(id=ARC_ENV_ID, entry_point="envs.nao_draw_arc_v0:NaoDrawArcEnv")
+    gym.register(id=ARC_ENV_ID, entry_point="cpgdraw.envs.nao_draw_arc_v0:NaoDrawArcEnv")
 for _goal_id, _line_id in GOAL_OF.items():  # the goal-conditioned views (envs.goal), for reinforcement learning
     if _goal_id not in gym.registry:
-        gym.register(id=_goal_id, entry_point="envs.goal:make_goal_env", kwargs={"line_env_id": _line_id})
+        gym.register(id=_goal_id, entry_point="cpgdraw.envs.goal:make_goal_env", kwargs={"line_env_id": _line_id})
 
 __all__ = [
     "ACTION_DIMS",

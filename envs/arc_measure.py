@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from assets.errors import CpgdrawError
-from assets.geometry import fit_circle, swept_deg
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.assets.geometry import fit_circle, swept_deg
 
 RADIUS_RANGE_MM = (3.0, 25.0)
 MAX_SWEEP_DEG = 360.0

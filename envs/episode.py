@@ -9,10 +9,10 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from assets.errors import CpgdrawError
-from envs.measure import PAPER_ANGLES_DEG, InkTrace, wrap_deg
-from envs.scene import MARGIN_MM, SheetFrame
-from envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeSimulator
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import PAPER_ANGLES_DEG, InkTrace, wrap_deg
+from cpgdraw.envs.scene import MARGIN_MM, SheetFrame
+from cpgdraw.envs.simulator import ALPHA_MAX, DELTA_MAX_S, RHO_MAX, StrokeBatch, StrokeSimulator
 
 OPTION_KEYS = ("start_mm", "start_joint_rad", "target", "keep_ink")
 DEFAULT_LENGTHS_MM = (15.0, 25.0)

@@ -19,9 +19,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from assets.errors import CpgdrawError
-from envs.episode import ACTION_DIMS, ENV_ID, ENV_ID_V1, action_bounds
-from envs.scene import MARGIN_MM, SheetFrame
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import ACTION_DIMS, ENV_ID, ENV_ID_V1, action_bounds
+from cpgdraw.envs.scene import MARGIN_MM, SheetFrame
 
 __all__ = ["GOAL_ENV_ID", "GOAL_ENV_ID_V1", "GOAL_LENGTHS_MM", "GoalConditionedLine", "line_errors", "random_lines",
            "sample_lines"]  # fmt: skip

@@ -9,13 +9,20 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from assets.errors import CpgdrawError
-from cpg.arc import ArcProgram, arc_targets
-from envs.arc_measure import MAX_SWEEP_DEG, RADIUS_RANGE_MM, arc_points, arc_residual, measure_arcs, validate_arc
-from envs.episode import check_option_keys, real_array, start_joints_for, validate_start_joints
-from envs.nao_draw_line_v0 import NaoDrawLineEnv
-from envs.scene import DEFAULT_SHEET_MM, MARGIN_MM
-from envs.simulator import ALPHA_MAX
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.cpg.arc import ArcProgram, arc_targets
+from cpgdraw.envs.arc_measure import (
+    MAX_SWEEP_DEG,
+    RADIUS_RANGE_MM,
+    arc_points,
+    arc_residual,
+    measure_arcs,
+    validate_arc,
+)
+from cpgdraw.envs.episode import check_option_keys, real_array, start_joints_for, validate_start_joints
+from cpgdraw.envs.nao_draw_line_v0 import NaoDrawLineEnv
+from cpgdraw.envs.scene import DEFAULT_SHEET_MM, MARGIN_MM
+from cpgdraw.envs.simulator import ALPHA_MAX
 
 ARC_OPTION_KEYS = ("start_mm", "start_joint_rad", "target", "keep_ink")
 DEFAULT_ARCS = dict(radii_mm=(6.0, 10.0, 14.0), sweeps_deg=(120.0, 240.0, 360.0))
@@ -32,7 +39,7 @@ class NaoDrawArcEnv(NaoDrawLineEnv):
     the paper), a bend in the joint's path; the joint's target is its start angle plus the sum of its
     chains (`cpg.arc`).
     Why these chains, against sustained oscillation with a phase lag and the almost-oscillatory pattern,
-    is measured by `python scripts/arc_options.py` (README). A stroke lasts 1.6 s.
+    is measured by `python benchmarks/arc_options.py` (README). A stroke lasts 1.6 s.
 
     ## Action Space
     `Box(-0.4, 0.4, (22,), float64)`: the signed alpha (eq 8) of every chain, interleaved by joint:

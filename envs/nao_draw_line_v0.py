@@ -10,8 +10,8 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from assets.errors import CpgdrawError
-from envs.episode import (
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import (
     DEFAULT_LENGTHS_MM,
     batch_info,
     check_alphas,
@@ -23,9 +23,9 @@ from envs.episode import (
     real_array,
     row_info,
 )
-from envs.robot_spec import RobotSpec
-from envs.scene import DEFAULT_SHEET_MM, make_sheet
-from envs.simulator import FULL, StrokeBatch, StrokeConfig, StrokeSimulator
+from cpgdraw.envs.robot_spec import RobotSpec
+from cpgdraw.envs.scene import DEFAULT_SHEET_MM, make_sheet
+from cpgdraw.envs.simulator import FULL, StrokeBatch, StrokeConfig, StrokeSimulator
 
 CAMERAS = ("overview", "nao_bottom", "top")
 
@@ -242,7 +242,7 @@ class NaoDrawLineEnv(gym.Env, EzPickle):
     @property
     def renderer(self):
         if self._renderer is None:
-            from envs.render import SceneRenderer
+            from cpgdraw.envs.render import SceneRenderer
 
             self._renderer = SceneRenderer(self.model, self.sheet, self._width, self._height)
         return self._renderer

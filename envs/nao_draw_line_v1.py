@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from envs.nao_draw_line_v0 import NaoDrawLineEnv
+from cpgdraw.envs.nao_draw_line_v0 import NaoDrawLineEnv
 
 
 class NaoDrawLineV1Env(NaoDrawLineEnv):
@@ -14,7 +14,7 @@ class NaoDrawLineV1Env(NaoDrawLineEnv):
     elbow CPG's time scale to the shoulder's (its RG time constants and its pulse scaled by 2^rho), and
     delta, the delay in seconds between the two joints' pulse onsets. Still one action, one command.
 
-    Why these two: per-line optima over 12 random lines (`python scripts/straight_options.py`, README)
+    Why these two: per-line optima over 12 random lines (`python benchmarks/straight_options.py`, README)
     gave a median / 90th percentile / max chord deviation of 0.45 / 1.13 / 1.98 mm with the two alphas,
     0.17 / 0.59 / 0.67 mm with rho, 0.11 / 0.37 / 0.48 mm with delta, 0.06 / 0.19 / 0.33 mm with both;
     a quiescent "bend" chain on each joint did as well (0.07 / 0.13 / 0.24 mm) but only through two large

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -17,7 +17,7 @@ import cv2
 import mujoco
 import numpy as np
 
-from envs.scene import Physics, SheetFrame
+from cpgdraw.envs.scene import Physics, SheetFrame
 
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 

@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 _PAIR = tuple[float, float]
 

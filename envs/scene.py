@@ -5,16 +5,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on the CPU through Mesa
 
 import mujoco
 import numpy as np
 
-import assets
-from assets import DEFAULT_SHEET_MM
-from envs.kinematics import ROLL_HIGH, ROLL_JOINTS, ROLL_LOW, planar_fk, planar_ik, reachable
+from cpgdraw import assets
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.envs.kinematics import ROLL_HIGH, ROLL_JOINTS, ROLL_LOW, planar_fk, planar_ik, reachable
 
 SCENE_XML = "scene.xml"
 SHEET_CENTRE_TORSO = np.array([0.175, 0.090])  # metres; the board body's position in scene.xml
@@ -97,7 +97,7 @@ def load_model(sheet: SheetFrame | None = None, robot=None) -> mujoco.MjModel:
     if robot is None or robot.is_nominal:
         model = mujoco.MjModel.from_xml_path(str(assets.path(SCENE_XML)))
     else:
-        from envs.robot_spec import apply
+        from cpgdraw.envs.robot_spec import apply
 
         spec = mujoco.MjSpec.from_file(str(assets.path(SCENE_XML)))
         apply(spec, robot)

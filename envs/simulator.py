@@ -13,11 +13,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-import cpg
-from assets.errors import CpgdrawError
-from envs.measure import PENALTY, LineMeasure, measure_lines, objectives
-from envs.robot_spec import RobotSpec
-from envs.scene import Physics, SheetFrame, load_model, make_sheet
+from cpgdraw import cpg
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import PENALTY, LineMeasure, measure_lines, objectives
+from cpgdraw.envs.robot_spec import RobotSpec
+from cpgdraw.envs.scene import Physics, SheetFrame, load_model, make_sheet
 
 ALPHA_MAX = 0.4  # |alpha*| bound of the action space: g (MN_F - MN_E) then spans ~1.6 rad, a roll joint's range
 RHO_MAX = 1.0  # v1: |rho| bound, the elbow CPG up to twice as fast or slow as the shoulder's

@@ -1,6 +1,6 @@
 """How fast strokes run: the single env, the native vector env and raw mujoco.rollout on the same scene.
 
-`env_speed` measures them back to back (`cpgdraw bench`, scripts/bench_env.py print it).
+`env_speed` measures them back to back (`cpgdraw bench`, benchmarks/bench_env.py print it).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium.utils.performance import benchmark_step
 from mujoco import rollout
 
-import envs
+from cpgdraw import envs
 
 
 def best_of(fn, repeats: int) -> float:

@@ -7,7 +7,7 @@ that falls on it (one gain per colour channel, measured once against a render). 
 its visual geoms' poses, lowest part first: each cylinder the hull of its two end circles as the camera sees
 them, in the colour a render gives it, its top face a lighter disc. Everything else of the robot is hidden in
 this view (the shell, group 2). Rendering the view costs 3-7 ms a frame on Mesa's CPU rasteriser plus 2 ms to
-upload the texture when ink was laid; this costs about 1 ms, and `scripts/bench_speed.py --compare` shows the two
+upload the texture when ink was laid; this costs about 1 ms, and `benchmarks/bench_speed.py --compare` shows the two
 side by side.
 """
 

@@ -9,8 +9,8 @@ from gymnasium.utils import EzPickle
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from assets.errors import CpgdrawError
-from envs.episode import (
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import (
     DEFAULT_LENGTHS_MM,
     batch_info,
     check_alphas,
@@ -20,9 +20,9 @@ from envs.episode import (
     observation,
     parse_options,
 )
-from envs.robot_spec import RobotSpec
-from envs.scene import DEFAULT_SHEET_MM, make_sheet
-from envs.simulator import StrokeConfig, StrokeSimulator
+from cpgdraw.envs.robot_spec import RobotSpec
+from cpgdraw.envs.scene import DEFAULT_SHEET_MM, make_sheet
+from cpgdraw.envs.simulator import StrokeConfig, StrokeSimulator
 
 
 class NaoDrawLineVectorEnv(VectorEnv, EzPickle):

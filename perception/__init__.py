@@ -3,11 +3,11 @@
 Knows nothing of the CPG.
 """
 
-from perception.lines import Line, LineConfig, make_line
-from perception.markers import find_markers, order_corners
-from perception.pipeline import Perception, check_lines, extract_lines, perceive, perceive_pattern
-from perception.primitives import Arc, ArcConfig, primitive_segments, split_path
-from perception.reference import Reference
+from cpgdraw.perception.lines import Line, LineConfig, make_line
+from cpgdraw.perception.markers import find_markers, order_corners
+from cpgdraw.perception.pipeline import Perception, check_lines, extract_lines, perceive, perceive_pattern
+from cpgdraw.perception.primitives import Arc, ArcConfig, primitive_segments, split_path
+from cpgdraw.perception.reference import Reference
 
 __all__ = [
     "Arc",

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from assets import ASSETS_DIR, load_format, write_json
-from assets.errors import CpgdrawError
+from cpgdraw.assets import ASSETS_DIR, load_format, write_json
+from cpgdraw.assets.errors import CpgdrawError
 
 FORMAT = "cpgdraw.calibration"
 VERSION = 1

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 
 @dataclass(frozen=True)

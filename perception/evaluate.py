@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from perception.lines import Line
+from cpgdraw.perception.lines import Line
 
 
 def undirected_endpoint_error(a: np.ndarray, b: np.ndarray, line: Line) -> float:

@@ -14,8 +14,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from perception.primitives import EXACT, ArcConfig, Primitive, split_path
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.primitives import EXACT, ArcConfig, Primitive, split_path
 
 MARGIN_MM = 6.0
 MIN_HEIGHT_MM = 8.0  # smaller, a script font's loops close up under the pen's width
@@ -104,6 +104,6 @@ def hershey_primitives(strokes: list, config: ArcConfig = EXACT) -> list[Primiti
 
 def hershey_reference(strokes: list):
     """The text's glyph strokes as the figure a drawing of it is scored against (kind "font")."""
-    from perception.reference import Reference
+    from cpgdraw.perception.reference import Reference
 
     return Reference.from_polylines(strokes, "font")

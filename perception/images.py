@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 MAX_PIXELS = 40_000_000  # 8000 x 5000: a photo far finer than perception needs, 120 MB decoded
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from perception.skeleton import Segment
+from cpgdraw.perception.skeleton import Segment
 
 
 @dataclass(frozen=True)

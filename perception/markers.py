@@ -13,7 +13,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 CORNERS = ("bottom-left", "bottom-right", "top-right", "top-left")  # sheet (0,0), (W,0), (W,H), (0,H)
 HUE_RANGE = (95, 135)  # OpenCV hue (0..180) of blue

@@ -8,8 +8,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from assets import DEFAULT_SHEET_MM
-from assets.errors import CpgdrawError
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.assets.errors import CpgdrawError
 
 # letters and shapes in a unit box (x right, y up); scaled into the sheet by `figure_lines`
 FIGURES: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
@@ -177,7 +177,7 @@ CURVED_FIGURES: dict[str, list] = {
 def curve_figure(name: str, sheet_mm=DEFAULT_SHEET_MM) -> list:
     """Primitives (perception.Line / Arc) of a built-in curved figure, scaled to the sheet's shorter side
     and centred on it."""
-    from perception.primitives import Arc, make_line
+    from cpgdraw.perception.primitives import Arc, make_line
 
     if name not in CURVED_FIGURES:
         raise CpgdrawError(f"unknown curved figure {name!r}; built in: {', '.join(CURVED_FIGURES)}")
@@ -197,7 +197,7 @@ def curve_figure(name: str, sheet_mm=DEFAULT_SHEET_MM) -> list:
 def builtin_figure(name: str, sheet_mm=DEFAULT_SHEET_MM) -> tuple[np.ndarray, np.ndarray]:
     """A built-in figure (FIGURES or CURVED_FIGURES) as a picture covering the sheet, and its true strokes as
     segments (n, 2, 2) mm (arcs as fine chords). CpgdrawError for an unknown name."""
-    from perception.primitives import primitive_segments
+    from cpgdraw.perception.primitives import primitive_segments
 
     if name in CURVED_FIGURES:
         prims = curve_figure(name, sheet_mm)
@@ -208,7 +208,7 @@ def builtin_figure(name: str, sheet_mm=DEFAULT_SHEET_MM) -> tuple[np.ndarray, np
 
 def render_primitives(prims, sheet_mm=DEFAULT_SHEET_MM, px_per_mm: float = 8.0, width_mm: float = 1.2) -> np.ndarray:
     """A white RGB picture covering the sheet with lines and arcs drawn in black."""
-    from perception.primitives import primitive_points
+    from cpgdraw.perception.primitives import primitive_points
 
     w, h = int(round(sheet_mm[0] * px_per_mm)), int(round(sheet_mm[1] * px_per_mm))
     img = np.full((h, w, 3), 255, np.uint8)

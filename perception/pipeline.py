@@ -7,15 +7,15 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from assets import DEFAULT_SHEET_MM
-from assets.errors import CpgdrawError
-from perception.binarize import ink_mask
-from perception.homography import Rectifier, rectifier
-from perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
-from perception.markers import find_markers
-from perception.primitives import Arc, ArcConfig, Dot, covered_by_arcs, split_path, tidy_lines
-from perception.refine import refine_lines
-from perception.skeleton import segments, skeletonize
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.binarize import ink_mask
+from cpgdraw.perception.homography import Rectifier, rectifier
+from cpgdraw.perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
+from cpgdraw.perception.markers import find_markers
+from cpgdraw.perception.primitives import Arc, ArcConfig, Dot, covered_by_arcs, split_path, tidy_lines
+from cpgdraw.perception.refine import refine_lines
+from cpgdraw.perception.skeleton import segments, skeletonize
 
 
 @dataclass
@@ -165,7 +165,7 @@ def _curved_segments(segs: list, rect: Rectifier, arcs: ArcConfig | None) -> tup
 
 def perceive_pattern(pattern_rgb, sheet_mm=DEFAULT_SHEET_MM, arcs: ArcConfig | None = ArcConfig()) -> Perception:
     """Perceive a flat picture that covers the sheet (no camera): put it on a page with its 4 markers."""
-    from perception.patterns import with_markers
+    from cpgdraw.perception.patterns import with_markers
 
     page, _ = with_markers(check_image(pattern_rgb), sheet_mm)
     return perceive(page, sheet_mm, arcs=arcs)

@@ -13,8 +13,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from assets.geometry import fit_circle
-from perception.lines import Line, fit_piece, make_line
+from cpgdraw.assets.geometry import fit_circle
+from cpgdraw.perception.lines import Line, fit_piece, make_line
 
 
 @dataclass(frozen=True)
@@ -315,7 +315,7 @@ def split_path(points_mm: np.ndarray, closed: bool = False, cfg: ArcConfig = Arc
 
 def tidy_lines(curve_lines: list[Line], arcs: list[Arc], cfg: ArcConfig = ArcConfig()) -> list[Line]:
     """Lines found on curved paths: collinear pieces joined (a loop opened on a line), bridges along arcs dropped."""
-    from perception.lines import LineConfig, merge_collinear
+    from cpgdraw.perception.lines import LineConfig, merge_collinear
 
     pieces = [np.array([ln.start_mm, ln.end_mm]) for ln in curve_lines]
     merged = [make_line(*p) for p in merge_collinear(pieces, 1.0, LineConfig())]

@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from perception.binarize import ink_mask
-from perception.evaluate import _segment_distances, ink_metrics, sample_lines
-from perception.skeleton import skeletonize
+from cpgdraw.perception.binarize import ink_mask
+from cpgdraw.perception.evaluate import _segment_distances, ink_metrics, sample_lines
+from cpgdraw.perception.skeleton import skeletonize
 
 STEP_MM = 0.25
 KINDS = ("svg", "font", "figure", "skeleton", "primitives")

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from perception.homography import Rectifier
-from perception.markers import find_markers
+from cpgdraw.perception.homography import Rectifier
+from cpgdraw.perception.markers import find_markers
 
 
 @dataclass(frozen=True)

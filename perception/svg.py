@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from perception.primitives import EXACT, ArcConfig, Primitive, split_path
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.primitives import EXACT, ArcConfig, Primitive, split_path
 
 SAMPLE_MM = 0.2
 
@@ -184,7 +184,7 @@ def svg_reference(path: str | Path, sheet_mm, limits: SvgLimits = SvgLimits()):
     """The SVG's own geometry on the sheet (`perception.reference.Reference`, kind "svg"): every subpath of
     every shape as svgelements samples it from the file (closed ones closed), dots as points; what a drawing
     of it is scored against, whatever the parser made of it."""
-    from perception.reference import Reference
+    from cpgdraw.perception.reference import Reference
 
     svg, scale, h_mm, max_mm = _parsed(Path(path), sheet_mm, limits)
     parts = [np.vstack([mm, mm[:1]]) if closed and len(mm) > 2 else mm

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from perception.patterns import FIGURES
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.patterns import FIGURES
 
 GLYPH_WIDTH = 0.75  # a glyph's box width over its height
 _UNIT = {  # x in [0, 1] of the glyph's width, y in [0, 1] of its height
@@ -70,7 +70,7 @@ def text_primitives(text: str, sheet_mm, layout: TextLayout = TextLayout(), fit:
     for the sheet at `layout.min_height_mm`. With a given `layout.height_mm` a text too wide for it is refused,
     or with fit=True written smaller, down to `layout.min_height_mm`.
     """
-    from perception.primitives import Arc, make_line
+    from cpgdraw.perception.primitives import Arc, make_line
 
     text, height = _layout(text, sheet_mm, layout, fit)
     w, h = (float(v) for v in sheet_mm)

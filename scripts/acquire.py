@@ -10,14 +10,14 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
-import envs
-from assets.errors import CpgdrawError
-from assets.io import write_json
-from envs.scene import make_sheet
-from envs.simulator import StrokeSimulator
-from scripts.plots import plot_acquisition
-from scripts.runs import command_line, output_folder, refuse_overwrite
-from transfer.acquisition import ACQUISITION_FORMAT, GAConfig, acquire_line, default_starts, load_acquisition
+from cpgdraw import envs
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.assets.io import write_json
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.scripts.plots import plot_acquisition
+from cpgdraw.scripts.runs import command_line, output_folder, refuse_overwrite
+from cpgdraw.transfer.acquisition import ACQUISITION_FORMAT, GAConfig, acquire_line, default_starts, load_acquisition
 
 
 def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
@@ -35,7 +35,7 @@ def redraw(env, start_mm, angle_deg, length_mm, alpha_star) -> dict:
 
 def run_acquire(args: argparse.Namespace) -> int:
     if args.model_free:
-        from scripts.model_free import run_acquire_model_free
+        from cpgdraw.scripts.model_free import run_acquire_model_free
 
         return run_acquire_model_free(args)
     if args.robot_seed is not None:

@@ -8,7 +8,7 @@ import importlib
 import math
 from pathlib import Path
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 
 def positive_int(text: str) -> int:
@@ -51,7 +51,7 @@ latency_ms = in_range(float, 0.0, 10_000.0, note=" ms")
 
 def out_path(text: str) -> Path:
     """An output folder a run may write to, checked before any work (assets.outputs.check_out)."""
-    from assets.outputs import check_out
+    from cpgdraw.assets.outputs import check_out
 
     if not text.strip() or text.strip() == ".":
         raise argparse.ArgumentTypeError("must name a folder (not empty, not the current folder)")
@@ -63,7 +63,7 @@ def out_path(text: str) -> Path:
 
 def sheet_size(text: str) -> float:
     """One side of a sheet in mm: finite, positive, at most MAX_SHEET_MM (perception's image limit)."""
-    from perception.pipeline import MAX_SHEET_MM
+    from cpgdraw.perception.pipeline import MAX_SHEET_MM
 
     value = float(text)
     if not (value > 0 and value <= MAX_SHEET_MM):  # also refuses nan and inf

@@ -10,16 +10,16 @@ from pathlib import Path
 
 import numpy as np
 
-from assets import write_json
-from envs.measure import PAPER_ANGLES_DEG
-from envs.simulator import StrokeSimulator
-from envs.speed import env_speed
-from scripts.runs import output_folder
-from transfer.acquisition import DEFAULT_STARTS_MM, acquired_at
+from cpgdraw.assets import write_json
+from cpgdraw.envs.measure import PAPER_ANGLES_DEG
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.envs.speed import env_speed
+from cpgdraw.scripts.runs import output_folder
+from cpgdraw.transfer.acquisition import DEFAULT_STARTS_MM, acquired_at
 
 
 def ga_speed(n_targets: int) -> dict:
-    from transfer.acquisition import GAConfig, acquire_line
+    from cpgdraw.transfer.acquisition import GAConfig, acquire_line
 
     sim = StrokeSimulator()
     targets = [(DEFAULT_STARTS_MM[0], a, 15.0) for a in PAPER_ANGLES_DEG][:n_targets]
@@ -32,8 +32,8 @@ def ga_speed(n_targets: int) -> dict:
 
 
 def learning_speed(samples: int) -> dict:
-    import assets
-    from transfer.learning import LearnConfig, Learner
+    from cpgdraw import assets
+    from cpgdraw.transfer.learning import LearnConfig, Learner
 
     sim = StrokeSimulator()
     learner = Learner(sim, LearnConfig(method="angle+length"), seed=0)
@@ -47,9 +47,9 @@ def learning_speed(samples: int) -> dict:
 
 
 def perception_speed(letters: str = "AXYZ") -> dict:
-    from drawing import camera_view
-    from perception import extract_lines
-    from perception.patterns import figure_lines, render_pattern
+    from cpgdraw.perception import extract_lines
+    from cpgdraw.perception.patterns import figure_lines, render_pattern
+    from cpgdraw.robots import camera_view
 
     images = [camera_view(render_pattern(figure_lines(n))) for n in letters]
     times = []
@@ -63,11 +63,12 @@ def perception_speed(letters: str = "AXYZ") -> dict:
 def draw_comparison(letters, out: Path, film: bool = True) -> dict:
     """Each letter drawn by the CPG (default; the v1 map alone; the v0 map alone) and by the IK baseline (same
     calibration and physics), small videos (film=False: none)."""
-    from drawing import DrawConfig, FilmConfig
-    from drawing.figure import Drawer, draw_builtin
-    from drawing.output import save_drawing
-    from drawing.shipped import map_for
-    from perception.patterns import figure_lines, render_pattern
+    from cpgdraw.drawing import DrawConfig
+    from cpgdraw.drawing.figure import Drawer, draw_builtin
+    from cpgdraw.drawing.output import save_drawing
+    from cpgdraw.drawing.shipped import map_for
+    from cpgdraw.perception.patterns import figure_lines, render_pattern
+    from cpgdraw.robots import FilmConfig
 
     alone = DrawConfig(rehearse="off", correct_starts=False, join_strokes=False)  # the map alone, the paper's way
     drawers = {  # name: controller, map, config

@@ -1,6 +1,6 @@
 """`cpgdraw calibrate`: image -> joint calibration (paper 5.3) on the simulated NAO.
 
-The procedure is `drawing.calibrate` (through the Robot interface: encoders and camera images only);
+The procedure is `robot_learning.calibrate` (through the Robot interface: encoders and camera images only);
 the accuracy check executes the calibration's joints in the simulator and measures the pen tip there.
 """
 
@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import argparse
 
-import assets
-from drawing import SimRobot, calibrate, calibration_accuracy
-from scripts.runs import command_line, output_folder, robot_spec
+from cpgdraw import assets
+from cpgdraw.robot_learning import calibrate, calibration_accuracy
+from cpgdraw.robots import SimRobot
+from cpgdraw.scripts.runs import command_line, output_folder, robot_spec
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
     spec = robot_spec(args)
     if args.robot is not None:
-        from drawing.naoqi_robot import NaoqiRobot
+        from cpgdraw.robots.naoqi_robot import NaoqiRobot
 
         robot = NaoqiRobot(args.robot, tuple(args.sheet_mm))
     else:

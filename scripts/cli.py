@@ -9,11 +9,11 @@ import sys
 import threading
 from pathlib import Path
 
-from assets.errors import CpgdrawError
-from envs.measure import PAPER_ANGLES_DEG
-from envs.scene import DEFAULT_SHEET_MM
-from perception.calibration import TrainConfig
-from scripts.arguments import (
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import PAPER_ANGLES_DEG
+from cpgdraw.envs.scene import DEFAULT_SHEET_MM
+from cpgdraw.perception.calibration import TrainConfig
+from cpgdraw.scripts.arguments import (
     command,
     model_free,
     number,
@@ -24,9 +24,9 @@ from scripts.arguments import (
     sheet_size,
     variant,
 )
-from scripts.cli_robots import mismatch, naoqi, study, web
-from transfer.acquisition import DEFAULT_STARTS_MM, GAConfig
-from transfer.learning import METHODS, LearnConfig
+from cpgdraw.scripts.cli_robots import mismatch, naoqi, study, web
+from cpgdraw.transfer.acquisition import DEFAULT_STARTS_MM, GAConfig
+from cpgdraw.transfer.learning import METHODS, LearnConfig
 
 
 def _acquire(sub) -> None:
@@ -62,7 +62,7 @@ def _acquire(sub) -> None:
     run_folder(p, "acquire")
     variant(p)
     model_free(p, "the secant method instead of the GA,")
-    p.set_defaults(func=command("scripts.acquire", "run_acquire"))
+    p.set_defaults(func=command("cpgdraw.scripts.acquire", "run_acquire"))
 
 
 def _learn(sub) -> None:
@@ -111,7 +111,7 @@ def _learn(sub) -> None:
         help="on a robot: also fine-tune the shipped arc map with this many arcs (writes arc_map.json; "
         "measured not to help on variants, see docs/robot-learning.md)",
     )
-    p.set_defaults(func=command("scripts.learn", "run_learn"))
+    p.set_defaults(func=command("cpgdraw.scripts.learn", "run_learn"))
 
 
 def _calibrate(sub) -> None:
@@ -124,7 +124,7 @@ def _calibrate(sub) -> None:
     p.add_argument("--robot", default=None, metavar="URL", help="calibrate a NAO over NAOqi (tcp://HOST:PORT)")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     variant(p)
-    p.set_defaults(func=command("scripts.calibrate", "run_calibrate"))
+    p.set_defaults(func=command("cpgdraw.scripts.calibrate", "run_calibrate"))
 
 
 def _perceive(sub) -> None:
@@ -137,11 +137,11 @@ def _perceive(sub) -> None:
     p.add_argument("--pattern", type=Path, default=None, help="put this PNG on the sheet and render the camera")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/perceive__0__TIME)")
-    p.set_defaults(func=command("scripts.perceive", "run_perceive"))
+    p.set_defaults(func=command("cpgdraw.scripts.perceive", "run_perceive"))
 
 
 def _learn_arcs(sub) -> None:
-    from transfer.arc_learning import ArcLearnConfig
+    from cpgdraw.transfer.arc_learning import ArcLearnConfig
 
     cfg = ArcLearnConfig()
     p = sub.add_parser("learn-arcs", help="learn the arc coordination (NaoDrawArc-v0): GA at two starts, IDW transfer")
@@ -157,7 +157,7 @@ def _learn_arcs(sub) -> None:
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/learn-arcs__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     variant(p)
-    p.set_defaults(func=command("scripts.learn_arcs", "run_learn_arcs"))
+    p.set_defaults(func=command("cpgdraw.scripts.learn_arcs", "run_learn_arcs"))
 
 
 def _draw(sub) -> None:
@@ -217,7 +217,7 @@ def _draw(sub) -> None:
     p.add_argument("--no-video", action="store_true", help="no drawing.mp4, drawing.gif, final.png")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     variant(p)
-    p.set_defaults(func=command("scripts.draw", "run_draw"))
+    p.set_defaults(func=command("cpgdraw.scripts.draw", "run_draw"))
 
 
 def _planning(p) -> None:
@@ -233,8 +233,8 @@ def _planning(p) -> None:
 
 
 def _write(sub) -> None:
-    from drawing.shipped import WIDE_SHEET_MM
-    from perception.hershey import font_names
+    from cpgdraw.drawing.shipped import WIDE_SHEET_MM
+    from cpgdraw.perception.hershey import font_names
 
     p = sub.add_parser(
         "write",
@@ -264,21 +264,21 @@ def _write(sub) -> None:
     p.add_argument("--out", type=out_path, default=Path("runs/write"))
     p.add_argument("--no-video", action="store_true", help="no drawing.mp4, drawing.gif, final.png")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=command("scripts.write", "run_write"))
+    p.set_defaults(func=command("cpgdraw.scripts.write", "run_write"))
 
 
 def _others(sub) -> None:
     p = sub.add_parser("bench", help="speed and accuracy figures in one run; CPG vs IK drawing")
     p.add_argument("--quick", action="store_true", help="a CI-sized run (under a minute, no videos)")
     p.add_argument("--out", type=out_path, default=Path("runs/bench"))
-    p.set_defaults(func=command("scripts.bench", "run_bench"))
+    p.set_defaults(func=command("cpgdraw.scripts.bench", "run_bench"))
 
     p = sub.add_parser("figures", help="the paper's Figures 2, 4, 5, 6 and 8 from our data")
     p.add_argument("--acquisition", type=Path, default=None, help="acquisition.json (default: shipped)")
     p.add_argument("--learning", type=Path, default=None, help="learning.json (default: the shipped map's)")
     p.add_argument("--no-drawing", action="store_true", help="skip Figure 8 (it draws A, X, Y, Z)")
     p.add_argument("--out", type=out_path, default=Path("runs/figures"))
-    p.set_defaults(func=command("scripts.figures", "run_figures"))
+    p.set_defaults(func=command("cpgdraw.scripts.figures", "run_figures"))
 
     p = sub.add_parser("demo", help="the main job: draw A, X, Y, Z, an S and a smiley with the shipped maps")
     p.add_argument("--letters", nargs="+", default=["A", "X", "Y", "Z", "S", "smiley"], help="built-in figures to draw")
@@ -300,7 +300,7 @@ def _others(sub) -> None:
     p.add_argument("--width", type=positive_int, default=480)
     p.add_argument("--height", type=positive_int, default=360)
     p.add_argument("--out", type=out_path, default=Path("runs/demo"))
-    p.set_defaults(func=command("scripts.demo", "run_demo"))
+    p.set_defaults(func=command("cpgdraw.scripts.demo", "run_demo"))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from scripts.arguments import (
+from cpgdraw.scripts.arguments import (
     command,
     latency_ms,
     number,
@@ -16,11 +16,11 @@ from scripts.arguments import (
     tcp_port,
     variant,
 )
-from transfer.learning import METHODS, LearnConfig
+from cpgdraw.transfer.learning import METHODS, LearnConfig
 
 
 def mismatch(sub) -> None:
-    from drawing.mismatch import CONTROLLERS, MismatchConfig
+    from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig
 
     cfg = MismatchConfig()
     p = sub.add_parser("mismatch", help="nine drawers a NAO owner can choose, on NAO variants nobody has a model of")
@@ -47,7 +47,7 @@ def mismatch(sub) -> None:
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/mismatch__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--markdown", action="store_true", help="also print the tables of docs/robot-learning.md")
-    p.set_defaults(func=command("scripts.mismatch", "run_mismatch"))
+    p.set_defaults(func=command("cpgdraw.scripts.mismatch", "run_mismatch"))
 
 
 def study(sub) -> None:
@@ -66,7 +66,7 @@ def study(sub) -> None:
     p.add_argument("--retries", type=int, default=2, help="retries of a failing run before it is reported")
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/study__0__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=command("scripts.study", "run_study_command"))
+    p.set_defaults(func=command("cpgdraw.scripts.study", "run_study_command"))
 
 
 def naoqi(sub) -> None:
@@ -93,7 +93,7 @@ def naoqi(sub) -> None:
     p.add_argument("--no-truth", action="store_true", help="serve only what a real NAO has (no CpgdrawSimulator)")
     p.add_argument("--pattern", type=Path, default=None, help="a figure printed on the simulated sheet")
     variant(p)
-    p.set_defaults(func=command("scripts.serve_naoqi", "run_serve_naoqi"))
+    p.set_defaults(func=command("cpgdraw.scripts.serve_naoqi", "run_serve_naoqi"))
 
 
 def web(sub) -> None:
@@ -121,4 +121,4 @@ def web(sub) -> None:
                    help="keep at most this many MB of ended drawings in --out, oldest removed first (default 5120)")
     p.add_argument("--video-size", type=positive_int, nargs=2, default=(480, 360), metavar=("W", "H"),
                    help="one panel of the film, px (default 480 360)")  # fmt: skip
-    p.set_defaults(func=command("scripts.serve_web", "run_serve_web"))
+    p.set_defaults(func=command("cpgdraw.scripts.serve_web", "run_serve_web"))

@@ -17,16 +17,15 @@ import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 
-import assets
-import envs
-from assets.errors import CpgdrawError
-from drawing.figure import draw_builtin
-from drawing.output import save_drawing
-from drawing.robot import REST_RAD
-from perception.patterns import CURVED_FIGURES, builtin_figure, figure_lines
-from scripts.draw import filmed
-from scripts.runs import output_folder
-from transfer.acquisition import load_acquisition
+from cpgdraw import assets, envs
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing.figure import draw_builtin
+from cpgdraw.drawing.output import save_drawing
+from cpgdraw.perception.patterns import CURVED_FIGURES, builtin_figure, figure_lines
+from cpgdraw.robots.protocol import REST_RAD
+from cpgdraw.scripts.draw import filmed
+from cpgdraw.scripts.runs import output_folder
+from cpgdraw.transfer.acquisition import load_acquisition
 
 
 def run_demo(args: argparse.Namespace) -> int:

@@ -12,19 +12,20 @@ import shutil
 from contextlib import contextmanager
 from pathlib import Path
 
-import assets
-from assets.errors import CpgdrawError
-from drawing import FilmConfig, SimRobot, draw_figure
-from drawing.figure import DrawConfig, Drawer, draw_builtin
-from drawing.output import VIDEO_FPS, save_drawing
-from drawing.seeing import Photo, Picture, Primitives
-from drawing.shipped import default_calibration, map_for
-from perception.calibration import Calibration
-from perception.images import read_image
-from perception.patterns import builtin_figure
-from perception.svg import read_svg, svg_reference
-from scripts.runs import robot_spec
-from transfer.arc_map import ArcMap
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing import draw_figure
+from cpgdraw.drawing.figure import DrawConfig, Drawer, draw_builtin
+from cpgdraw.drawing.output import VIDEO_FPS, save_drawing
+from cpgdraw.drawing.seeing import Photo, Picture, Primitives
+from cpgdraw.drawing.shipped import default_calibration, map_for
+from cpgdraw.perception.calibration import Calibration
+from cpgdraw.perception.images import read_image
+from cpgdraw.perception.patterns import builtin_figure
+from cpgdraw.perception.svg import read_svg, svg_reference
+from cpgdraw.robots import FilmConfig, SimRobot
+from cpgdraw.scripts.runs import robot_spec
+from cpgdraw.transfer.arc_map import ArcMap
 
 __all__ = ["filmed", "run_draw", "save_drawing", "worst_line"]  # save_drawing: drawing.output's
 
@@ -55,7 +56,7 @@ def draw_into(args: argparse.Namespace, film: FilmConfig | None, staging: Path) 
                     arc_map=None if args.arc_map is None else ArcMap.load(args.arc_map))  # fmt: skip
     robot, spec = None, robot_spec(args)
     if args.robot is not None:  # a NAO over NAOqi: no film (nobody films a real robot from inside), camera ink
-        from drawing.naoqi_robot import NaoqiRobot
+        from cpgdraw.robots.naoqi_robot import NaoqiRobot
 
         if spec is not None or args.fit:
             raise CpgdrawError("--robot URL takes neither --robot-seed nor --fit")

@@ -8,14 +8,14 @@ from pathlib import Path
 import imageio.v2 as imageio
 import numpy as np
 
-import assets
-from assets import read_json
-from assets.errors import CpgdrawError
-from envs.simulator import StrokeSimulator
-from scripts.acquire import front_traces
-from scripts.plots import learning_figures, plot_acquisition, plot_learning
-from scripts.runs import output_folder
-from transfer.acquisition import load_acquisition
+from cpgdraw import assets
+from cpgdraw.assets import read_json
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.scripts.acquire import front_traces
+from cpgdraw.scripts.plots import learning_figures, plot_acquisition, plot_learning
+from cpgdraw.scripts.runs import output_folder
+from cpgdraw.transfer.acquisition import load_acquisition
 
 
 def run_figures(args: argparse.Namespace) -> int:
@@ -38,10 +38,10 @@ def figures_into(args: argparse.Namespace, out: Path, work: Path) -> int:
     print_figure_numbers(records, learning.get("command", "?"))
     written = ["fig2_acquisition.png", "fig4_initial_errors.png", "fig5_errors_per_angle.png", "fig6_mean_error.png"]
     if not args.no_drawing:
-        from drawing import FilmConfig
-        from drawing.figure import draw_builtin
-        from drawing.output import save_drawing
-        from perception.patterns import figure_lines, render_pattern
+        from cpgdraw.drawing.figure import draw_builtin
+        from cpgdraw.drawing.output import save_drawing
+        from cpgdraw.perception.patterns import figure_lines, render_pattern
+        from cpgdraw.robots import FilmConfig
 
         panels = []
         for letter in "AXYZ":

@@ -9,17 +9,17 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-import assets
-from assets import DEFAULT_SHEET_MM, read_json, write_json
-from assets.errors import CpgdrawError
-from envs.measure import wrap_deg
-from envs.scene import make_sheet
-from envs.simulator import StrokeSimulator
-from scripts.plots import plot_learning
-from scripts.runs import command_line, output_folder, refuse_overwrite
-from transfer.acquisition import GAConfig, acquire_line, acquired_at, default_starts
-from transfer.learning import LearnConfig, Learner
-from transfer.som import SOMConfig
+from cpgdraw import assets
+from cpgdraw.assets import DEFAULT_SHEET_MM, read_json, write_json
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import wrap_deg
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.scripts.plots import plot_learning
+from cpgdraw.scripts.runs import command_line, output_folder, refuse_overwrite
+from cpgdraw.transfer.acquisition import GAConfig, acquire_line, acquired_at, default_starts
+from cpgdraw.transfer.learning import LearnConfig, Learner
+from cpgdraw.transfer.som import SOMConfig
 
 
 def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple[np.ndarray, np.ndarray, str]:
@@ -40,11 +40,11 @@ def first_alphas(learner: Learner, acquisition: Path | None, seed: int) -> tuple
 
 def run_learn(args: argparse.Namespace) -> int:
     if args.robot is not None or (args.robot_seed is not None and not args.model_free):
-        from scripts.robot_learn import run_robot_learn
+        from cpgdraw.scripts.robot_learn import run_robot_learn
 
         return run_robot_learn(args)
     if args.model_free:
-        from scripts.model_free import run_learn_model_free
+        from cpgdraw.scripts.model_free import run_learn_model_free
 
         return run_learn_model_free(args)
     if args.robot_seed is not None:

@@ -11,16 +11,16 @@ import time
 
 import numpy as np
 
-import assets
-from assets.errors import CpgdrawError
-from drawing.shipped import default_calibration
-from envs.scene import make_sheet
-from envs.simulator import StrokeConfig, StrokeSimulator
-from perception.calibration import Calibration
-from scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec, run_dir
-from transfer.acquisition import default_starts
-from transfer.arc_learning import ArcLearnConfig, learn_arcs
-from transfer.arc_map import NOMINAL, ArcMap
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing.shipped import default_calibration
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.envs.simulator import StrokeConfig, StrokeSimulator
+from cpgdraw.perception.calibration import Calibration
+from cpgdraw.scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec, run_dir
+from cpgdraw.transfer.acquisition import default_starts
+from cpgdraw.transfer.arc_learning import ArcLearnConfig, learn_arcs
+from cpgdraw.transfer.arc_map import NOMINAL, ArcMap
 
 
 def run_learn_arcs(args: argparse.Namespace) -> int:

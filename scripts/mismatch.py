@@ -1,8 +1,8 @@
-"""`cpgdraw mismatch`: nine drawers on N sampled NAO variants (drawing.mismatch); mismatch.json, table, plots.
+"""`cpgdraw mismatch`: nine drawers on N sampled NAO variants (studies.mismatch); mismatch.json, table, plots.
 
 Each variant is a Dask task (a LocalCluster of --workers processes, or --scheduler ADDRESS), as in `cpgdraw
 study`. mismatch.json holds every robot, `summary[drawer][metric]` and `paired["A - B"][metric]`, each the mean
-over the variants with its bootstrap 95% interval (drawing.mismatch.summarise). Resumable: robots already in
+over the variants with its bootstrap 95% interval (studies.mismatch.summarise). Resumable: robots already in
 DIR/mismatch.json are kept and skipped; each finished robot is written at once.
 """
 
@@ -20,12 +20,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from tqdm import tqdm
 
-import assets
-from assets.errors import CpgdrawError
-from drawing.dynamics import DynamicsConfig
-from drawing.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, slope_interval, summarise
-from scripts.runs import command_line, output_folder
-from transfer.study import open_client, run_tasks
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.robot_learning.dynamics import DynamicsConfig
+from cpgdraw.scripts.runs import command_line, output_folder
+from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, slope_interval, summarise
+from cpgdraw.studies.study import open_client, run_tasks
 
 FORMAT = "cpgdraw.mismatch"
 

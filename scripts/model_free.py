@@ -1,6 +1,6 @@
 """The model-free variants of `cpgdraw acquire` and `cpgdraw learn` (--model-free): encoders and camera only.
 
-The learner drives a simulated NAO through the `Robot` protocol only (drawing.robot_learning.BoardExecutor on
+The learner drives a simulated NAO through the `Robot` protocol only (robot_learning.board.BoardExecutor on
 a CountingRobot): starts from --calibration, strokes measured on a board that keeps its ink.
 """
 
@@ -13,17 +13,17 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-import assets
-from assets import DEFAULT_SHEET_MM
-from assets.errors import CpgdrawError
-from drawing.robot_learning import BoardExecutor, CountingRobot
-from drawing.sim_robot import SimRobot
-from perception.calibration import Calibration
-from scripts.robot_learn import arm_model
-from scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec
-from transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, acquired_at
-from transfer.learning import LearnConfig, Learner
-from transfer.secant import acquire_secant
+from cpgdraw import assets
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.calibration import Calibration
+from cpgdraw.robot_learning.board import BoardExecutor, CountingRobot
+from cpgdraw.robots.sim_robot import SimRobot
+from cpgdraw.scripts.robot_learn import arm_model
+from cpgdraw.scripts.runs import command_line, output_folder, refuse_overwrite, robot_spec
+from cpgdraw.transfer.acquisition import ACQUISITION_FORMAT, DEFAULT_STARTS_MM, acquired_at
+from cpgdraw.transfer.learning import LearnConfig, Learner
+from cpgdraw.transfer.secant import acquire_secant
 
 
 def executor_for(args: argparse.Namespace) -> BoardExecutor:

@@ -7,14 +7,14 @@ import argparse
 import imageio.v2 as imageio
 import numpy as np
 
-import assets
-from assets.errors import CpgdrawError
-from drawing import camera_view
-from perception import check_lines, perceive
-from perception.images import check_aspect, read_image
-from perception.primitives import primitive_dict
-from scripts.plots import plot_perception
-from scripts.runs import output_folder
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception import check_lines, perceive
+from cpgdraw.perception.images import check_aspect, read_image
+from cpgdraw.perception.primitives import primitive_dict
+from cpgdraw.robots import camera_view
+from cpgdraw.scripts.plots import plot_perception
+from cpgdraw.scripts.runs import output_folder
 
 
 def run_perceive(args: argparse.Namespace) -> int:

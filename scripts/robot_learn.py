@@ -15,16 +15,16 @@ from pathlib import Path
 
 import numpy as np
 
-import assets
-from assets.errors import CpgdrawError
-from drawing.robot import RobotFault
-from drawing.robot_learning import BoardExecutor, CountingRobot
-from scripts.runs import command_line, output_folder, refuse_overwrite
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.robot_learning.board import BoardExecutor, CountingRobot
+from cpgdraw.robots.protocol import RobotFault
+from cpgdraw.scripts.runs import command_line, output_folder, refuse_overwrite
 
 
 def robot_for(args: argparse.Namespace):
     """The robot to learn on: a NAO over NAOqi, or the simulated variant; the calibration it needs."""
-    from perception.calibration import Calibration
+    from cpgdraw.perception.calibration import Calibration
 
     if args.calibration is None:
         seed = args.robot_seed if args.robot_seed is not None else 0
@@ -35,11 +35,11 @@ def robot_for(args: argparse.Namespace):
         )
     calibration = Calibration.load(args.calibration)
     if args.robot is not None:
-        from drawing.naoqi_robot import NaoqiRobot
+        from cpgdraw.robots.naoqi_robot import NaoqiRobot
 
         return NaoqiRobot(args.robot, tuple(args.sheet_mm)), calibration
-    from drawing.sim_robot import SimRobot
-    from envs.robot_spec import RobotSpec
+    from cpgdraw.envs.robot_spec import RobotSpec
+    from cpgdraw.robots.sim_robot import SimRobot
 
     return SimRobot(tuple(args.sheet_mm), robot=RobotSpec.sample(args.robot_seed)), calibration
 
@@ -49,8 +49,8 @@ def arm_model(calibration_path: Path, sheet_mm):
     data_path = Path(calibration_path).with_name("calibration_data.json")
     if not data_path.exists():
         return None, None
-    from drawing.identify import identify_arm
-    from envs.scene import make_sheet
+    from cpgdraw.envs.scene import make_sheet
+    from cpgdraw.robot_learning.identify import identify_arm
 
     data = assets.read_json(data_path)
     return identify_arm(np.array(data["positions_mm"]), np.array(data["joints_rad"]), make_sheet(sheet_mm))
@@ -74,10 +74,10 @@ def run_robot_learn(args: argparse.Namespace) -> int:
 
 
 def learn_into(args, robot: CountingRobot, calibration, out: Path, work: Path) -> None:
-    from drawing.mismatch import learn_scratch
-    from drawing.shipped import default_map
-    from transfer.coordination_map import CoordinationMap
-    from transfer.fine_tune import FineTuneConfig, fine_tune
+    from cpgdraw.drawing.shipped import default_map
+    from cpgdraw.studies.mismatch import learn_scratch
+    from cpgdraw.transfer.coordination_map import CoordinationMap
+    from cpgdraw.transfer.fine_tune import FineTuneConfig, fine_tune
 
     arm, fit = arm_model(args.calibration, args.sheet_mm)
     t0 = time.perf_counter()
@@ -135,8 +135,8 @@ def keep_records(out: Path, executor: BoardExecutor, robot: CountingRobot, lates
 
 def learn_arcs_into(args, executor: BoardExecutor, calibration, work: Path) -> dict:
     """The shipped arc map's dynamics numbers fine-tuned on the robot (transfer.arc_fine_tune)."""
-    from transfer.arc_fine_tune import ArcFineTuneConfig, fine_tune_arcs
-    from transfer.arc_map import ArcMap
+    from cpgdraw.transfer.arc_fine_tune import ArcFineTuneConfig, fine_tune_arcs
+    from cpgdraw.transfer.arc_map import ArcMap
 
     config = ArcFineTuneConfig(max_strokes=args.arc_strokes, rounds=min(2, args.arc_strokes))
     arc_map, log = fine_tune_arcs(ArcMap.load_default(), executor, calibration.joints_for, config, args.seed,

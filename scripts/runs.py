@@ -8,7 +8,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from assets import CpgdrawError, partial_folder, run_lock, staged_output
+from cpgdraw.assets import CpgdrawError, partial_folder, run_lock, staged_output
 
 
 def run_dir(command: str, seed: int) -> Path:
@@ -23,7 +23,7 @@ def command_line(args: argparse.Namespace) -> str:
 
 def robot_spec(args: argparse.Namespace):
     """The simulated robot a command runs on: --robot-seed S is the variant RobotSpec.sample(S), else nominal."""
-    from envs.robot_spec import RobotSpec
+    from cpgdraw.envs.robot_spec import RobotSpec
 
     seed = getattr(args, "robot_seed", None)
     return None if seed is None else RobotSpec.sample(seed)

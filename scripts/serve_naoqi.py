@@ -1,18 +1,18 @@
-"""`cpgdraw serve-naoqi`: the simulated NAO arm as NAOqi services over LibQi (drawing.naoqi_server)."""
+"""`cpgdraw serve-naoqi`: the simulated NAO arm as NAOqi services over LibQi (robots.naoqi_server)."""
 
 from __future__ import annotations
 
 import argparse
 import threading
 
-import assets
-from drawing.sim_robot import SimRobot
-from perception.images import read_image
-from scripts.runs import robot_spec
+from cpgdraw import assets
+from cpgdraw.perception.images import read_image
+from cpgdraw.robots.sim_robot import SimRobot
+from cpgdraw.scripts.runs import robot_spec
 
 
 def run_serve_naoqi(args: argparse.Namespace) -> int:
-    from drawing.naoqi_server import serve
+    from cpgdraw.robots.naoqi_server import serve
 
     spec = robot_spec(args)
     pattern = read_image(args.pattern) if args.pattern else None

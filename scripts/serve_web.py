@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 
 def run_serve_web(args: argparse.Namespace) -> int:
     try:
-        from web import Retention, WorkerConfig, serve
+        from cpgdraw.web import Retention, WorkerConfig, serve
     except ImportError as e:  # starlette, uvicorn or python-multipart missing
         raise CpgdrawError(f"serve-web needs the web extra ({e.name} is missing): pip install -e '.[web]'") from None
     for name in ("map", "arc_map", "calibration"):

@@ -18,11 +18,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from tqdm import tqdm
 
-import assets
-from assets.errors import CpgdrawError
-from scripts.runs import command_line, output_folder
-from transfer.learning import METHODS
-from transfer.study import RunSpec, open_client, run_study, summarise
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.scripts.runs import command_line, output_folder
+from cpgdraw.studies.study import RunSpec, open_client, run_study, summarise
+from cpgdraw.transfer.learning import METHODS
 
 FORMAT = "cpgdraw.study"
 

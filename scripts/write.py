@@ -11,17 +11,17 @@ from __future__ import annotations
 
 import argparse
 
-import assets
-from drawing import DrawConfig, Primitives, draw_figure
-from drawing.figure import Drawer
-from drawing.output import save_drawing
-from drawing.shipped import default_calibration, map_for
-from perception import primitive_segments
-from perception.hershey import hershey_primitives, hershey_reference, hershey_strokes
-from perception.patterns import render_primitives
-from perception.primitives import Arc, Dot
-from perception.text import TextLayout, text_primitives
-from scripts.draw import filmed, worst_line
+from cpgdraw import assets
+from cpgdraw.drawing import DrawConfig, Primitives, draw_figure
+from cpgdraw.drawing.figure import Drawer
+from cpgdraw.drawing.output import save_drawing
+from cpgdraw.drawing.shipped import default_calibration, map_for
+from cpgdraw.perception import primitive_segments
+from cpgdraw.perception.hershey import hershey_primitives, hershey_reference, hershey_strokes
+from cpgdraw.perception.patterns import render_primitives
+from cpgdraw.perception.primitives import Arc, Dot
+from cpgdraw.perception.text import TextLayout, text_primitives
+from cpgdraw.scripts.draw import filmed, worst_line
 
 BUILTIN = "builtin"
 

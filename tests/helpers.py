@@ -21,8 +21,8 @@ def cpgdraw(*args, cwd=None, timeout: float = 300, fresh: bool = False) -> Simpl
     interpreter as a user runs it (the NAOqi clients, whose LibQi threads outlive a session, and the console
     entry point itself)."""
     if fresh:
-        return subprocess.run([sys.executable, "-m", "scripts.cli", *args], capture_output=True, text=True, env=ENV,
-                              cwd=cwd or os.getcwd(), timeout=timeout)  # fmt: skip
+        argv = [sys.executable, "-m", "cpgdraw.scripts.cli", *args]
+        return subprocess.run(argv, capture_output=True, text=True, env=ENV, cwd=cwd or os.getcwd(), timeout=timeout)
     with contextlib.chdir(cwd or os.getcwd()):
         return cli(*args)
 
@@ -30,7 +30,7 @@ def cpgdraw(*args, cwd=None, timeout: float = 300, fresh: bool = False) -> Simpl
 def in_process(*args) -> tuple[int, str]:
     """The CLI's main() in this process (exit status, stderr): for checks of argument errors, without the
     second of start-up each subprocess costs."""
-    from scripts.cli import main
+    from cpgdraw.scripts.cli import main
 
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
@@ -43,7 +43,7 @@ def in_process(*args) -> tuple[int, str]:
 
 def cli(*args) -> SimpleNamespace:
     """`cpgdraw ARGS` run in this process, as `cpgdraw` would give it (returncode, stdout, stderr)."""
-    from scripts.cli import main
+    from cpgdraw.scripts.cli import main
 
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
@@ -63,7 +63,7 @@ def served_command(tmp_path, command: str, *options):
     serving (its output if it died first), stops it afterwards."""
     url_file = tmp_path / f"{command}.url"
     server = subprocess.Popen(
-        [sys.executable, "-m", "scripts.cli", command, "--port", "0", "--url-file", str(url_file), *options],
+        [sys.executable, "-m", "cpgdraw.scripts.cli", command, "--port", "0", "--url-file", str(url_file), *options],
         env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
     try:

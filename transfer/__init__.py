@@ -3,7 +3,7 @@
 Talks to the simulator only through the batched stroke interface of `envs` (StrokeSimulator).
 """
 
-from transfer.acquisition import (
+from cpgdraw.transfer.acquisition import (
     DEFAULT_STARTS_MM,
     Acquired,
     GAConfig,
@@ -14,10 +14,10 @@ from transfer.acquisition import (
     ik_guess,
     pick_final,
 )
-from transfer.coordination_map import CoordinationMap
-from transfer.idw import angle_idw, enclosing_triangle, idw
-from transfer.learning import METHODS, LearnConfig, Learner
-from transfer.som import SOM, SOMConfig
+from cpgdraw.transfer.coordination_map import CoordinationMap
+from cpgdraw.transfer.idw import angle_idw, enclosing_triangle, idw
+from cpgdraw.transfer.learning import METHODS, LearnConfig, Learner
+from cpgdraw.transfer.som import SOM, SOMConfig
 
 __all__ = [
     "DEFAULT_STARTS_MM",

@@ -19,13 +19,13 @@ from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 from pymoo.termination.default import DefaultMultiObjectiveTermination
 
-import cpg
-from assets import DEFAULT_SHEET_MM
-from assets.errors import CpgdrawError
-from envs.episode import action_bounds
-from envs.kinematics import planar_ik
-from envs.measure import PENALTY
-from envs.simulator import ALPHA_MAX, StrokeSimulator
+from cpgdraw import cpg
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import action_bounds
+from cpgdraw.envs.kinematics import planar_ik
+from cpgdraw.envs.measure import PENALTY
+from cpgdraw.envs.simulator import ALPHA_MAX, StrokeSimulator
 
 ACQUISITION_FORMAT = "cpgdraw.acquisition"
 
@@ -33,7 +33,7 @@ ACQUISITION_FORMAT = "cpgdraw.acquisition"
 def load_acquisition(path) -> dict:
     """An acquisition file (`cpgdraw acquire`): format and version checked; "complete" is False for a run
     that was interrupted (its finished lines are all there)."""
-    from assets import load_format
+    from cpgdraw.assets import load_format
 
     d = load_format(path, ACQUISITION_FORMAT, (1,), "cpgdraw acquire --out DIR")
     if not isinstance(d.get("entries"), list):

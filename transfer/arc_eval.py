@@ -1,15 +1,15 @@
-"""Random arcs, and arcs planned by an ArcMap, drawn in the simulator and measured (scripts/eval_arcs.py,
+"""Random arcs, and arcs planned by an ArcMap, drawn in the simulator and measured (benchmarks/eval_arcs.py,
 arc_options.py, arc_mismatch.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from envs.arc_measure import arc_points, measure_arcs
-from envs.scene import MARGIN_MM, make_sheet
-from envs.simulator import StrokeConfig, StrokeSimulator
-from transfer.arc_map import ArcMap
-from transfer.arc_refine import draw_arcs
+from cpgdraw.envs.arc_measure import arc_points, measure_arcs
+from cpgdraw.envs.scene import MARGIN_MM, make_sheet
+from cpgdraw.envs.simulator import StrokeConfig, StrokeSimulator
+from cpgdraw.transfer.arc_map import ArcMap
+from cpgdraw.transfer.arc_refine import draw_arcs
 
 
 def random_arcs(rng: np.random.Generator, n: int, radii, sheet_mm, keep=None) -> tuple[np.ndarray, np.ndarray]:

@@ -24,14 +24,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from tqdm import tqdm
 
-from assets.errors import CpgdrawError
-from assets.geometry import fit_circle
-from envs.arc_measure import arc_points
-from envs.scene import MARGIN_MM, make_sheet
-from envs.simulator import StrokeConfig, StrokeSimulator
-from transfer.arc_learning import PARAM_HIGH, PARAM_LOW, ArcLearnConfig, training_arcs
-from transfer.arc_map import ArcMap
-from transfer.arc_refine import draw_arcs
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.assets.geometry import fit_circle
+from cpgdraw.envs.arc_measure import arc_points
+from cpgdraw.envs.scene import MARGIN_MM, make_sheet
+from cpgdraw.envs.simulator import StrokeConfig, StrokeSimulator
+from cpgdraw.transfer.arc_learning import PARAM_HIGH, PARAM_LOW, ArcLearnConfig, training_arcs
+from cpgdraw.transfer.arc_map import ArcMap
+from cpgdraw.transfer.arc_refine import draw_arcs
 
 PARAM_SCALE = PARAM_HIGH - PARAM_LOW  # the step is taken in units of the learning's box
 

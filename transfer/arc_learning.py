@@ -20,11 +20,11 @@ from pymoo.optimize import minimize as pymoo_minimize
 from scipy.optimize import minimize
 from tqdm import tqdm
 
-from cpg.arc import fit_arc_action
-from envs.arc_measure import arc_points
-from envs.scene import MARGIN_MM
-from transfer.arc_map import NOMINAL, ArcMap, arc_joint_path, compensated_offsets
-from transfer.arc_refine import arc_residual, draw_arcs
+from cpgdraw.cpg.arc import fit_arc_action
+from cpgdraw.envs.arc_measure import arc_points
+from cpgdraw.envs.scene import MARGIN_MM
+from cpgdraw.transfer.arc_map import NOMINAL, ArcMap, arc_joint_path, compensated_offsets
+from cpgdraw.transfer.arc_refine import arc_residual, draw_arcs
 
 PARAM_LOW = np.array([0.9, 0.9, -0.001, -0.001])  # gain SR, ER; accel SR, ER (s^2)
 PARAM_HIGH = np.array([1.15, 1.15, 0.004, 0.004])

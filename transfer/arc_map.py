@@ -20,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-import assets
-from assets import load_format, write_json
-from assets.errors import CpgdrawError
-from cpg.arc import ArcProgram, fit_arc_action
-from envs.arc_measure import arc_points, validate_arc
-from envs.episode import ARC_ENV_ID
-from transfer.idw import idw
+from cpgdraw import assets
+from cpgdraw.assets import load_format, write_json
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.cpg.arc import ArcProgram, fit_arc_action
+from cpgdraw.envs.arc_measure import arc_points, validate_arc
+from cpgdraw.envs.episode import ARC_ENV_ID
+from cpgdraw.transfer.idw import idw
 
 FORMAT, VERSION = "cpgdraw.arc_map", 1
 DEFAULT_ARC_MAP = "arc_map.json"

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cpg.arc import ArcProgram, arc_targets
-from envs.arc_measure import ArcMeasure, arc_residual, measure_arcs
+from cpgdraw.cpg.arc import ArcProgram, arc_targets
+from cpgdraw.envs.arc_measure import ArcMeasure, arc_residual, measure_arcs
 
 
 @dataclass(frozen=True)

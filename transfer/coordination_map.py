@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-import assets
-from assets import load_format, write_json
-from assets.errors import CpgdrawError
-from envs.episode import ACTION_DIMS, ENV_ID, ENV_ID_V1, action_bounds
-from transfer.idw import angle_idw, enclosing_triangle, idw
-from transfer.som import grid_neighbours
+from cpgdraw import assets
+from cpgdraw.assets import load_format, write_json
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import ACTION_DIMS, ENV_ID, ENV_ID_V1, action_bounds
+from cpgdraw.transfer.idw import angle_idw, enclosing_triangle, idw
+from cpgdraw.transfer.som import grid_neighbours
 
 FORMAT = "cpgdraw.coordination_map"
 VERSION = 2  # 2 adds env_id (the env whose action the map plans); version-1 files plan NaoDrawLine-v0

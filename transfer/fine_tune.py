@@ -20,13 +20,13 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from tqdm import tqdm
 
-from assets.errors import CpgdrawError
-from envs.episode import action_bounds
-from envs.measure import LineMeasure, wrap_deg
-from envs.scene import make_sheet
-from envs.simulator import StrokeSimulator
-from transfer.coordination_map import CoordinationMap
-from transfer.straighten import StraightenConfig, _gauss_newton, residual
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import action_bounds
+from cpgdraw.envs.measure import LineMeasure, wrap_deg
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.transfer.coordination_map import CoordinationMap
+from cpgdraw.transfer.straighten import StraightenConfig, _gauss_newton, residual
 
 STRAIGHT_MARGIN = 0.8  # as CoordinationMap.straight_in_one's margin
 
@@ -80,7 +80,7 @@ def fine_tune(
     prior: CoordinationMap, executor, config: FineTuneConfig = FineTuneConfig(), seed: int = 0, quiet: bool = True,
     on_round=None,
 ) -> tuple[CoordinationMap, dict]:  # fmt: skip
-    """The prior map corrected on the robot behind `executor` (drawing.robot_learning.BoardExecutor).
+    """The prior map corrected on the robot behind `executor` (robot_learning.board.BoardExecutor).
 
     Returns the fine-tuned map and a log: per round the strokes and what the camera saw (angle, length and
     straightness errors: mean, p95, max). on_round(map, log) is called after every round (a checkpoint:

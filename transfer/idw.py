@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from envs.measure import wrap_deg
+from cpgdraw.envs.measure import wrap_deg
 
 
 def idw(points: np.ndarray, values: np.ndarray, p: np.ndarray) -> np.ndarray:

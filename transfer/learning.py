@@ -7,15 +7,15 @@ from typing import Protocol
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from envs.episode import ENV_ID, ENV_ID_V1
-from envs.measure import PAPER_ANGLES_DEG, LineMeasure, wrap_deg
-from envs.scene import MARGIN_MM
-from envs.simulator import StrokeSimulator
-from transfer.coordination_map import CoordinationMap, from_moments, to_moments
-from transfer.idw import angle_idw
-from transfer.som import SOM, SOMConfig
-from transfer.straighten import StraightenConfig, straighten
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.episode import ENV_ID, ENV_ID_V1
+from cpgdraw.envs.measure import PAPER_ANGLES_DEG, LineMeasure, wrap_deg
+from cpgdraw.envs.scene import MARGIN_MM
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.transfer.coordination_map import CoordinationMap, from_moments, to_moments
+from cpgdraw.transfer.idw import angle_idw
+from cpgdraw.transfer.som import SOM, SOMConfig
+from cpgdraw.transfer.straighten import StraightenConfig, straighten
 
 METHODS = ("paper", "angle+length", "straight")
 ENV_OF_METHOD = {"paper": ENV_ID, "angle+length": ENV_ID, "straight": ENV_ID_V1}

@@ -21,12 +21,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from envs.measure import LineMeasure
-from envs.robot_spec import RobotSpec
-from envs.scene import make_sheet
-from envs.simulator import StrokeSimulator
-from transfer.straighten import StraightenConfig, straighten
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import LineMeasure
+from cpgdraw.envs.robot_spec import RobotSpec
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.transfer.straighten import StraightenConfig, straighten
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ class Rehearsal:
         # save; independent lines instead go to `workers` threads, each with a simulator of its own (MuJoCo
         # releases the GIL while it steps, so they run on both cores)
         # robot: the simulator's RobotSpec, the nominal NAO's unless the robot's own dynamics were learned
-        # (drawing.dynamics): then lines are rehearsed the way this robot's servos move its arm
+        # (robot_learning.dynamics): then lines are rehearsed the way this robot's servos move its arm
         self.sheet_mm = (float(sheet_mm[0]), float(sheet_mm[1]))
         self.config, self.robot = config, robot
         self.sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=nthread, robot=robot)

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assets.errors import CpgdrawError
-from envs.measure import wrap_deg
-from envs.simulator import ALPHA_MAX
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import wrap_deg
+from cpgdraw.envs.simulator import ALPHA_MAX
 
 
 @dataclass(frozen=True)

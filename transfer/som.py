@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 
 @dataclass(frozen=True)

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from envs.episode import action_bounds
-from envs.measure import LineMeasure, wrap_deg
-from transfer.secant import displacement
+from cpgdraw.envs.episode import action_bounds
+from cpgdraw.envs.measure import LineMeasure, wrap_deg
+from cpgdraw.transfer.secant import displacement
 
 
 @dataclass(frozen=True)

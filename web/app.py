@@ -38,9 +38,9 @@ from starlette.responses import FileResponse, JSONResponse, Response, StreamingR
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from web.gallery import FINAL, without_paths
-from web.jobs import Jobs
-from web.uploads import CONTROLLERS, CURVES, LIMITS, MAX_UPLOAD_BYTES, SHEETS, UploadError, parse_request
+from cpgdraw.web.gallery import FINAL, without_paths
+from cpgdraw.web.jobs import Jobs
+from cpgdraw.web.uploads import CONTROLLERS, CURVES, LIMITS, MAX_UPLOAD_BYTES, SHEETS, UploadError, parse_request
 
 __all__ = ["TOKEN_COOKIE", "create_app"]
 
@@ -112,7 +112,7 @@ class _Api:
         return response
 
     async def info(self, request: Request) -> JSONResponse:
-        from perception.hershey import font_names
+        from cpgdraw.perception.hershey import font_names
 
         return JSONResponse({"robot": self.robot, "sheets": list(SHEETS), "curves": list(CURVES),
                              "controllers": list(CONTROLLERS), "fonts": list(font_names()),

@@ -15,8 +15,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from assets.io import read_json
-from web.uploads import DrawRequest
+from cpgdraw.assets.io import read_json
+from cpgdraw.web.uploads import DrawRequest
 
 __all__ = ["FINAL", "ID_PATTERN", "Job", "Retention", "clean_staging", "load_earlier", "new_folder",
            "over_retention", "without_paths"]  # fmt: skip

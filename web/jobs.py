@@ -20,11 +20,11 @@ import time
 from collections import deque
 from pathlib import Path
 
-from assets.io import write_json
-from web import gallery
-from web.gallery import FINAL, ID_PATTERN, Job, Retention, without_paths
-from web.uploads import DrawRequest, UploadError, check_upload
-from web.worker import WorkerConfig, serve_jobs
+from cpgdraw.assets.io import write_json
+from cpgdraw.web import gallery
+from cpgdraw.web.gallery import FINAL, ID_PATTERN, Job, Retention, without_paths
+from cpgdraw.web.uploads import DrawRequest, UploadError, check_upload
+from cpgdraw.web.worker import WorkerConfig, serve_jobs
 
 __all__ = ["FINAL", "Job", "Jobs", "Retention"]
 

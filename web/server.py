@@ -11,11 +11,11 @@ import secrets
 import socket
 from pathlib import Path
 
-from assets.errors import CpgdrawError
-from assets.io import atomic_write
-from web.app import create_app
-from web.jobs import Jobs, Retention
-from web.worker import WorkerConfig
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.assets.io import atomic_write
+from cpgdraw.web.app import create_app
+from cpgdraw.web.jobs import Jobs, Retention
+from cpgdraw.web.worker import WorkerConfig
 
 __all__ = ["is_loopback", "serve"]
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from PIL import Image
 
-from assets.errors import CpgdrawError
+from cpgdraw.assets.errors import CpgdrawError
 
 __all__ = ["CONTROLLERS", "CURVES", "KINDS", "LIMITS", "MAX_PICTURE_PIXELS", "MAX_UPLOAD_BYTES", "SHEETS",
            "DrawRequest", "UploadLimits", "UploadError", "check_upload", "parse_request"]  # fmt: skip
@@ -52,7 +52,7 @@ class UploadLimits:
     text_chars: int = MAX_TEXT_CHARS
 
     def svg_limits(self, sheet_mm):
-        from perception.svg import SvgLimits
+        from cpgdraw.perception.svg import SvgLimits
 
         return SvgLimits(self.figure_mm / (2 * sum(sheet_mm)), self.subpaths, self.segments)
 
@@ -94,7 +94,7 @@ class DrawRequest:
 def parse_request(sheet: str | None, curves: str | None, controller: str | None, kind: str | None,
                   font: str | None = None) -> DrawRequest:  # fmt: skip
     """The form's fields (None: the default) -> DrawRequest with kind possibly still "auto"; UploadError (400)."""
-    from perception.hershey import font_names
+    from cpgdraw.perception.hershey import font_names
 
     sheet = (sheet or "60,60").replace(" ", "").replace("x", ",")
     if sheet not in SHEETS:
@@ -160,9 +160,9 @@ def _kind(data: bytes, asked: str) -> str:
 def _perceived(path: Path, request: DrawRequest, limits: UploadLimits = LIMITS) -> int:
     """How many lines, arcs and dots the drawing will start from, perceived as the worker will; CpgdrawError
     if none, if the figure runs off the sheet, or UploadError if it is more than `limits` allow."""
-    from perception import ArcConfig, check_lines, perceive, perceive_pattern
-    from perception.images import check_aspect, read_image
-    from perception.svg import SvgTooLarge, read_svg
+    from cpgdraw.perception import ArcConfig, check_lines, perceive, perceive_pattern
+    from cpgdraw.perception.images import check_aspect, read_image
+    from cpgdraw.perception.svg import SvgTooLarge, read_svg
 
     if request.kind == "svg":
         try:
@@ -171,7 +171,7 @@ def _perceived(path: Path, request: DrawRequest, limits: UploadLimits = LIMITS) 
             raise UploadError(f"{e} (the page draws at most {limits.figure_mm:g} mm of path, {limits.subpaths} "
                               f"subpaths and {limits.segments} segments)", 413) from None  # fmt: skip
     if request.kind == "text":
-        from perception.hershey import hershey_primitives, hershey_strokes
+        from cpgdraw.perception.hershey import hershey_primitives, hershey_strokes
 
         strokes = hershey_strokes(path.read_text(encoding="utf-8").strip(), request.font, request.sheet_mm, fit=True)
         return _counted(len(hershey_primitives(strokes)), limits)

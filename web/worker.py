@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from web.uploads import DrawRequest
+from cpgdraw.web.uploads import DrawRequest
 
 TRACE_POINTS = 200  # a stroke's ink sent to the page: every k-th point of the pen's trace, at most this many
 FRAME_WIDTH = 480  # the live frame sent after each stroke (the film's two panels, scaled to this width)
@@ -40,7 +40,7 @@ class Cancelled(Exception):
 class WorkerConfig:
     """What every drawing of one server shares. robot_url: a NAO over NAOqi (None: a simulated NAO, filmed);
     map_path, arc_map_path, calibration_path: files learned on that robot (None: the shipped ones);
-    film_width x film_height: one panel of the film (drawing.FilmConfig)."""
+    film_width x film_height: one panel of the film (robots.FilmConfig)."""
 
     robot_url: str | None = None
     map_path: str | None = None
@@ -56,8 +56,9 @@ def _warm_up(config: WorkerConfig) -> None:
     (1.5 s), not in the page's first drawing."""
     import tempfile
 
-    from drawing import DrawConfig, FilmConfig, Primitives, SimRobot, draw_figure
-    from perception import make_line
+    from cpgdraw.drawing import DrawConfig, Primitives, draw_figure
+    from cpgdraw.perception import make_line
+    from cpgdraw.robots import FilmConfig, SimRobot
 
     with tempfile.TemporaryDirectory(prefix="cpgdraw-warm-up-") as tmp:
         film = FilmConfig(width=config.film_width, height=config.film_height, folder=tmp)
@@ -74,7 +75,7 @@ def serve_jobs(jobs, events, cancel, config: WorkerConfig) -> None:
     """The worker process's loop: draw each job from `jobs` until None arrives."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the server stops us in order
-    import drawing  # noqa: F401  (the imports cost seconds: paid once, before the first job)
+    from cpgdraw import drawing  # noqa: F401  (the imports cost seconds: paid once, before the first job)
 
     if config.robot_url is None:
         _warm_up(config)
@@ -95,7 +96,7 @@ def serve_jobs(jobs, events, cancel, config: WorkerConfig) -> None:
         except Cancelled:
             emit("cancelled", {})
         except Exception as e:  # noqa: BLE001  (any failure is the job's, never the worker's)
-            from assets.errors import CpgdrawError
+            from cpgdraw.assets.errors import CpgdrawError
 
             message = " ".join(str(e).split()) if isinstance(e, CpgdrawError) else _unexpected(e)
             emit("failed", {"error": message})
@@ -104,15 +105,16 @@ def serve_jobs(jobs, events, cancel, config: WorkerConfig) -> None:
 def draw_job(folder: Path, request: DrawRequest, config: WorkerConfig, emit, cancel) -> dict:
     """Draw the figure file in `folder` as `request` asks, telling `emit` as it goes; the drawing's files are
     published into `folder` (drawing.output.save_drawing). Returns the "done" event's data."""
-    import assets
-    from drawing import DrawConfig, FilmConfig, SimRobot, draw_figure
-    from drawing.output import VIDEO_FPS, save_drawing
+    from cpgdraw import assets
+    from cpgdraw.drawing import DrawConfig, draw_figure
+    from cpgdraw.drawing.output import VIDEO_FPS, save_drawing
+    from cpgdraw.robots import FilmConfig, SimRobot
 
     figure, pattern = _figure(folder / request.figure_file, request)
     staging = assets.new_staging(folder)
     try:
         if config.robot_url:
-            from drawing.naoqi_robot import NaoqiRobot
+            from cpgdraw.robots.naoqi_robot import NaoqiRobot
 
             def say(*parts, **_) -> None:  # what the client tells its user (a wipe asked aloud): to the page
                 emit("message", {"text": " ".join(str(p) for p in parts)})
@@ -142,14 +144,14 @@ def draw_job(folder: Path, request: DrawRequest, config: WorkerConfig, emit, can
 
 def _figure(path: Path, request: DrawRequest):
     """(the figure kind to draw, the picture shown beside the ink in compare.png or None: known after)."""
-    from drawing import Photo, Picture, Primitives
-    from perception.images import read_image
-    from perception.svg import read_svg, svg_reference
+    from cpgdraw.drawing import Photo, Picture, Primitives
+    from cpgdraw.perception.images import read_image
+    from cpgdraw.perception.svg import read_svg, svg_reference
 
     if request.kind == "svg":
         return Primitives(read_svg(path, request.sheet_mm), reference=svg_reference(path, request.sheet_mm)), None
     if request.kind == "text":
-        from perception.hershey import hershey_primitives, hershey_reference, hershey_strokes
+        from cpgdraw.perception.hershey import hershey_primitives, hershey_reference, hershey_strokes
 
         strokes = hershey_strokes(path.read_text(encoding="utf-8").strip(), request.font, request.sheet_mm, fit=True)
         return Primitives(hershey_primitives(strokes), reference=hershey_reference(strokes)), None
@@ -158,10 +160,10 @@ def _figure(path: Path, request: DrawRequest):
 
 
 def _drawer(request: DrawRequest, config: WorkerConfig):
-    from drawing import Drawer
-    from drawing.shipped import map_for
-    from perception.calibration import Calibration
-    from transfer.arc_map import ArcMap
+    from cpgdraw.drawing import Drawer
+    from cpgdraw.drawing.shipped import map_for
+    from cpgdraw.perception.calibration import Calibration
+    from cpgdraw.transfer.arc_map import ArcMap
 
     return Drawer(
         request.controller,
@@ -174,7 +176,7 @@ def _drawer(request: DrawRequest, config: WorkerConfig):
 def _watcher(robot, emit, cancel):
     """draw_figure's `watch`: each event passed on (a stroke as its decimated ink), the film's newest frame
     after each stroke, and Cancelled raised once the server asked."""
-    from drawing import SimulatorTruth
+    from cpgdraw.robots import SimulatorTruth
 
     def watch(event: str, info: dict) -> None:
         if cancel.is_set():

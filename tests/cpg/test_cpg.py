@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-import cpg
+from cpgdraw import cpg
 
 T = np.linspace(0.0, 3.0, 301)
 

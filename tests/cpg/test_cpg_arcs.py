@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers the envs)
-from cpg.arc import ArcProgram, arc_targets, fit_arc_action
+from cpgdraw import envs  # noqa: F401  (registers the envs)
+from cpgdraw.cpg.arc import ArcProgram, arc_targets, fit_arc_action
 
 TIMES = np.arange(800) * 0.002
 

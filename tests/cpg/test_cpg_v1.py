@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
-import cpg
-from drawing.robot import CPGAction
+from cpgdraw import cpg
+from cpgdraw.robots.protocol import CPGAction
 
 T = np.arange(500) * 0.002
 

@@ -4,13 +4,13 @@
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers the envs)
-from perception.primitives import Arc
+from cpgdraw import envs  # noqa: F401  (registers the envs)
+from cpgdraw.perception.primitives import Arc
 
 
 def test_draw_curved_figures_arcs_against_polylines():
-    from drawing.figure import DrawConfig
-    from drawing.figure import draw_builtin as figure_drawing
+    from cpgdraw.drawing.figure import DrawConfig
+    from cpgdraw.drawing.figure import draw_builtin as figure_drawing
 
     arcs = figure_drawing("C", config=DrawConfig(curves="arcs"))
     lines = figure_drawing("C", config=DrawConfig(curves="lines"))
@@ -28,9 +28,9 @@ def test_draw_curved_figures_arcs_against_polylines():
 
 
 def test_tour_draws_an_arc_from_its_nearer_end():
-    from drawing.arcs import oriented
-    from drawing.figure import order_strokes
-    from perception.lines import make_line
+    from cpgdraw.drawing.arcs import oriented
+    from cpgdraw.drawing.figure import order_strokes
+    from cpgdraw.perception.lines import make_line
 
     arc = Arc((30.0, 30.0), 10.0, 0.0, 180.0)  # from (40, 30) over the top to (20, 30)
     line = make_line((45.0, 30.0), (55.0, 30.0))

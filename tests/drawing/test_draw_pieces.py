@@ -7,8 +7,8 @@ T = np.arange(500) * 0.002
 
 
 def test_a_line_that_needs_a_joint_reversal_is_drawn_in_two_straight_strokes():
-    from drawing import DrawConfig
-    from drawing.figure import draw_builtin
+    from cpgdraw.drawing import DrawConfig
+    from cpgdraw.drawing.figure import draw_builtin
 
     d = draw_builtin("T", config=DrawConfig(rehearse="off"))  # the map alone: NaoDrawLine-v1
     split = [w for w in d.notes if "move out and back" in w]  # the top bar: the elbow would reverse
@@ -20,7 +20,7 @@ def test_a_line_that_needs_a_joint_reversal_is_drawn_in_two_straight_strokes():
 
 
 def test_rehearsal_finds_the_reversing_line_and_draws_it_in_pieces_that_the_model_draws_well():
-    from drawing.figure import draw_builtin
+    from cpgdraw.drawing.figure import draw_builtin
 
     d = draw_builtin("X")  # rehearsed by default: the nominal simulator says which lines need pieces
     split = [w for w in d.notes if "the model draws it" in w]

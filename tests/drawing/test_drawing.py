@@ -7,14 +7,15 @@ import re
 import numpy as np
 import pytest
 
-from assets.errors import CpgdrawError
-from drawing import CPGAction, FilmConfig, JointTrajectory, Robot, SimRobot, draw_figure, ik_line, order_strokes
-from drawing.calibrate import _new_dot
-from drawing.figure import Drawer
-from drawing.seeing import Photo
-from envs.simulator import StrokeSimulator
-from perception import make_line
-from perception.patterns import figure_lines, hard_photo, render_pattern
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing import draw_figure, ik_line, order_strokes
+from cpgdraw.drawing.figure import Drawer
+from cpgdraw.drawing.seeing import Photo
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.perception import make_line
+from cpgdraw.perception.patterns import figure_lines, hard_photo, render_pattern
+from cpgdraw.robot_learning.calibrate import _new_dot
+from cpgdraw.robots import CPGAction, FilmConfig, JointTrajectory, Robot, SimRobot
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -133,7 +134,7 @@ def test_the_library_never_imports_the_app_and_no_subcommand_imports_the_cli():
             bad = {m for m in _imports(path) if m == "scripts" or m.startswith("scripts.")}
             assert not bad, f"{path.relative_to(ROOT)} imports {bad}"
     for path in (ROOT / "scripts").glob("*.py"):
-        assert "scripts.cli" not in _imports(path), f"{path.name} imports scripts.cli"
+        assert "cpgdraw.scripts.cli" not in _imports(path), f"{path.name} imports scripts.cli"
     for path in (ROOT / "cpg").glob("*.py"):
         assert not {m for m in _imports(path) if m.split(".")[0] in ("mujoco", "envs")}, path
     for path in (ROOT / "perception").glob("*.py"):
@@ -158,14 +159,14 @@ def test_drawing_code_asks_robots_nothing_outside_the_protocols():
 
 
 def test_figure_metrics_report_the_worst_places_and_the_strokes_that_land_off():
-    from drawing.figure import figure_metrics, stroke_end_errors
+    from cpgdraw.drawing.figure import figure_metrics, stroke_end_errors
 
     line = np.array([[[0.0, 0.0], [10.0, 0.0]]])
     trace = np.column_stack([np.linspace(0.0, 10.0, 41), np.full(41, 0.5)])  # 0.5 mm beside the line
     ends = stroke_end_errors(trace, np.array([0.0, 0.0]), np.array([10.0, 0.0]), ordered=True)
     assert ends == {"start_error_mm": 0.5, "end_error_mm": 0.5}
     assert stroke_end_errors(trace, line[0, 0], line[0, 1], ordered=False)["start_error_mm"] is None  # camera ink
-    from perception.reference import Reference
+    from cpgdraw.perception.reference import Reference
 
     off = {"start_error_mm": 0.2, "end_error_mm": 1.4}
     strokes = [{"trace_mm": [], "truth": {"trace_mm": trace, **ends}}, {"trace_mm": trace.tolist(), **off},

@@ -5,17 +5,18 @@ postures and the same motor programs, to 1e-9, in drawing, calibrating and learn
 import numpy as np
 import pytest
 
-import drawing
-from drawing import OnSheet, SimRobot, SimulatorTruth
-from drawing.executor import execute_stroke, seen_line
-from drawing.robot import look
-from drawing.robot_learning import BoardExecutor, CountingRobot
-from drawing.seeing import camera_meter
-from drawing.shipped import default_calibration, default_map
-from envs import RobotSpec
-from perception.patterns import figure_lines, render_pattern
-from tests.drawing.test_robot_learning import ProtocolOnly
-from transfer.fine_tune import FineTuneConfig, fine_tune
+from cpgdraw import drawing, robot_learning, robots
+from cpgdraw.drawing import OnSheet
+from cpgdraw.drawing.seeing import camera_meter
+from cpgdraw.drawing.shipped import default_calibration, default_map
+from cpgdraw.envs import RobotSpec
+from cpgdraw.perception.patterns import figure_lines, render_pattern
+from cpgdraw.robot_learning.board import BoardExecutor, CountingRobot
+from cpgdraw.robots import SimRobot, SimulatorTruth
+from cpgdraw.robots.executor import execute_stroke, seen_line
+from cpgdraw.robots.protocol import look
+from cpgdraw.transfer.fine_tune import FineTuneConfig, fine_tune
+from tests.robot_learning.test_robot_learning import ProtocolOnly
 
 
 class RecordingSim(SimRobot):
@@ -72,8 +73,8 @@ def test_drawing_a_figure_on_the_board_decides_from_the_senses_only(figure):
 
 def test_calibrating_decides_from_the_senses_only():
     direct, inner = RecordingSim(), RecordingSim()
-    a = drawing.calibrate(direct, samples=10, seed=2)
-    b = drawing.calibrate(ProtocolOnly(inner), samples=10, seed=2)
+    a = robot_learning.calibrate(direct, samples=10, seed=2)
+    b = robot_learning.calibrate(ProtocolOnly(inner), samples=10, seed=2)
     _same_decisions(direct, inner)
     np.testing.assert_allclose(a.positions_mm, b.positions_mm, rtol=0, atol=1e-9)
     assert len(a.positions_mm) == 10 and 5.0 < a.marker_height_mm < 11.0 and a.postures_tried >= 10
@@ -120,7 +121,7 @@ def _outside_measure(traces: list, tol_mm: float = 2.0) -> tuple[float, float]:
 
 
 def test_an_svg_is_scored_against_its_own_geometry_and_what_is_not_drawn_is_named(tmp_path):
-    from perception.svg import read_svg, svg_reference
+    from cpgdraw.perception.svg import read_svg, svg_reference
 
     path = tmp_path / "circle_dot.svg"
     path.write_text(CIRCLE_AND_DOT)
@@ -140,14 +141,14 @@ def test_an_svg_is_scored_against_its_own_geometry_and_what_is_not_drawn_is_name
 # -- studies a reviewer believes ----------------------------------------------------------------------------------
 def _robot(seed: int, values: dict) -> dict:
     """A mismatch.json robot whose drawers' chamfer on two figures is values[drawer] (+ a figure offset)."""
-    from drawing.mismatch import METRICS
+    from cpgdraw.studies.mismatch import METRICS
 
     return {"seed": seed, "results": {c: {"figures": {f: {m: v + 0.1 * k for m in METRICS} for k, f in enumerate("AX")}}
                                       for c, v in values.items()}}  # fmt: skip
 
 
 def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
-    from drawing.mismatch import CONTROLLERS, interval, summarise
+    from cpgdraw.studies.mismatch import CONTROLLERS, interval, summarise
 
     rng = np.random.default_rng(0)
     robots = []
@@ -172,7 +173,7 @@ def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
 
 
 def test_a_gap_that_grows_with_friction_has_a_slope_whose_interval_excludes_zero():
-    from drawing.mismatch import slope_interval
+    from cpgdraw.studies.mismatch import slope_interval
 
     rng = np.random.default_rng(1)
     robots = []
@@ -189,7 +190,7 @@ def test_a_gap_that_grows_with_friction_has_a_slope_whose_interval_excludes_zero
 
 
 def test_an_arcs_ends_are_found_across_the_widest_gap_of_its_pixels():
-    from drawing.executor import seen_arc_ends
+    from cpgdraw.robots.executor import seen_arc_ends
 
     theta = np.radians(np.linspace(10.0, 250.0, 400))
     arc = np.column_stack([30 + 10 * np.cos(theta), 30 + 10 * np.sin(theta)])
@@ -205,8 +206,8 @@ def test_a_stroke_that_starts_on_older_ink_has_no_trusted_start():
     sim = SimRobot()
     meter = camera_meter(sim, look(sim), OnSheet())
     q = default_calibration().joints_for(np.array([20.0, 30.0]))
-    first = execute_stroke(sim, q, drawing.CPGAction((-0.03, 0.0)), meter, (20.0, 30.0))
-    again = execute_stroke(sim, q, drawing.CPGAction((0.03, 0.0)), meter, (20.0, 30.0))
+    first = execute_stroke(sim, q, robots.CPGAction((-0.03, 0.0)), meter, (20.0, 30.0))
+    again = execute_stroke(sim, q, robots.CPGAction((0.03, 0.0)), meter, (20.0, 30.0))
     assert first.seen.start_clear and first.seen.end_clear and first.seen.length_mm > 5
     assert not again.seen.start_clear  # it set off from the first stroke's ink: its start is hidden there
     assert seen_line(again.seen)["ink_start_mm"] is None

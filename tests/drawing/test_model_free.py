@@ -3,15 +3,15 @@
 import numpy as np
 import pytest
 
-from assets.errors import CpgdrawError
-from drawing.identify import PlanarArm, identify_arm
-from envs.measure import PAPER_ANGLES_DEG
-from envs.scene import make_sheet
-from envs.simulator import StrokeSimulator
-from perception.homography import rectifier
-from perception.stroke_meter import line_of_mask
-from transfer.learning import SimulatorExecutor
-from transfer.secant import SecantConfig, acquire_secant
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.measure import PAPER_ANGLES_DEG
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.perception.homography import rectifier
+from cpgdraw.perception.stroke_meter import line_of_mask
+from cpgdraw.robot_learning.identify import PlanarArm, identify_arm
+from cpgdraw.transfer.learning import SimulatorExecutor
+from cpgdraw.transfer.secant import SecantConfig, acquire_secant
 
 
 class LinearRobot:

@@ -4,16 +4,16 @@ the ink, corners that are not arcs, random figures and short lines."""
 import numpy as np
 import pytest
 
-from assets.errors import CpgdrawError
-from drawing import DrawConfig, draw_figure
-from drawing.figure import stroke_end_errors
-from drawing.shipped import default_calibration, default_map
-from drawing.starts import InkCorrectedCalibration, StartCorrectionConfig
-from envs.measure import measure_lines
-from perception import perceive_pattern
-from perception.patterns import figure_lines, random_dashes, random_figure, render_pattern
-from perception.primitives import Arc, split_path, turn_concentration
-from transfer.rehearse import Rehearsal, RehearsalConfig, farthest_reach
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.drawing import DrawConfig, draw_figure
+from cpgdraw.drawing.figure import stroke_end_errors
+from cpgdraw.drawing.shipped import default_calibration, default_map
+from cpgdraw.envs.measure import measure_lines
+from cpgdraw.perception import perceive_pattern
+from cpgdraw.perception.patterns import figure_lines, random_dashes, random_figure, render_pattern
+from cpgdraw.perception.primitives import Arc, split_path, turn_concentration
+from cpgdraw.robot_learning.starts import InkCorrectedCalibration, StartCorrectionConfig
+from cpgdraw.transfer.rehearse import Rehearsal, RehearsalConfig, farthest_reach
 
 
 class _Fixed:

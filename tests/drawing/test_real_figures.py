@@ -4,11 +4,11 @@ pieces that meet, probes that put the first stroke of a new region where the cam
 import numpy as np
 import pytest
 
-from drawing import DrawConfig, Primitives, draw_figure
-from perception import Arc
-from perception.lines import make_line
-from perception.primitives import Dot
-from perception.reference import Reference
+from cpgdraw.drawing import DrawConfig, Primitives, draw_figure
+from cpgdraw.perception import Arc
+from cpgdraw.perception.lines import make_line
+from cpgdraw.perception.primitives import Dot
+from cpgdraw.perception.reference import Reference
 
 
 def _figure_of(prims):
@@ -16,7 +16,7 @@ def _figure_of(prims):
 
 
 def _fine(prims):
-    from perception.primitives import primitive_segments
+    from cpgdraw.perception.primitives import primitive_segments
 
     return primitive_segments(prims, step_mm=0.25)
 
@@ -67,7 +67,7 @@ def test_short_strokes_can_be_small_cpg_actions_and_bad_options_are_refused():
 
 
 def test_a_run_of_short_pieces_of_one_path_is_one_joint_path():
-    from drawing.short import ShortPath, chained
+    from cpgdraw.drawing.short import ShortPath, chained
 
     corner = [make_line((10, 10), (11, 10.2)), make_line((11, 10.2), (11.8, 10.8)), make_line((11.8, 10.8), (12, 12))]
     items = [make_line((0, 10), (10, 10)), *corner, make_line((12, 12), (12, 30)), Dot((40.0, 40.0))]

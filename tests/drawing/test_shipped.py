@@ -4,8 +4,8 @@
 
 import pytest
 
-from drawing.shipped import WIDE_SHEET_MM, default_calibration, default_map, shipped_sheet
-from transfer.acquisition import default_starts
+from cpgdraw.drawing.shipped import WIDE_SHEET_MM, default_calibration, default_map, shipped_sheet
+from cpgdraw.transfer.acquisition import default_starts
 
 
 def test_shipped_data_per_sheet():

@@ -4,9 +4,9 @@ the film encoded on a thread of its own (its failures still told), the film rend
 import numpy as np
 import pytest
 
-from drawing.film import FilmConfig, VideoFiles
-from drawing.shipped import default_calibration, default_map
-from transfer.rehearse import Rehearsal
+from cpgdraw.drawing.shipped import default_calibration, default_map
+from cpgdraw.robots.film import FilmConfig, VideoFiles
+from cpgdraw.transfer.rehearse import Rehearsal
 
 
 def test_lines_rehearsed_at_once_are_the_lines_rehearsed_one_after_the_other():
@@ -53,7 +53,7 @@ def test_an_encoder_failure_reaches_the_drawing(tmp_path):
 
 
 def test_the_film_renders_without_multisampling_and_the_robots_camera_with():
-    from drawing.sim_robot import SimRobot
+    from cpgdraw.robots.sim_robot import SimRobot
 
     robot = SimRobot((60.0, 60.0), film=FilmConfig(width=160, height=120))
     try:
@@ -67,9 +67,9 @@ def test_the_film_renders_without_multisampling_and_the_robots_camera_with():
 def test_the_composed_close_up_looks_as_the_rendered_one():
     import mujoco
 
-    from envs.render import SceneRenderer
-    from envs.simulator import StrokeSimulator
-    from envs.top_view import TopView
+    from cpgdraw.envs.render import SceneRenderer
+    from cpgdraw.envs.simulator import StrokeSimulator
+    from cpgdraw.envs.top_view import TopView
 
     sim = StrokeSimulator()
     renderer = SceneRenderer(sim.model, sim.sheet, 240, 180, samples=0)
@@ -91,8 +91,8 @@ def test_the_composed_close_up_looks_as_the_rendered_one():
 
 
 def test_a_looks_swing_is_filmed_in_few_frames_and_a_kept_film_has_every_frame():
-    from drawing.robot import REST_RAD
-    from drawing.sim_robot import SimRobot
+    from cpgdraw.robots.protocol import REST_RAD
+    from cpgdraw.robots.sim_robot import SimRobot
 
     robot = SimRobot((60.0, 60.0), film=FilmConfig(width=160, height=120))
     try:
@@ -110,8 +110,8 @@ def test_a_looks_swing_is_filmed_in_few_frames_and_a_kept_film_has_every_frame()
 
 
 def test_a_stroke_that_stands_still_is_not_rendered_again_frame_by_frame():
-    from drawing.robot import CPGAction
-    from drawing.sim_robot import SimRobot
+    from cpgdraw.robots.protocol import CPGAction
+    from cpgdraw.robots.sim_robot import SimRobot
 
     robot = SimRobot((60.0, 60.0), film=FilmConfig(width=160, height=120))
     try:

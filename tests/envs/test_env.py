@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import envs
-from envs.nao_draw_line_v0 import NaoDrawLineEnv
+from cpgdraw import envs
+from cpgdraw.envs.nao_draw_line_v0 import NaoDrawLineEnv
 
 
 @pytest.fixture(scope="module")
@@ -147,7 +147,7 @@ def test_vector_env_reset_options_as_arrays():
 
 
 def test_documented_defaults_equal_the_signature():
-    from envs.nao_draw_arc_v0 import NaoDrawArcEnv
+    from cpgdraw.envs.nao_draw_arc_v0 import NaoDrawArcEnv
 
     for env_class in (NaoDrawLineEnv, NaoDrawArcEnv):
         doc = inspect.getdoc(env_class)

@@ -4,8 +4,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers the envs)
-from transfer.arc_map import NOMINAL, ArcMap
+from cpgdraw import envs  # noqa: F401  (registers the envs)
+from cpgdraw.transfer.arc_map import NOMINAL, ArcMap
 
 
 def test_arc_env_draws_a_planned_circle_and_refuses_bad_options():

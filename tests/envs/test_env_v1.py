@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import envs
-from envs.measure import measure_lines
+from cpgdraw import envs
+from cpgdraw.envs.measure import measure_lines
 
 
 def test_chord_deviation_is_signed_and_read_where_it_passes():

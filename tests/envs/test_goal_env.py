@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import envs  # noqa: F401
-from assets.errors import CpgdrawError
-from envs.goal import GOAL_LENGTHS_MM, line_errors, random_lines, sample_lines
-from envs.scene import make_sheet
-from transfer.coordination_map import CoordinationMap
+from cpgdraw import envs  # noqa: F401
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.goal import GOAL_LENGTHS_MM, line_errors, random_lines, sample_lines
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.transfer.coordination_map import CoordinationMap
 
 
 @pytest.mark.parametrize("env_id, dim", [("NaoDrawLineGoal-v0", 2), ("NaoDrawLineGoal-v1", 4)])

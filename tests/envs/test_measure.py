@@ -1,6 +1,6 @@
 import numpy as np
 
-from envs.measure import PENALTY, measure_lines, objectives, wrap_deg
+from cpgdraw.envs.measure import PENALTY, measure_lines, objectives, wrap_deg
 
 
 def test_wrap_deg_range():

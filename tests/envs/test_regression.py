@@ -2,9 +2,9 @@
 
 import numpy as np
 
-import cpg
-import cpg.rhythm as rhythm
-from envs.simulator import StrokeSimulator
+import cpgdraw.cpg.rhythm as rhythm
+from cpgdraw import cpg
+from cpgdraw.envs.simulator import StrokeSimulator
 
 
 def test_rg_is_integrated_once_per_time_grid(monkeypatch):

@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from assets.errors import CpgdrawError
-from envs import RobotSpec
-from envs.simulator import StrokeSimulator
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs import RobotSpec
+from cpgdraw.envs.simulator import StrokeSimulator
 
 
 def _stroke(robot):

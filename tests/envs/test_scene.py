@@ -2,9 +2,9 @@ import mujoco
 import numpy as np
 import pytest
 
-import assets
-from envs import kinematics as K
-from envs.scene import MARKER_NAMES, load_model, make_sheet
+from cpgdraw import assets
+from cpgdraw.envs import kinematics as K
+from cpgdraw.envs.scene import MARKER_NAMES, load_model, make_sheet
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +104,7 @@ def test_sheet_that_leaves_the_reachable_region_is_refused():
 def test_the_robot_shell_is_visual_only():
     import mujoco
 
-    from envs.scene import load_model
+    from cpgdraw.envs.scene import load_model
 
     model = load_model()
     for g in range(model.ngeom):

@@ -4,9 +4,9 @@
 import numpy as np
 import pytest
 
-from drawing.shipped import WIDE_SHEET_MM
-from envs.scene import make_sheet
-from perception.markers import order_corners
+from cpgdraw.drawing.shipped import WIDE_SHEET_MM
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.perception.markers import order_corners
 
 
 def test_wide_sheet_is_reachable_and_its_markers_are_ordered_by_its_aspect():

@@ -4,11 +4,11 @@
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers the envs)
-from envs.arc_measure import arc_points, fit_circle, swept_deg, validate_arc
-from perception.patterns import curve_figure, figure_lines, render_pattern, render_primitives
-from perception.pipeline import perceive_pattern
-from perception.primitives import Arc, arc_as_chords, primitive_segments, split_path
+from cpgdraw import envs  # noqa: F401  (registers the envs)
+from cpgdraw.envs.arc_measure import arc_points, fit_circle, swept_deg, validate_arc
+from cpgdraw.perception.patterns import curve_figure, figure_lines, render_pattern, render_primitives
+from cpgdraw.perception.pipeline import perceive_pattern
+from cpgdraw.perception.primitives import Arc, arc_as_chords, primitive_segments, split_path
 
 
 def test_arc_geometry_known_answers():
@@ -56,7 +56,7 @@ def test_perception_finds_arcs_and_keeps_straight_figures_straight():
 
 
 def test_svg_paths_become_lines_and_arcs(tmp_path):
-    from perception.svg import read_svg
+    from cpgdraw.perception.svg import read_svg
 
     f = tmp_path / "f.svg"
     f.write_text(
@@ -88,8 +88,8 @@ def test_svg_paths_become_lines_and_arcs(tmp_path):
 
 
 def test_svg_bezier_is_split_into_arcs_within_the_stated_tolerance(tmp_path):
-    from perception.primitives import ArcConfig, primitive_points
-    from perception.svg import read_svg
+    from cpgdraw.perception.primitives import ArcConfig, primitive_points
+    from cpgdraw.perception.svg import read_svg
 
     f = tmp_path / "s.svg"
     f.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 60 60">'
@@ -108,8 +108,8 @@ def test_svg_bezier_is_split_into_arcs_within_the_stated_tolerance(tmp_path):
 
 
 def test_a_coarse_photo_gets_tolerances_of_its_own_pixel():
-    from perception import ArcConfig
-    from perception.pipeline import COARSE_TOL_PX, for_resolution, source_px_per_mm
+    from cpgdraw.perception import ArcConfig
+    from cpgdraw.perception.pipeline import COARSE_TOL_PX, for_resolution, source_px_per_mm
 
     markers = np.array([[10.0, 200.0], [130.0, 200.0], [130.0, 80.0], [10.0, 80.0]])  # 120 px for 60 mm
     assert source_px_per_mm(markers, (60, 60)) == pytest.approx(2.0)
@@ -121,7 +121,7 @@ def test_a_coarse_photo_gets_tolerances_of_its_own_pixel():
 def test_a_coarse_photos_thin_dashes_are_bridged_and_wide_strokes_left_alone():
     import cv2
 
-    from perception.pipeline import _bridged
+    from cpgdraw.perception.pipeline import _bridged
 
     thin = np.zeros((200, 200), bool)
     for x in range(20, 180, 12):  # a 0.5 mm line in 1 mm dashes 0.5 mm apart, rectified at 8 px/mm

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from perception.calibration import MLP, Calibration, TrainConfig, trainbr
+from cpgdraw.perception.calibration import MLP, Calibration, TrainConfig, trainbr
 
 
 def test_jacobian_matches_finite_differences():
@@ -45,7 +45,7 @@ def test_calibration_round_trip_and_region(tmp_path):
 
 
 def test_shipped_calibration_reaches_points_in_the_simulator():
-    from envs.simulator import StrokeSimulator
+    from cpgdraw.envs.simulator import StrokeSimulator
 
     cal = Calibration.load_default()
     assert cal.meta["accuracy"]["rms_mm"] <= 1.0 and "cpgdraw calibrate" in cal.meta["command"]
@@ -70,8 +70,8 @@ TEN_JOINTS_RAD = [[0.382, -0.6581], [0.6519, -1.3514], [0.6888, -1.4312], [0.467
 
 
 def test_a_collapsed_fit_is_started_again_and_never_kept():
-    import perception.calibration as calibration
-    from perception.calibration import Calibration
+    import cpgdraw.perception.calibration as calibration
+    from cpgdraw.perception.calibration import Calibration
 
     P, Q = np.array(TEN_POSITIONS_MM), np.array(TEN_JOINTS_RAD)
     X = 2 * (P - P.min(0)) / np.ptp(P, 0) - 1
@@ -83,7 +83,7 @@ def test_a_collapsed_fit_is_started_again_and_never_kept():
 
 
 def test_a_fit_that_collapses_from_every_start_is_refused(monkeypatch):
-    import perception.calibration as calibration
+    import cpgdraw.perception.calibration as calibration
 
     def collapsed(net, X, Y, config):
         return calibration.TrainResult(np.zeros(net.n_params), 0.0, 1e9, 1.0, 3, 0.37)

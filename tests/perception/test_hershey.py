@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from perception.evaluate import _segment_distances
-from perception.hershey import MARGIN_MM, font_names, hershey_primitives, hershey_reference, hershey_strokes
-from perception.primitives import primitive_segments
+from cpgdraw.perception.evaluate import _segment_distances
+from cpgdraw.perception.hershey import MARGIN_MM, font_names, hershey_primitives, hershey_reference, hershey_strokes
+from cpgdraw.perception.primitives import primitive_segments
 
 
 def test_the_fonts_plotter_users_write_with_are_there():

@@ -2,11 +2,11 @@ import cv2
 import numpy as np
 import pytest
 
-from perception import extract_lines, find_markers, order_corners, perceive
-from perception.evaluate import match_lines
-from perception.homography import rectifier
-from perception.lines import make_line
-from perception.patterns import FIGURES, figure_lines, render_pattern, synthetic_photo, with_markers
+from cpgdraw.perception import extract_lines, find_markers, order_corners, perceive
+from cpgdraw.perception.evaluate import match_lines
+from cpgdraw.perception.homography import rectifier
+from cpgdraw.perception.lines import make_line
+from cpgdraw.perception.patterns import FIGURES, figure_lines, render_pattern, synthetic_photo, with_markers
 
 
 def test_corner_ordering_is_rotation_invariant_in_the_plane():
@@ -83,7 +83,7 @@ def test_blank_sheet_has_no_lines():
 
 @pytest.mark.parametrize("name", ["A", "X", "Y", "Z"])
 def test_rendered_camera_view_of_the_papers_letters(name):
-    from drawing import camera_view
+    from cpgdraw.robots import camera_view
 
     true = figure_lines(name)
     image = camera_view(render_pattern(true))
@@ -95,7 +95,7 @@ def test_rendered_camera_view_of_the_papers_letters(name):
 
 @pytest.mark.parametrize("seed", range(6))
 def test_markers_hold_on_hard_photos(seed):
-    from perception.patterns import hard_photo
+    from cpgdraw.perception.patterns import hard_photo
 
     size = ((640, 480), (320, 240))[seed % 2]
     true = figure_lines("A")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from perception.reference import Reference, not_drawn, picture_reference
+from cpgdraw.perception.reference import Reference, not_drawn, picture_reference
 
 
 def test_a_reference_of_segments_and_a_dot_is_sampled_and_measured_exactly():
@@ -37,7 +37,7 @@ def test_the_parts_no_stroke_will_draw_are_named_and_nothing_else():
 
 
 def test_a_pictures_reference_is_its_strokes_thinned_where_they_are():
-    from perception.patterns import render_pattern
+    from cpgdraw.perception.patterns import render_pattern
 
     lines = np.array([[[30.0, 10.0], [30.0, 50.0]], [[10.0, 20.0], [50.0, 20.0]]])
     ref = picture_reference(render_pattern(lines), (60, 60))

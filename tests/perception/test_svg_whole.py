@@ -4,9 +4,9 @@
 import numpy as np
 import pytest
 
-from perception.evaluate import _segment_distances
-from perception.primitives import Arc, Dot, primitive_segments
-from perception.svg import read_svg, svg_reference
+from cpgdraw.perception.evaluate import _segment_distances
+from cpgdraw.perception.primitives import Arc, Dot, primitive_segments
+from cpgdraw.perception.svg import read_svg, svg_reference
 
 SHAPES = {
     "circle": '<circle cx="30" cy="30" r="25"/>',  # 25 mm: the largest arc radius (it lost 25 deg once)

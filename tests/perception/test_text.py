@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from perception.text import GLYPHS, TextLayout, text_lines, text_primitives
+from cpgdraw.perception.text import GLYPHS, TextLayout, text_lines, text_primitives
 
 
 def test_text_layout_known_answer_and_bad_input():

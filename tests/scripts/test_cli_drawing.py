@@ -23,7 +23,7 @@ def test_demo_draws_eight_directions(tmp_path):
 def test_perceive_rendered_pattern_and_bad_inputs(tmp_path):
     import imageio.v2 as imageio
 
-    from perception.patterns import figure_lines, render_pattern
+    from cpgdraw.perception.patterns import figure_lines, render_pattern
 
     imageio.imwrite(tmp_path / "Y.png", render_pattern(figure_lines("Y")))
     r = cpgdraw("perceive", "--pattern", str(tmp_path / "Y.png"), "--out", str(tmp_path / "o"))
@@ -92,7 +92,7 @@ def test_draw_bad_input(tmp_path):
 def test_draw_fit_and_short_lines(tmp_path):
     import imageio.v2 as imageio
 
-    from perception.patterns import render_pattern
+    from cpgdraw.perception.patterns import render_pattern
 
     lines = np.array([[[20.0, 20.0], [45.0, 20.0]], [[30.0, 40.0], [33.0, 40.0]]])  # the second is 3 mm
     imageio.imwrite(tmp_path / "p.png", render_pattern(lines, (60.0, 60.0)))
@@ -144,7 +144,7 @@ def test_figures_from_shipped_data(tmp_path):
 def test_every_command_has_help(capsys):
     import pytest
 
-    from scripts.cli import build_parser
+    from cpgdraw.scripts.cli import build_parser
 
     commands = ("acquire", "learn", "learn-arcs", "calibrate", "perceive", "draw", "write", "bench", "figures",
                 "demo", "mismatch", "study", "serve-naoqi")  # fmt: skip
@@ -160,7 +160,7 @@ def test_every_command_has_help(capsys):
 def test_draw_a_perspective_photo(tmp_path):
     import imageio.v2 as imageio
 
-    from perception.patterns import figure_lines, hard_photo, render_pattern
+    from cpgdraw.perception.patterns import figure_lines, hard_photo, render_pattern
 
     photo, _ = hard_photo(render_pattern(figure_lines("X")), (60, 60), np.random.default_rng(5))
     imageio.imwrite(tmp_path / "photo.jpg", photo, quality=60)
@@ -176,7 +176,7 @@ def test_draw_a_perspective_photo(tmp_path):
 
 
 def test_perceive_writes_primitives_with_arcs(tmp_path):
-    from perception.patterns import curve_figure, render_primitives
+    from cpgdraw.perception.patterns import curve_figure, render_primitives
 
     Image.fromarray(render_primitives(curve_figure("D"))).save(tmp_path / "D.png")
     r = cpgdraw("perceive", "--pattern", str(tmp_path / "D.png"), "--out", str(tmp_path / "o"))

@@ -109,7 +109,7 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
 def test_mismatch_tiny_run_and_resume(tmp_path):
     args = ("mismatch", "--robots", "1", "--postures", "10", "--fine-tune-strokes", "3", "--scratch-strokes", "20",
             "--figures", "T", "--workers", "1")  # fmt: skip
-    # draw_learned's gated rounds are tested in tests/drawing/test_dynamics.py (its fits alone would take a minute)
+    # draw_learned's gated rounds: tests/robot_learning/test_dynamics.py (its fits alone would take a minute)
     args += ("--drawers", "ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified",
              "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts", "--quiet")  # fmt: skip
     args += ("--out", str(tmp_path))

@@ -5,8 +5,8 @@ import json
 import pytest
 from helpers import cli, cpgdraw
 
-from drawing.shipped import WIDE_SHEET_MM
-from scripts.plots import learning_figures
+from cpgdraw.drawing.shipped import WIDE_SHEET_MM
+from cpgdraw.scripts.plots import learning_figures
 
 
 def test_learning_figures_known_answer():

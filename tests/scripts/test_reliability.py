@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from helpers import cli, cpgdraw, in_process
 
-import envs  # noqa: F401
-from assets.errors import CpgdrawError
+from cpgdraw import envs  # noqa: F401
+from cpgdraw.assets.errors import CpgdrawError
 
 
 @pytest.mark.parametrize("mode", ["sync", "async"])
@@ -63,7 +63,7 @@ def test_keep_ink_must_be_a_bool_and_the_env_pickles():
 def test_learn_refuses_equal_lengths_and_a_map_with_them():
     code, err = in_process("learn", "--lengths", "15", "15", "--samples", "2", "--out", "/tmp/never")
     assert code == 2 and "differ" in err
-    from transfer.coordination_map import CoordinationMap
+    from cpgdraw.transfer.coordination_map import CoordinationMap
 
     d = CoordinationMap.load_default().to_dict()
     d["lengths_mm"] = [15.0, 15.0, 40.0]
@@ -72,8 +72,8 @@ def test_learn_refuses_equal_lengths_and_a_map_with_them():
 
 
 def test_a_line_longer_than_a_stroke_can_draw_is_reported():
-    from drawing import draw_figure
-    from perception.patterns import render_pattern
+    from cpgdraw.drawing import draw_figure
+    from cpgdraw.perception.patterns import render_pattern
 
     line = np.array([[[4.0, 4.0], [56.0, 56.0]]])  # 73.5 mm
     result = draw_figure(render_pattern(line), (60, 60), reference=line)
@@ -85,7 +85,7 @@ def test_a_line_longer_than_a_stroke_can_draw_is_reported():
 def test_transparent_png_is_a_figure_on_white_paper(tmp_path):
     import imageio.v2 as imageio
 
-    from perception.images import read_image
+    from cpgdraw.perception.images import read_image
 
     rgba = np.zeros((480, 480, 4), np.uint8)  # transparent everywhere ...
     rgba[200:210, 100:380] = (0, 0, 0, 255)  # ... but a black line
@@ -131,7 +131,7 @@ def test_empty_and_text_files_are_no_pictures(tmp_path):
 def test_json_artifacts_never_hold_nan_or_infinity(tmp_path):
     import json
 
-    from assets import write_json
+    from cpgdraw.assets import write_json
 
     write_json(tmp_path / "r.json", {"chamfer_mm": float("inf"), "x": [np.nan, 1.0], "y": np.float64(2.0)})
     text = (tmp_path / "r.json").read_text()
@@ -140,7 +140,7 @@ def test_json_artifacts_never_hold_nan_or_infinity(tmp_path):
 
 
 def test_a_failed_command_leaves_the_output_folder_as_it_was(tmp_path):
-    from assets import partial_folder, publish, staged_output
+    from cpgdraw.assets import partial_folder, publish, staged_output
 
     out = tmp_path / "run"
     out.mkdir()
@@ -170,7 +170,7 @@ def test_learn_does_not_overwrite_a_finished_run(tmp_path):
 def test_acquisition_files_have_a_format_and_resume_after_an_interruption(tmp_path):
     import json
 
-    from assets import partial_folder
+    from cpgdraw.assets import partial_folder
 
     out = tmp_path / "a"
     args = ("acquire", "--start-mm", "30", "30", "--angles", "0", "90", "--lengths", "15", "--max-generations", "2",

@@ -13,9 +13,9 @@ import pytest
 from helpers import cpgdraw, in_process
 from PIL import Image
 
-import assets
-from assets.errors import CpgdrawError
-from perception.images import read_image
+from cpgdraw import assets
+from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.perception.images import read_image
 
 
 # -- output folders ----------------------------------------------------------------------------------------
@@ -58,8 +58,8 @@ def test_sigterm_stops_a_run_cleanly_and_the_next_run_cleans_what_a_killed_one_l
     out = tmp_path / "demo"
     (tmp_path / ".demo.staging.dead").mkdir()  # what a SIGKILLed run leaves
     env = {**os.environ, "MUJOCO_GL": "egl"}
-    run = subprocess.Popen([sys.executable, "-m", "scripts.cli", "demo", "--letters", "A", "X", "--out", str(out)],
-                           env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    argv = [sys.executable, "-m", "cpgdraw.scripts.cli", "demo", "--letters", "A", "X", "--out", str(out)]
+    run = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(6)
     run.send_signal(signal.SIGTERM)
     _, err = run.communicate(timeout=60)
@@ -155,7 +155,7 @@ def test_study_fails_fast_on_a_bad_scheduler(tmp_path):
 def test_the_vector_env_pickles_and_bad_reset_options_and_actions_are_refused():
     import gymnasium as gym
 
-    from envs.vector import NaoDrawLineVectorEnv
+    from cpgdraw.envs.vector import NaoDrawLineVectorEnv
 
     vec = NaoDrawLineVectorEnv(num_envs=3, nthread=1)
     again = pickle.loads(pickle.dumps(vec))

@@ -4,9 +4,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import envs
-from envs.simulator import StrokeSimulator
-from transfer import GAConfig, LineProblem, acquire_line, alpha_bounds, ik_guess
+from cpgdraw import envs
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.transfer import GAConfig, LineProblem, acquire_line, alpha_bounds, ik_guess
 
 TINY = GAConfig(pop_size=12, max_generations=3)
 

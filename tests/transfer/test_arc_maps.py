@@ -4,10 +4,10 @@
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers the envs)
-from cpg.arc import ArcProgram
-from envs.arc_measure import arc_points, measure_arcs
-from transfer.arc_map import NOMINAL, ArcMap
+from cpgdraw import envs  # noqa: F401  (registers the envs)
+from cpgdraw.cpg.arc import ArcProgram
+from cpgdraw.envs.arc_measure import arc_points, measure_arcs
+from cpgdraw.transfer.arc_map import NOMINAL, ArcMap
 
 
 def test_arc_map_roundtrip_idw_and_measure(tmp_path):
@@ -27,10 +27,10 @@ def test_arc_map_roundtrip_idw_and_measure(tmp_path):
 
 
 def test_learn_arcs_tiny_run_is_seeded():
-    from drawing.shipped import default_calibration
-    from envs.scene import make_sheet
-    from envs.simulator import StrokeConfig, StrokeSimulator
-    from transfer.arc_learning import ArcLearnConfig, learn_arcs
+    from cpgdraw.drawing.shipped import default_calibration
+    from cpgdraw.envs.scene import make_sheet
+    from cpgdraw.envs.simulator import StrokeConfig, StrokeSimulator
+    from cpgdraw.transfer.arc_learning import ArcLearnConfig, learn_arcs
 
     cal = default_calibration((60, 60))
     sim = StrokeSimulator(make_sheet(), StrokeConfig(duration_s=1.6))
@@ -44,9 +44,9 @@ def test_learn_arcs_tiny_run_is_seeded():
 
 
 def test_refining_an_arc_on_its_ink_lowers_its_error():
-    from envs.scene import make_sheet
-    from envs.simulator import StrokeConfig, StrokeSimulator
-    from transfer.arc_refine import ArcRefineConfig, refine_arcs
+    from cpgdraw.envs.scene import make_sheet
+    from cpgdraw.envs.simulator import StrokeConfig, StrokeSimulator
+    from cpgdraw.transfer.arc_refine import ArcRefineConfig, refine_arcs
 
     sheet = make_sheet()
     program = ArcProgram()

@@ -9,7 +9,7 @@
 
 
 
-from transfer.acquisition import GAConfig, termination
+from cpgdraw.transfer.acquisition import GAConfig, termination
 
 
 def test_paper_ga_preset_is_matlabs_gamultiobj():

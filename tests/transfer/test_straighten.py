@@ -4,11 +4,11 @@
 import numpy as np
 import pytest
 
-import envs
-from envs.simulator import StrokeSimulator
-from transfer.acquisition import ik_guess
-from transfer.coordination_map import CoordinationMap
-from transfer.straighten import StraightenConfig, straighten
+from cpgdraw import envs
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.transfer.acquisition import ik_guess
+from cpgdraw.transfer.coordination_map import CoordinationMap
+from cpgdraw.transfer.straighten import StraightenConfig, straighten
 
 
 def test_straighten_makes_a_bowed_line_straight():
@@ -47,7 +47,7 @@ def test_shipped_default_map_plans_v1_actions_and_old_files_load_as_v0(tmp_path)
 
 
 def test_timing_moments_round_trip_and_clip():
-    from transfer.coordination_map import from_moments, to_moments
+    from cpgdraw.transfer.coordination_map import from_moments, to_moments
 
     a = np.array([[0.05, -0.08, 0.3, 0.02], [0.04, 0.03, -0.5, -0.01]])
     assert np.allclose(from_moments(to_moments(a)), a)

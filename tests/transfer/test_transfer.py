@@ -3,9 +3,9 @@ import json
 import numpy as np
 import pytest
 
-from transfer.coordination_map import CoordinationMap
-from transfer.idw import angle_idw, enclosing_triangle, idw, in_triangle, triangle_area
-from transfer.som import SOM, SOMConfig, grid_neighbours
+from cpgdraw.transfer.coordination_map import CoordinationMap
+from cpgdraw.transfer.idw import angle_idw, enclosing_triangle, idw, in_triangle, triangle_area
+from cpgdraw.transfer.som import SOM, SOMConfig, grid_neighbours
 
 ANGLES = np.array([0.0, 45.0, 90.0, 135.0, 180.0, -135.0, -90.0, -45.0])
 

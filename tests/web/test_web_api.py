@@ -13,9 +13,9 @@ from PIL import Image
 pytest.importorskip("starlette", reason="the [web] extra is not installed")
 from starlette.testclient import TestClient
 
-from perception.patterns import render_pattern
-from web import Jobs, WorkerConfig, create_app
-from web.uploads import MAX_UPLOAD_BYTES
+from cpgdraw.perception.patterns import render_pattern
+from cpgdraw.web import Jobs, WorkerConfig, create_app
+from cpgdraw.web.uploads import MAX_UPLOAD_BYTES
 
 L_MM = np.array([[[15, 45], [15, 15]], [[15, 15], [42, 15]]], float)
 

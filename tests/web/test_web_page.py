@@ -12,7 +12,7 @@ playwright = pytest.importorskip("playwright.sync_api", reason="playwright is no
 
 from helpers import served_command
 
-from web.browser import find_chromium, launch, sketch
+from cpgdraw.web.browser import find_chromium, launch, sketch
 
 pytestmark = pytest.mark.slow  # a server, a worker and a browser: ~10 s; still run by make test
 

@@ -15,11 +15,11 @@ import pytest
 pytest.importorskip("starlette", reason="the [web] extra is not installed")
 from starlette.testclient import TestClient
 
-import web.jobs
-from assets.io import atomic_write
-from web import Jobs, Retention, create_app
-from web.gallery import ID_PATTERN, new_folder, without_paths
-from web.uploads import LIMITS, DrawRequest, UploadError
+from cpgdraw.assets.io import atomic_write
+from cpgdraw.web import Jobs, Retention, create_app
+from cpgdraw.web import jobs as web_jobs
+from cpgdraw.web.gallery import ID_PATTERN, new_folder, without_paths
+from cpgdraw.web.uploads import LIMITS, DrawRequest, UploadError
 
 SQUARE = (b'<svg xmlns="http://www.w3.org/2000/svg" width="60mm" height="60mm" viewBox="0 0 60 60" fill="none" '
           b'stroke="black"><path d="M15 15 H45 V45 H15 Z"/></svg>')  # fmt: skip
@@ -59,13 +59,13 @@ def test_the_token_mode_is_unchanged_by_the_origin_gate(tmp_path):
 
 
 def test_the_queue_limit_holds_when_uploads_arrive_at_once(tmp_path, monkeypatch):
-    slow = web.jobs.check_upload
+    slow = web_jobs.check_upload
 
     def check_slowly(*args):
         time.sleep(0.2)  # every upload in its check at the same time: the race a length check loses
         return slow(*args)
 
-    monkeypatch.setattr(web.jobs, "check_upload", check_slowly)
+    monkeypatch.setattr(web_jobs, "check_upload", check_slowly)
     jobs = Jobs(tmp_path, max_waiting=3)
     outcomes, barrier = [], threading.Barrier(12)
 
@@ -165,7 +165,7 @@ def write_job(out, name, created, progress=0.0, extra_bytes=0):
 
 @pytest.mark.slow  # a drawing worker (a fresh interpreter) and a drawing begun: ~6 s; still run by make test
 def test_a_drawing_being_drawn_when_the_server_stops_is_failed_with_the_reason(tmp_path):
-    from web import WorkerConfig
+    from cpgdraw.web import WorkerConfig
 
     jobs = Jobs(tmp_path, WorkerConfig(film_width=160, film_height=120), log=lambda m: None)
     jobs.start()

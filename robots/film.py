@@ -1,0 +1,335 @@
+"""The film of a drawing: a wide shot of the robot at the board beside a close-up of the sheet.
+
+Frames come from recorded physics states during strokes and from kinematic poses during pen-up transfers
+(the lifted pen cannot ink, so nothing is lost by not simulating them).
+"""
+
+from __future__ import annotations
+
+import copy
+import queue
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import imageio.v2 as imageio
+import mujoco
+import numpy as np
+
+from cpgdraw.envs.render import SceneRenderer, frame_steps
+from cpgdraw.envs.simulator import StrokeSimulator
+from cpgdraw.envs.top_view import TopView
+
+
+@dataclass(frozen=True)
+class FilmConfig:
+    """width x height is one panel; a frame puts the `cameras` side by side.
+
+    front: the whole robot and the board from the front side (as the paper's Figure 8 photos);
+    top: the sheet from above, the right way up (sheet x to the right, y away), the robot's shell hidden so
+    that the pen and the ink are seen (SHELL_HIDDEN_CAMERAS in envs.render).
+    """
+
+    width: int = 480
+    height: int = 360
+    cameras: tuple[str, ...] = ("front", "top")
+    fps: int = 30
+    lift_mm: float = 12.0  # how far the pen is drawn up in the hand between lines (picture only)
+    transfer_frames: int = 10
+    folder: str | None = None  # stream drawing.mp4 and drawing.gif into this folder: no frame kept in memory
+    # the offscreen buffer's multisampling: 0 renders 2.5x faster on Mesa's CPU rasteriser, its edges a
+    # little harder (docs/results.md compares the two); 4 is the model's, as the robot's camera renders
+    samples: int = 0
+    # the close-up composed from the paper texture and the pen's pose (envs.top_view: 0.7 ms against 2.4 ms a
+    # render and 2 ms a texture upload; docs/results.md shows both), not rendered
+    compose_top: bool = True
+    wide_every: int = 2  # the wide shot is rendered every this many frames (at 15 fps), the close-up every frame
+    # the wide shot's paper texture (its ink, 60 px wide there) is uploaded at most every this many frames
+    # while a stroke lays ink, and always at its end (2-5 ms an upload)
+    upload_every: int = 4
+    # the arm swung out of the camera's view for a look at the board, and back: this many frames each way
+    # (a look and its way back are two swings of every stroke: at transfer_frames they were half the film)
+    look_frames: int = 3
+
+
+FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
+QUEUED_FRAMES = 16  # frames waiting for the encoder at most (a 968 x 360 frame is 1 MB)
+STILL_QPOS = 1e-4  # rad (and m for the pen's slide): a stroke's frame that moved less than this, and whose tip
+STILL_TIP_MM = 0.05  # moved less than this, shows nothing new
+QUEUED_JOBS = 32  # film jobs waiting for the film's thread at most (a stroke's recorded states are ~0.3 MB)
+GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
+
+
+class VideoFiles:
+    """drawing.mp4 written frame by frame (FFmpeg), drawing.gif from at most GIF_FRAMES half-size frames,
+    final.png: memory stays flat however long the drawing is. The encoding runs on a thread of its own, behind
+    a queue of at most QUEUED_FRAMES frames, so that rendering the next frames and encoding these overlap."""
+
+    def __init__(self, folder: Path, fps: int):
+        self.folder, self.fps = Path(folder), fps
+        # x264's "veryfast" preset: a third less of the CPU than its default, and a smaller file here (flat
+        # colours, little motion); the quality is its constant-rate factor's, the same
+        self._mp4 = imageio.get_writer(self.folder / "drawing.mp4", format="FFMPEG", fps=fps, macro_block_size=8,
+                                       ffmpeg_params=["-preset", "veryfast"])  # fmt: skip
+        self._gif: list[np.ndarray] = []
+        self._every, self._seen = 2, 0
+        self.last: np.ndarray | None = None
+        self._queue: queue.Queue = queue.Queue(maxsize=QUEUED_FRAMES)
+        self._failed: BaseException | None = None
+        self._thread = threading.Thread(target=self._encode, name="cpgdraw-film-encoder", daemon=True)
+        self._thread.start()
+
+    def append(self, frame: np.ndarray) -> None:
+        if self._failed is not None:
+            raise self._failed
+        self.last = frame
+        self._queue.put(frame)  # blocks while QUEUED_FRAMES wait: memory stays flat
+
+    def _encode(self) -> None:
+        while (frame := self._queue.get()) is not None:
+            if self._failed is not None:
+                continue  # drain: the drawing hears of the failure at its next frame
+            try:
+                self._mp4.append_data(frame)
+                if self._seen % self._every == 0:
+                    h, w = frame.shape[:2]
+                    self._gif.append(cv2.resize(frame, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
+                    if len(self._gif) > GIF_FRAMES:
+                        self._gif, self._every = self._gif[::2], self._every * 2
+                self._seen += 1
+            except BaseException as e:  # FFmpeg gone, the disk full: told to the drawing, not lost on a thread
+                self._failed = e
+
+    def _drain(self) -> None:
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+
+    def abort(self) -> None:
+        self._drain()
+        self._mp4.close()
+        self._gif = []
+
+    def finish(self) -> list[str]:
+        """Close the files; their names."""
+        self._drain()
+        self._mp4.close()
+        if self._failed is not None:
+            raise self._failed
+        if not self._gif:
+            (self.folder / "drawing.mp4").unlink(missing_ok=True)
+            return []
+        _write_gif(self.folder / "drawing.gif", self._gif, 1000 * self._every / self.fps)
+        imageio.imwrite(self.folder / "final.png", self.last, format="png")
+        self._gif = []
+        return ["drawing.gif", "drawing.mp4", "final.png"]
+
+
+def _write_gif(path: Path, frames: list[np.ndarray], duration_ms: float) -> None:
+    """The GIF of `frames`, every one in the palette of the last (which holds all the ink): 0.05 s for 120
+    frames, where a palette made for each frame took 1.3-2 s."""
+    from PIL import Image
+
+    palette = Image.fromarray(frames[-1]).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=False)
+
+
+class Film:
+    """Composed frames, kept in `frames` or streamed to `config.folder`. Its renderer (with a copy of the model, so
+    that its paper texture is its own) lives on a thread of its own: pose, transfer, stroke, paint_ink and
+    set_pattern queue their frames' work there (at most QUEUED_JOBS jobs wait: memory stays flat) and return, so
+    the drawing goes on while its film is rendered on the other core. `finish` and `frames` wait for the queue;
+    an error on the film's thread is raised at the next call."""
+
+    def __init__(self, sim: StrokeSimulator, config: FilmConfig = FilmConfig()):
+        self.config = config
+        self.stride = max(1, int(round(1.0 / (config.fps * sim.model.opt.timestep))))
+        self._frames: list[np.ndarray] = []
+        self.video = VideoFiles(Path(config.folder), config.fps) if config.folder else None
+        self.files: list[str] = []  # written into config.folder once finished
+        self._last: np.ndarray | None = None
+        self._jobs: queue.Queue = queue.Queue(maxsize=QUEUED_JOBS)
+        self._failed: BaseException | None = None
+        self.renderer: SceneRenderer | None = None
+        made = threading.Event()
+        model = copy.copy(sim.model)  # its own paper texture: the robot's camera uploads from sim.model's
+        self._thread = threading.Thread(target=self._serve, args=(model, sim.sheet, made), daemon=True,
+                                        name="cpgdraw-film")  # fmt: skip
+        self._thread.start()
+        made.wait()
+        self._raise()
+
+    # -- the film's thread ----------------------------------------------------------------------------------
+    def _serve(self, model, sheet, made: threading.Event) -> None:
+        try:
+            self.renderer = SceneRenderer(model, sheet, self.config.width, self.config.height,
+                                          samples=self.config.samples)  # fmt: skip
+            self._top = None
+            if self.config.compose_top and "top" in self.config.cameras:
+                self._top = TopView(self.renderer)  # its light and the pen's colours from one render
+                off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
+                self.renderer.physics.pose(self.renderer.data, sheet.joints_for(off_centre), 0.0)
+                self._top.calibrate(self.renderer.data, self.renderer.render(self.renderer.data, "top"))
+            self._wide: dict[str, np.ndarray] = {}
+            self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
+        except BaseException as e:
+            self._failed = e
+            return
+        finally:
+            made.set()
+        while (job := self._jobs.get()) is not None:
+            try:
+                if self._failed is None:
+                    job()
+            except BaseException as e:  # told to the drawing at its next call
+                self._failed = e
+            finally:
+                self._jobs.task_done()
+        self._jobs.task_done()
+        self.renderer.close()
+
+    def _queue(self, job) -> None:
+        self._raise()
+        self._jobs.put(job)
+
+    def _raise(self) -> None:
+        if self._failed is not None:
+            failed, self._failed = self._failed, None
+            raise failed
+
+    def wait(self) -> None:
+        """Until every queued frame is made."""
+        if self._thread.is_alive():
+            self._jobs.join()
+        self._raise()
+
+    def _add(self, frame: np.ndarray) -> None:
+        self._last = frame
+        if self.video is not None:
+            self.video.append(frame)
+        else:
+            self._frames.append(frame)
+
+    @property
+    def frames(self) -> list[np.ndarray]:
+        self.wait()
+        return self._frames
+
+    @property
+    def last_frame(self) -> np.ndarray | None:
+        """The newest frame made, or None before the first: what a live view shows."""
+        return self._last
+
+    def finish(self) -> list[str]:
+        """Close a streamed film's files (once); their names in config.folder."""
+        self.wait()
+        if self.video is not None:
+            self.files, self.video = self.video.finish(), None
+        return self.files
+
+    def _compose(self, pictures: list[np.ndarray]) -> np.ndarray:
+        if len(pictures) == 1:
+            return pictures[0]
+        gap = np.full((self.config.height, 8, 3), 40, np.uint8)  # 8: keeps the width a multiple of 8 for MP4
+        out = [pictures[0]]
+        for p in pictures[1:]:
+            out += [gap, p]
+        return np.concatenate(out, axis=1)
+
+    def _pictures(self) -> list[np.ndarray]:
+        """One frame's pictures of the renderer's data as it is: the close-up composed (or rendered), the wide
+        shot rendered every `wide_every` frames (the texture uploaded first if ink was laid since)."""
+        data, out = self.renderer.data, []
+        wide_now = self._frame_index % max(1, self.config.wide_every) == 0
+        for camera in self.config.cameras:
+            if camera == "top" and self._top is not None:
+                out.append(self._top.compose(data))
+            elif wide_now or camera not in self._wide:
+                due = self._frame_index - self._uploaded_at >= self.config.upload_every or not self._in_stroke
+                if self._dirty and due:
+                    self.renderer.upload()
+                    self._dirty, self._uploaded_at = False, self._frame_index
+                self._wide[camera] = self.renderer.render(data, camera)
+                out.append(self._wide[camera])
+            else:
+                out.append(self._wide[camera])
+        self._frame_index += 1
+        return out
+
+    def _ink(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
+        if tip_mm.size:
+            self.renderer.paint_ink(tip_mm, inked, upload=False)
+            self._dirty = True
+
+    # -- what the robot does (queued) -----------------------------------------------------------------------
+    def pose(self, q_roll, lifted: bool) -> None:
+        q, lift = np.array(q_roll, float), self.config.lift_mm if lifted else 0.0
+
+        def film() -> None:
+            self.renderer.physics.pose(self.renderer.data, q, lift)
+            self._add(self._compose(self._pictures()))
+
+        self._queue(film)
+
+    def transfer(self, q_from, q_to, look: bool = False) -> None:
+        """The lifted pen moving from q_from to q_to (joint-space interpolation), in frames as many as the move
+        is long: transfer_frames for a swing of FULL_SWING_RAD or more, one for the few-milliradian moves that
+        take up the gear play; look: a swing out of the camera's view for a look at the board, or back, in at
+        most look_frames."""
+        q_from, q_to = np.array(q_from, float), np.array(q_to, float)
+        most = self.config.look_frames if look else self.config.transfer_frames
+        share = float(np.max(np.abs(q_to - q_from))) / FULL_SWING_RAD
+        frames = int(np.clip(np.ceil(share * most), 1, max(1, most)))
+        for t in np.linspace(0, 1, frames + 1)[1:]:
+            self.pose((1 - t) * q_from + t * q_to, lifted=True)
+
+    def stroke(self, states: np.ndarray, tip_mm: np.ndarray, inked: np.ndarray) -> None:
+        states, tip_mm, inked = np.array(states), np.array(tip_mm), np.array(inked)
+
+        def film() -> None:  # the ink laid as the pen reaches it; a frame every `stride` physics steps
+            r, painted, shown = self.renderer, 0, None
+            last = len(states) - 1
+            for k in frame_steps(len(states), self.stride):
+                self._in_stroke = k < last
+                if inked[painted : k + 1].any():
+                    self._ink(tip_mm[painted : k + 1], inked[painted : k + 1])
+                painted = k
+                mujoco.mj_setState(r.model, r.data, states[k], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+                # nothing moved (the arm, the pen in the hand, the tip on the sheet: where it stands its ink is
+                # laid already): the frame before, not rendered again
+                still = shown is not None and np.max(np.abs(r.data.qpos - shown[0])) < STILL_QPOS
+                if still and np.linalg.norm(tip_mm[k] - shown[1]) < STILL_TIP_MM and self._last is not None:
+                    self._add(self._last)
+                    self._frame_index += 1
+                    continue
+                shown = (r.data.qpos.copy(), tip_mm[k].copy())
+                mujoco.mj_forward(r.model, r.data)
+                self._add(self._compose(self._pictures()))
+
+        self._queue(film)
+
+    def paint_ink(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
+        """Ink laid without a filmed stroke (a dot where the pen landed): on the film's paper too."""
+        tip_mm, inked = np.array(tip_mm), np.array(inked)
+        self._queue(lambda: self._ink(tip_mm, inked))
+
+    def set_pattern(self, pattern: np.ndarray | None) -> None:
+        """A fresh sheet with this figure printed on it (None: blank), its ink gone."""
+        pattern = None if pattern is None else np.array(pattern)
+
+        def fresh() -> None:
+            self.renderer.set_pattern(pattern)  # uploads
+            self._dirty = False
+            self._wide.clear()
+
+        self._queue(fresh)
+
+    def close(self) -> None:
+        if self._thread.is_alive():
+            self._jobs.put(None)
+            self._thread.join()
+        if self.video is not None:
+            self.video.abort()  # an unfinished film: its files go with the staging folder
+            self.video = None
