@@ -231,9 +231,9 @@ def drawer_options(controller: str, learned: Learned) -> dict:
         "cpg_identified_starts": (Drawer(cmap=fine, calibration=ArmCalibration(learned.arm, sheet)), AS_DEFINED),
         "draw_default": (Drawer(cmap=default_map(), calibration=cal), DrawConfig()),
         "fine_tuned_ink_starts": (Drawer(cmap=fine, calibration=cal), ink_starts),
-        "draw_learned": (_learned_drawer(learned), DrawConfig()),
+        "draw_learned": (None, DrawConfig()),  # made only when asked: it needs the dynamics' stage
     }[controller]  # fmt: skip
-    return {"drawer": drawer, "config": config}
+    return {"drawer": drawer or _learned_drawer(learned), "config": config}
 
 
 def _learned_drawer(learned: Learned) -> Drawer:
