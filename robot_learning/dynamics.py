@@ -35,7 +35,6 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from cpgdraw.assets.errors import CpgdrawError
-from cpgdraw.drawing.planner import LinePlanner
 from cpgdraw.envs.robot_spec import RobotSpec
 from cpgdraw.envs.scene import make_sheet
 from cpgdraw.envs.simulator import StrokeSimulator
@@ -178,9 +177,10 @@ class LearnedDynamics:
                 "spec": self.spec.to_dict(), "rounds": self.rounds, "seconds": round(self.seconds, 1)}  # fmt: skip
 
 
-def learning_lines(executor: BoardExecutor, planner: LinePlanner, n: int, rng, lengths_mm) -> Samples:
+def learning_lines(executor: BoardExecutor, planner, n: int, rng, lengths_mm) -> Samples:
     """n learning lines drawn and sensed: random direction and length, a start where the board has room,
-    planned (rehearsed) as a drawing plans them."""
+    planned (rehearsed) as a drawing plans them: planner.stroke(a, b) -> a planned stroke with `program` and
+    `action` (a drawing.planner.LinePlanner; handed in, as this room sits below drawing)."""
     rows = []
     while len(rows) < n:
         angle, length = float(rng.uniform(-180.0, 180.0)), float(rng.uniform(*lengths_mm))

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.slow  # serve-naoqi started twice (~10 s); still run by make test
 def test_every_attack_on_the_simulated_nao_holds(tmp_path):
     rows = tmp_path / "rows.json"
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "attack_servers.py"), "--only", "naoqi", "--json",
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "attack_servers.py"), "--only", "naoqi", "--json",
                         str(rows)],
                        capture_output=True, text=True, timeout=240, cwd=ROOT)  # fmt: skip
     table = json.loads(rows.read_text())
