@@ -178,8 +178,9 @@ def web_cases(tree: Path, tmp: Path) -> list[tuple[str, str, bool]]:
         accepted = [json.loads(t)["id"] for s, t, _ in results if s == 202]
         answers += [t for s, t, _ in results if s != 202]
         rows.append(("30 uploads at once", f"{len(accepted)} accepted", len(accepted) <= 9))
-        said = [json.loads(request(base + f"/api/drawings/{job_id}", "DELETE")[1]).get("status")
-                for job_id in accepted]  # deleted (waiting) or deleting (being drawn): room for the next cases
+        said = [
+            json.loads(request(base + f"/api/drawings/{job_id}", "DELETE")[1]).get("status") for job_id in accepted
+        ]  # deleted (waiting) or deleting (being drawn): room for the next cases
         end = time.monotonic() + 30
         while any((out / j).exists() for j in accepted) and time.monotonic() < end:
             time.sleep(0.2)

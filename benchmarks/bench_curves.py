@@ -50,9 +50,7 @@ def measure(name: str, curves: str) -> dict:
     # dominates the raw figure; smoothed, what is left is the motion's own jerk
     smooth = [_smoothed_jerk(s) for s in measured if len(s["trace_mm"]) > 4 * SMOOTH_STEPS]
     # the strokes that draw the curves: the arc strokes, or the chords in their place
-    curve = [
-        _smoothed_jerk(s["truth"]) for s in drawing.strokes if s.get("kind") == "arc" or "chord" in s
-    ]
+    curve = [_smoothed_jerk(s["truth"]) for s in drawing.strokes if s.get("kind") == "arc" or "chord" in s]
     robot = drawing.robot
     out = {
         "figure": name, "curves": curves, "strokes": len(drawing.strokes),

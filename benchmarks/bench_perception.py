@@ -127,9 +127,11 @@ def main() -> None:
     for share in ((0.55, 0.75), (0.4, 0.55)):
         for width in (1.2, 0.8):
             counts = low_res(args.low_res, share, width, args.seed)
-            print(f"320x240 hard photos, sheet {share[0]:.0%}-{share[1]:.0%} of the frame, {width} mm lines, "
-                  "with coverage and precision >= 0.95 within 1.5 mm: "
-                  + ", ".join(f"{kind} {good}/{n}" for kind, (good, n) in counts.items()))
+            print(
+                f"320x240 hard photos, sheet {share[0]:.0%}-{share[1]:.0%} of the frame, {width} mm lines, "
+                "with coverage and precision >= 0.95 within 1.5 mm: "
+                + ", ".join(f"{kind} {good}/{n}" for kind, (good, n) in counts.items())
+            )
     if args.only_low_res:
         return
     rendered = [(figure_lines(n), camera_view(render_pattern(figure_lines(n)))) for n in "AXYZ"]

@@ -217,8 +217,11 @@ def tables(rows: list[dict]) -> str:
         )
     circles = [r for r in rows if r["kind"] == "circle" and "error" not in r]
     if circles:
-        out += ["", "| circle radius mm | coverage | p95 mm | max mm | pieces | widest join mm |",
-                "|---|---|---|---|---|---|"]
+        out += [
+            "",
+            "| circle radius mm | coverage | p95 mm | max mm | pieces | widest join mm |",
+            "|---|---|---|---|---|---|",
+        ]
         out += [f"| {r['name']} | {r['coverage']:.3f} | {r['p95_mm']:.3f} | {r['max_mm']:.3f} | {r['strokes']} | "
                 f"{r['join_gap_mm']:.2f} |" for r in circles]  # fmt: skip
     dots = [e for r in rows if r["kind"] in ("dots", "icon", "word") and "error" not in r for e in r["dot_error_mm"]]
@@ -277,8 +280,9 @@ def main(argv=None) -> int:
     p.add_argument("--icons", type=int, default=120, help="icons in all, half from each set")
     p.add_argument("--icons-from", type=Path, default=None, help="draw the SVGs of this folder instead of npm's")
     p.add_argument("--fonts", nargs="*", default=list(FONT_WORDS), choices=list(FONT_WORDS))
-    p.add_argument("--short-strokes", choices=["joints", "cpg"], default="joints",
-                   help="how strokes under 3 mm are drawn")
+    p.add_argument(
+        "--short-strokes", choices=["joints", "cpg"], default="joints", help="how strokes under 3 mm are drawn"
+    )
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", type=Path, default=Path("runs/bench_real"))
     p.add_argument("--no-pictures", action="store_true")

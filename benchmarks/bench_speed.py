@@ -27,14 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from cpgdraw.assets import DEFAULT_SHEET_MM  # noqa: E402
-from cpgdraw.drawing.figure import draw_figure  # noqa: E402
-from cpgdraw.drawing.seeing import Picture  # noqa: E402
-from cpgdraw.perception.patterns import builtin_figure, random_dashes, render_pattern  # noqa: E402
-from cpgdraw.robots.film import FilmConfig  # noqa: E402
-from cpgdraw.robots.sim_robot import SimRobot  # noqa: E402
+from cpgdraw.assets import DEFAULT_SHEET_MM
+from cpgdraw.drawing.figure import draw_figure
+from cpgdraw.drawing.seeing import Picture
+from cpgdraw.perception.patterns import builtin_figure, random_dashes, render_pattern
+from cpgdraw.robots.film import FilmConfig
+from cpgdraw.robots.sim_robot import SimRobot
 
 TWELVE = "12 lines"
 
@@ -137,8 +135,10 @@ def main() -> int:
     if args.repeats < 1:
         p.error("--repeats must be at least 1")
     one_drawing("A", film=False)  # warm: imports, the shipped map, the first renderer
-    print("| figure | strokes | least, s | drawing, s | perceive | plan | simulate | of it strokes | looks, all (n) | "
-          "drawing / (0.1 + 2.5 least) | film, s | film / drawing | p95 / max mm |")
+    print(
+        "| figure | strokes | least, s | drawing, s | perceive | plan | simulate | of it strokes | looks, all (n) | "
+        "drawing / (0.1 + 2.5 least) | film, s | film / drawing | p95 / max mm |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.figures:
         bare = min((one_drawing(name, film=False) for _ in range(args.repeats)), key=lambda r: r["total"])

@@ -26,10 +26,8 @@ from urllib.parse import urlsplit
 import imageio.v2 as imageio
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from cpgdraw.perception.patterns import builtin_figure  # noqa: E402
-from cpgdraw.web.browser import launch, sketch  # noqa: E402
+from cpgdraw.perception.patterns import builtin_figure
+from cpgdraw.web.browser import launch, sketch
 
 L_MM = [[(15, 45), (15, 15), (40, 15)]]  # an L: down 30 mm, right 25 mm
 
@@ -133,8 +131,10 @@ def main() -> None:
           f"{'coverage':>8}  p95 / max")  # fmt: skip
     for name, runs in rows:
         first, done = np.array([r["first"] for r in runs]), np.array([r["finished"] for r in runs])
-        print(f"{name:<12} {runs[-1]['strokes']:>7} {first.mean():>19.1f} / {first.max():.1f} "
-              f"{done.mean():>15.1f} / {done.max():.1f} {min(r['coverage'] for r in runs):>8.3f}  {runs[-1]['p95']}")
+        print(
+            f"{name:<12} {runs[-1]['strokes']:>7} {first.mean():>19.1f} / {first.max():.1f} "
+            f"{done.mean():>15.1f} / {done.max():.1f} {min(r['coverage'] for r in runs):>8.3f}  {runs[-1]['p95']}"
+        )
     if args.screenshot is not None:
         print(f"wrote {args.screenshot}")
 

@@ -45,8 +45,29 @@ TINY = {  # small budgets, so that a case that succeeds does so in seconds
     "demo": ["--letters", "T", "--width", "96", "--height", "72"],
 }  # fmt: skip
 SKIP = {"serve-naoqi"}  # serves forever by design (its options are fuzzed by tests/robots/test_naoqi_faithful.py)
-VALUES = ["", "nan", "inf", "-inf", "-1", "0", "1e308", "-1e308", "999999999999", "abc", "3.5", "/", "@empty",
-          "@text", "@huge", "@cmyk", "@truncated", "/dev/zero", "@folder", "tcp://127.0.0.1:1", "garbage://x"]
+VALUES = [
+    "",
+    "nan",
+    "inf",
+    "-inf",
+    "-1",
+    "0",
+    "1e308",
+    "-1e308",
+    "999999999999",
+    "abc",
+    "3.5",
+    "/",
+    "@empty",
+    "@text",
+    "@huge",
+    "@cmyk",
+    "@truncated",
+    "/dev/zero",
+    "@folder",
+    "tcp://127.0.0.1:1",
+    "garbage://x",
+]
 OUTCOMES = ("ok", "clear error", "crash", "hang")
 
 
@@ -192,8 +213,10 @@ def main(argv=None) -> int:
     print(f"  slowest case: {slowest[0]:.1f} s: cpgdraw {' '.join(slowest[1])}")
     for outcome, case, last in crashes:
         print(f"  {outcome.upper()}: cpgdraw {' '.join(case)}\n    {last}")
-    print(f"concurrent runs into one --out: exit codes {together['codes']}, the second refused: "
-          f"{together['one_refused']}, output complete: {together['complete']} -> {'ok' if together['ok'] else 'FAIL'}")
+    print(
+        f"concurrent runs into one --out: exit codes {together['codes']}, the second refused: "
+        f"{together['one_refused']}, output complete: {together['complete']} -> {'ok' if together['ok'] else 'FAIL'}"
+    )
     for s in signalled:
         print(f"{s['signal']} after {s['after_s']} s: exit {s['code']}, left behind {s['left'] or 'nothing'} -> "
               f"{'ok' if s['ok'] else 'FAIL'}")  # fmt: skip

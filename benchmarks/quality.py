@@ -140,8 +140,10 @@ def print_markdown(rows: list[dict], s: dict) -> None:
     print("|---|---|---|" + "---|" * len(order))
     for sheet in SHEETS:
         for label, names in GROUPS:
+
             def member(r, names=names):
                 return r["case"].startswith(names) if isinstance(names, str) else r["case"] in names
+
             mine = [r for r in rows if tuple(r["sheet_mm"]) == tuple(sheet) and member(r)]
             if not mine or (label.startswith("words") and sheet != WIDE_SHEET_MM):
                 continue
@@ -154,8 +156,10 @@ def print_markdown(rows: list[dict], s: dict) -> None:
                              f"{np.nanmean([r['start_error_mm']['mean'] for r in g]):.2f}")  # fmt: skip
             n = len(mine) // len(order)
             print(f"| {label} | {sheet[0]:g} x {sheet[1]:g} | {n} | " + " | ".join(cells) + " |")
-    print("\n| drawer | figures with p95 <= 0.35 and max <= 0.7 mm | chamfer mean | p95 mean / worst | max mean / "
-          "worst | start error mean | strokes | 5-10 mm lines: angle error mean / p95 / max |")
+    print(
+        "\n| drawer | figures with p95 <= 0.35 and max <= 0.7 mm | chamfer mean | p95 mean / worst | max mean / "
+        "worst | start error mean | strokes | 5-10 mm lines: angle error mean / p95 / max |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for d in order:
         v, k = s[d], s[d].get("short_lines", {})
@@ -215,8 +219,10 @@ def main() -> None:
     for d, v in s.items():
         if "short_lines" in v:
             k = v["short_lines"]
-            print(f"{d:8} lines of 5-10 mm (dashes): angle error mean {k['angle_error_mean_deg']:.2f} p95 "
-                  f"{k['p95_deg']:.2f} max {k['max_deg']:.2f} deg over {k['lines']} strokes (aim: mean <= 1.5 deg)")
+            print(
+                f"{d:8} lines of 5-10 mm (dashes): angle error mean {k['angle_error_mean_deg']:.2f} p95 "
+                f"{k['p95_deg']:.2f} max {k['max_deg']:.2f} deg over {k['lines']} strokes (aim: mean <= 1.5 deg)"
+            )
     args.out.mkdir(parents=True, exist_ok=True)
     doc = {"seed": args.seed, "random": args.random, "quick": args.quick, "rows": rows, "summary": s,
            "seconds": time.perf_counter() - t0}  # fmt: skip

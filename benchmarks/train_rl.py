@@ -22,22 +22,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from cpgdraw import (
-    assets,  # noqa: E402
-    envs,  # noqa: E402,F401  (registers the envs)
-)
-from cpgdraw.envs.goal import GOAL_ENV_ID, GOAL_ENV_ID_V1, GOAL_OF, line_errors, random_lines  # noqa: E402
-from cpgdraw.envs.scene import make_sheet  # noqa: E402
-from cpgdraw.transfer.coordination_map import CoordinationMap  # noqa: E402
+from cpgdraw import assets
+from cpgdraw.envs.goal import GOAL_ENV_ID, GOAL_ENV_ID_V1, GOAL_OF, line_errors, random_lines
+from cpgdraw.envs.scene import make_sheet
+from cpgdraw.transfer.coordination_map import CoordinationMap
 
 RL_ALGOS, MAP_METHODS = ("sac", "td3", "ppo"), ("paper", "straight")
 GOAL_IDS = {"v0": GOAL_ENV_ID, "v1": GOAL_ENV_ID_V1}

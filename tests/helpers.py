@@ -1,17 +1,21 @@
-"""What tests share: the CLI in a subprocess or in this process, and `serve-naoqi` in a subprocess."""
+"""What tests share: the CLI in a subprocess or in this process, `serve-naoqi` in a subprocess, and a benchmark
+script loaded as a module."""
 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import os
 import subprocess
 import sys
 import time
 import traceback
-from types import SimpleNamespace
+from pathlib import Path
+from types import ModuleType, SimpleNamespace
 
 ENV = {**os.environ, "MUJOCO_GL": "egl"}
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
 def cpgdraw(*args, cwd=None, timeout: float = 300, fresh: bool = False) -> SimpleNamespace:
@@ -81,3 +85,11 @@ def served_command(tmp_path, command: str, *options):
 def served_cli(tmp_path, *options):
     """`cpgdraw serve-naoqi` in a subprocess on a free port; yields its URL, stops it afterwards."""
     return served_command(tmp_path, "serve-naoqi", *options)
+
+
+def benchmark(name: str) -> ModuleType:
+    """benchmarks/NAME.py as a module: benchmarks are scripts, not a package, so a test loads one from its path."""
+    spec = importlib.util.spec_from_file_location(f"benchmarks_{name}", BENCHMARKS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -21,5 +21,6 @@ def test_every_attack_on_the_simulated_nao_holds(tmp_path):
                        capture_output=True, text=True, timeout=240, cwd=ROOT)  # fmt: skip
     table = json.loads(rows.read_text())
     assert {"1e6 s keyframe", "target past a limit", "getAngles during a motion", "killAll"} <= {
-        row["case"] for row in table}
+        row["case"] for row in table
+    }
     assert r.returncode == 0 and all(row["holds"] for row in table), r.stdout[-3000:]

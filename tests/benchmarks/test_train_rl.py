@@ -5,7 +5,7 @@ import subprocess
 import sys
 
 import pytest
-from helpers import ENV
+from helpers import ENV, benchmark
 
 
 def train(*args):
@@ -26,11 +26,16 @@ def test_the_paper_method_gives_a_curve_in_strokes_and_the_report_its_table(tmp_
                                                                                   "length_mean": 0.5}  # fmt: skip
 
 
-@pytest.mark.parametrize("argv, says", [(["--total-strokes", "0"], "--total-strokes must be at least 1"),
-                                         (["--algo", "paper", "--prior"], "--prior is for an RL algorithm"),
-                                         (["--updates-per-stroke", "9"], "--updates-per-stroke must be in (0, 4]")])
+@pytest.mark.parametrize(
+    "argv, says",
+    [
+        (["--total-strokes", "0"], "--total-strokes must be at least 1"),
+        (["--algo", "paper", "--prior"], "--prior is for an RL algorithm"),
+        (["--updates-per-stroke", "9"], "--updates-per-stroke must be in (0, 4]"),
+    ],
+)
 def test_bad_budgets_are_refused_in_one_line(monkeypatch, capsys, argv, says):
-    import scripts.train_rl as train_rl  # its argument parser, in this process
+    train_rl = benchmark("train_rl")  # its argument parser, in this process
 
     monkeypatch.setattr(sys, "argv", ["train_rl.py", *argv])
     with pytest.raises(SystemExit) as exit_:

@@ -175,8 +175,13 @@ def test_benchmarks_share_code_through_the_library_only():
 
 def test_drawing_code_asks_robots_nothing_outside_the_protocols():
     """No hasattr/getattr probing of robots and no reach into a SimRobot's simulator in the drawing pipeline."""
-    for name in ("drawing/figure.py", "drawing/planner.py", "drawing/seeing.py", "drawing/arcs.py",
-                 "robot_learning/starts.py"):
+    for name in (
+        "drawing/figure.py",
+        "drawing/planner.py",
+        "drawing/seeing.py",
+        "drawing/arcs.py",
+        "robot_learning/starts.py",
+    ):
         text = (ROOT / name).read_text()
         assert not re.search(r"hasattr\(|getattr\(|robot\.sim\b", text), name
 
@@ -192,8 +197,11 @@ def test_figure_metrics_report_the_worst_places_and_the_strokes_that_land_off():
     from cpgdraw.perception.reference import Reference
 
     off = {"start_error_mm": 0.2, "end_error_mm": 1.4}
-    strokes = [{"trace_mm": [], "truth": {"trace_mm": trace, **ends}}, {"trace_mm": trace.tolist(), **off},
-               {"trace_mm": [], "start_error_mm": None, "end_error_mm": None}]  # simulated, seen, seen nothing
+    strokes = [
+        {"trace_mm": [], "truth": {"trace_mm": trace, **ends}},
+        {"trace_mm": trace.tolist(), **off},
+        {"trace_mm": [], "start_error_mm": None, "end_error_mm": None},
+    ]  # simulated, seen, seen nothing
     m = figure_metrics(strokes, Reference.from_segments(line))
     assert m["p95_mm"] == pytest.approx(0.5, abs=1e-6) and m["max_mm"] == pytest.approx(0.5, abs=1e-6)
     assert m["strokes_off"] == 1 and m["end_error_mm"]["max"] == pytest.approx(1.4)

@@ -3,6 +3,7 @@ pieces that meet, probes that put the first stroke of a new region where the cam
 
 import numpy as np
 import pytest
+from helpers import benchmark
 
 from cpgdraw.drawing import DrawConfig, Primitives, draw_figure
 from cpgdraw.perception import Arc
@@ -83,7 +84,7 @@ def test_a_run_of_short_pieces_of_one_path_is_one_joint_path():
 
 
 def test_the_real_figures_benchmark_runs_on_the_shipped_sample(tmp_path):
-    from scripts.bench_real import main
+    main = benchmark("bench_real").main
 
     assert main(["--icons-from", "tests/data/icons", "--icons", "1", "--fonts", "--no-circles", "--no-pictures",
                  "--workers", "1", "--out", str(tmp_path)]) == 0  # fmt: skip

@@ -1,7 +1,5 @@
 """The wide sheet, words in the straight-line font, the paper's GA preset, Figures 4-6 numbers (issue 15)."""
 
-
-
 import pytest
 
 from cpgdraw.drawing.shipped import WIDE_SHEET_MM, default_calibration, default_map, shipped_sheet

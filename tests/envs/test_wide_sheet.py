@@ -1,6 +1,5 @@
 """The wide sheet, words in the straight-line font, the paper's GA preset, Figures 4-6 numbers (issue 15)."""
 
-
 import numpy as np
 import pytest
 

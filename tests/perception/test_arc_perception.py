@@ -1,6 +1,5 @@
 """Curves (issue 14): arc motor programs, NaoDrawArc-v0, arc primitives from images and SVG, arc maps."""
 
-
 import numpy as np
 import pytest
 

@@ -141,8 +141,6 @@ def test_dry_run_prints_the_calls_and_sends_none():
     assert all(x.startswith("AL") for x in lines)
 
 
-
-
 def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
     env = {**os.environ, "MUJOCO_GL": "egl"}
     with served_cli(tmp_path) as url:
@@ -160,8 +158,6 @@ def test_serve_naoqi_and_draw_robot_url_on_the_command_line(tmp_path):
             env=env, capture_output=True, text=True, timeout=60,
         )  # fmt: skip
         assert r.returncode == 2 and "cannot connect" in r.stderr
-
-
 
 
 @pytest.mark.slow

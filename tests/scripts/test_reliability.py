@@ -5,7 +5,7 @@ import pickle
 import gymnasium as gym
 import numpy as np
 import pytest
-from helpers import cli, cpgdraw, in_process
+from helpers import benchmark, cli, cpgdraw, in_process
 
 from cpgdraw import envs  # noqa: F401
 from cpgdraw.assets.errors import CpgdrawError
@@ -189,7 +189,7 @@ def test_acquisition_files_have_a_format_and_resume_after_an_interruption(tmp_pa
 
 
 def test_fuzz_images_actions_and_options_give_results_or_clear_errors():
-    from scripts.fuzz import fuzz
+    fuzz = benchmark("fuzz").fuzz
 
     result = fuzz(40, seed=1)
     bad = {k: n for k, n in result["tally"].items() if k[1].startswith(("CRASH", "SLOW"))}

@@ -1,6 +1,5 @@
 """NaoDrawLine-v1: the retimed CPG, chord deviations, the straightening refinement, v1 maps (issue 13)."""
 
-
 import numpy as np
 import pytest
 
