@@ -20,6 +20,9 @@ nav:
   - Design: design.md
   - API:
       - drawing: api/drawing.md
+      - robots: api/robots.md
+      - robot_learning: api/robot_learning.md
+      - studies: api/studies.md
       - transfer: api/transfer.md
       - envs: api/envs.md
       - perception: api/perception.md
