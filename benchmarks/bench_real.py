@@ -283,7 +283,7 @@ def main(argv=None) -> int:
     p.add_argument(
         "--short-strokes", choices=["joints", "cpg"], default="joints", help="how strokes under 3 mm are drawn"
     )
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--workers", type=int, default=2, help="processes (1: in this one)")
     p.add_argument("--out", type=Path, default=Path("runs/bench_real"))
     p.add_argument("--no-pictures", action="store_true")
     p.add_argument("--no-circles", action="store_true", help="no circles and dots")
@@ -300,8 +300,11 @@ def main(argv=None) -> int:
         tasks += [Task("circle", f"{r:g}", "", args.short_strokes) for r in CIRCLE_RADII_MM]
         tasks.append(Task("dots", "dots", ""))
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
-        rows = list(tqdm(pool.map(run_task, tasks), total=len(tasks), desc="figures", unit="figure"))
+    if args.workers == 1:  # in this process: no pool to start, and a loaded-by-path module needs none
+        rows = list(tqdm(map(run_task, tasks), total=len(tasks), desc="figures", unit="figure"))
+    else:
+        with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
+            rows = list(tqdm(pool.map(run_task, tasks), total=len(tasks), desc="figures", unit="figure"))
     report = tables(rows)
     names = missed(rows)
     icons = [r for r in rows if r["kind"] == "icon"]
