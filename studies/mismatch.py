@@ -166,23 +166,33 @@ def learn_on_robot(
         costs["calibration"].postures = run.postures_tried
         arm, fit = identify_arm(run.positions_mm, run.joints_rad, make_sheet())
         if "fine_tune" in needs:
-            robot.cost = RobotCost()
+            robot.cost = RobotCost()  # the calibration's wipe left the board clean
             executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.fine_tune_wipes)
             tune = FineTuneConfig(max_strokes=config.fine_tune_strokes)
             fine_map, log = fine_tune(default_map(), executor, tune, seed)
             costs["fine_tune"] = robot.cost
         if "scratch" in needs:
-            robot.cost = RobotCost()
+            robot.cost = _next_stage(base, fine_map is not None)
             executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.scratch_wipes)
             scratch_map = learn_scratch(executor, config.scratch_strokes, seed)
             costs["scratch"] = robot.cost
         if "dynamics" in needs:
-            robot.cost = RobotCost()
+            robot.cost = _next_stage(base, fine_map is not None or scratch_map is not None)
             executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.dynamics.wipes)
             planner_of = lambda spec: default_planner(run.calibration, spec)  # noqa: E731
             dynamics = learn_dynamics(executor, planner_of, config.dynamics, seed)
             costs["dynamics"] = robot.cost
     return Learned(run.calibration, arm, fine_map, scratch_map, costs, log, fit, time.perf_counter() - t0, dynamics)
+
+
+def _next_stage(base, after_another: bool) -> RobotCost:
+    """A new stage's cost, from nothing. The study runs several learnings on one robot; each begins on a clean
+    board, as it would on a robot of its own: the ink a stage before left is wiped on the robot itself,
+    uncounted, so that no drawer pays for another's cleaning (before, scratch and draw_learned each paid
+    for one wipe of the ink of the stage before theirs)."""
+    if after_another:
+        base.request_wipe()
+    return RobotCost()
 
 
 def default_planner(calibration, spec: RobotSpec | None = None) -> LinePlanner:
