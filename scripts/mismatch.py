@@ -24,7 +24,15 @@ from cpgdraw import assets
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.robot_learning.dynamics import DynamicsConfig
 from cpgdraw.scripts.runs import command_line, output_folder
-from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot, slope_interval, summarise
+from cpgdraw.studies.mismatch import (
+    CONTROLLERS,
+    MismatchConfig,
+    figure_of,
+    mismatch_robot,
+    paired_on,
+    slope_interval,
+    summarise,
+)
 from cpgdraw.studies.study import open_client, run_tasks
 
 FORMAT = "cpgdraw.mismatch"
@@ -153,6 +161,7 @@ def print_markdown(robots: list[dict], summary: dict, paired: dict) -> None:
                  f"{r['results'][c]['max_mm']:.2f}" for c in drawers]  # fmt: skip
         print(f"| {r['seed']} ({r['fk_shift_mm']:.1f} mm) | " + " | ".join(cells) + " |")
     print_beyond_accuracy(robots, summary, paired, ci)
+    print_learned(robots, ci)
 
 
 def print_beyond_accuracy(robots: list[dict], summary: dict, paired: dict, ci) -> None:
@@ -176,6 +185,35 @@ def print_beyond_accuracy(robots: list[dict], summary: dict, paired: dict, ci) -
                 v = slope_interval(robots, a, "ik_identified", factor)
                 print(f"| {a} - ik_identified, {unit} | {ci({'mean': v['slope'], 'ci95': v['ci95']}, signed=True)} "
                       f"| {v['range'][0]:.3f} - {v['range'][1]:.3f} |")  # fmt: skip
+
+
+KINDS = {"lines": "AXYZ", "curves": "OS"}  # the built-in figures made of straight lines, and of arcs
+
+
+def print_learned(robots: list[dict], ci) -> None:
+    """draw_learned: what its learning did on each variant (strokes, the gate's rounds, the held-out residual
+    RMS of the nominal model and of the kept one), and its paired gains on lines and on curves apart."""
+    drawers = drawn(robots)
+    if "draw_learned" not in drawers or not all(r.get("dynamics") for r in robots):
+        return
+    print("\n| robot | learning strokes | rounds (kept fits) | held-out RMS: nominal -> kept | stopped | wipes | "
+          "robot-minutes |\n|---|---|---|---|---|---|---|")  # fmt: skip
+    for r in robots:
+        rounds, cost = r["dynamics"]["rounds"], r["results"]["draw_learned"]["cost"]
+        kept = sum(bool(x.get("kept_candidate")) for x in rounds)
+        last = rounds[-1]["candidate_rms"] if rounds[-1].get("kept_candidate") else rounds[-1]["kept_rms"]
+        print(f"| {r['seed']} | {r['dynamics']['strokes']} | {len(rounds)} ({kept}) | {rounds[0]['kept_rms']:.2f} -> "
+              f"{last:.2f} | {rounds[-1].get('stopped', 'the round budget')} | {cost['wipes']} | "
+              f"{cost['robot_minutes']:.1f} |")  # fmt: skip
+    drawn_figures = robots[0]["results"]["draw_learned"]["figures"]
+    kinds = {k: [f for f in figures if f in drawn_figures] for k, figures in KINDS.items()}
+    kinds = {k: f for k, f in kinds.items() if f}
+    print("\n| chamfer A - B | " + " | ".join(f"{k} ({' '.join(f)})" for k, f in kinds.items()) + " |\n|---|"
+          + "---|" * len(kinds))  # fmt: skip
+    for a, b in (("draw_learned", "draw_default"), ("draw_learned", "ik_identified")):
+        if b in drawers:
+            print(f"| {a} - {b} | " + " | ".join(ci(paired_on(robots, a, b, f), signed=True) for f in kinds.values())
+                  + " |")  # fmt: skip
 
 
 def print_table(robots: list[dict]) -> None:

@@ -364,6 +364,12 @@ def summarise(robots: list[dict]) -> tuple[dict, dict]:
     return summary, paired
 
 
+def paired_on(robots: list[dict], a: str, b: str, figures, metric: str = "chamfer_mm") -> dict:
+    """The paired difference A - B of a metric over some of the figures only (e.g. the curves O S), with its
+    interval over the variants, as `summarise` takes it over all of them."""
+    return interval([_cell(r, a, metric, figures) - _cell(r, b, metric, figures) for r in robots])
+
+
 # what a variant's robustness is read against: its gear-train friction and its command latency
 FACTORS = {"friction_nm": lambda spec: float(np.sum(spec["friction_nm"])), "latency_s": lambda spec: spec["latency_s"]}
 
