@@ -35,6 +35,8 @@ class TopView:
         self._colours: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._gain = np.ones(3)
         self._H: np.ndarray | None = None
+        self._lit: np.ndarray | None = None  # the board in its light as last composed
+        self._stale: list[np.ndarray] | None = None  # texture rectangles changed since (None: all of it)
 
     # -- geometry -------------------------------------------------------------------------------------------
     def project(self, data: mujoco.MjData, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -78,17 +80,48 @@ class TopView:
             above |= side | cap
         levels = np.arange(256, dtype=float)[:, None] * self._gain[None]  # the light as one lookup per channel
         self._lut = np.clip(np.round(levels), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+        self._lit, self._stale = None, None
 
     # -- composing ------------------------------------------------------------------------------------------
-    def _board(self) -> np.ndarray:
-        return cv2.warpPerspective(self.renderer.paper, self._H, (self.width, self.height), flags=cv2.INTER_LINEAR,
-                                   borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
+    def _board(self, H: np.ndarray | None = None, size: tuple[int, int] | None = None) -> np.ndarray:
+        return cv2.warpPerspective(self.renderer.paper, self._H if H is None else H, size or (self.width, self.height),
+                                   flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
+
+    def changed(self, texture_rect: np.ndarray | None = None) -> None:
+        """The paper texture changed inside texture_rect (column0, row0, column1, row1) pixels, or anywhere (None):
+        the next compose warps that part of the board again, and only that part (a stroke's new ink is a few
+        pixels of the 640 x 640 texture; warping and lighting all of it took 1.3 ms a frame)."""
+        if texture_rect is None or self._stale is None:
+            self._stale = None
+        else:
+            self._stale.append(np.asarray(texture_rect, float))
+
+    def _lit_board(self) -> np.ndarray:
+        """The board in its light, brought up to date where the texture changed."""
+        if self._lit is None or self._stale is None:
+            self._lit = cv2.LUT(self._board(), self._lut)
+        else:
+            for c0, r0, c1, r1 in self._stale:
+                # bilinear sampling reads one texel beyond: the rectangle grown by 2, its image by 1 pixel
+                corners = np.array(
+                    [[[c0 - 2, r0 - 2], [c1 + 2, r0 - 2], [c1 + 2, r1 + 2], [c0 - 2, r1 + 2]]], np.float32
+                )
+                image = cv2.perspectiveTransform(corners, self._H)[0]
+                x0, y0 = np.maximum(np.floor(image.min(axis=0)).astype(int) - 1, 0)
+                x1, y1 = np.minimum(np.ceil(image.max(axis=0)).astype(int) + 2, (self.width, self.height))
+                if x1 > x0 and y1 > y0:
+                    shift = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
+                    part = self._board(shift @ self._H, (int(x1 - x0), int(y1 - y0)))
+                    self._lit[y0:y1, x0:x1] = cv2.LUT(part, self._lut)
+        self._stale = []
+        return self._lit
 
     def compose(self, data: mujoco.MjData) -> np.ndarray:
-        """The view at `data` (forward kinematics done): the board's texture in its light, the pen over it."""
+        """The view at `data` (forward kinematics done): the board's texture in its light, the pen over it. Tell
+        `changed` where the texture changed since the last compose (ink, a new pattern)."""
         if self._H is None:
             raise RuntimeError("TopView.calibrate first")
-        image = cv2.LUT(self._board(), self._lut)
+        image = self._lit_board().copy()
         for g in sorted(self._pen, key=lambda g: data.geom_xpos[g][2]):  # lowest first: higher parts hide them
             side, cap = self._colours.get(g, (DARK, DARK))
             ends, radii = self._ends(data, g)

@@ -90,6 +90,36 @@ def test_the_composed_close_up_looks_as_the_rendered_one():
         sim.close()
 
 
+def test_the_close_up_warps_again_only_where_ink_was_laid_and_looks_as_warped_whole():
+    import mujoco
+
+    from cpgdraw.envs.render import INK_WIDTH_MM, SceneRenderer
+    from cpgdraw.envs.simulator import StrokeSimulator
+    from cpgdraw.envs.top_view import TopView
+
+    sim = StrokeSimulator()
+    renderer = SceneRenderer(sim.model, sim.sheet, 240, 180, samples=0)
+    data = mujoco.MjData(sim.model)
+    try:
+        view = TopView(renderer)
+        renderer.physics.pose(data, sim.sheet.joints_for(np.array([45.0, 15.0])), 0.0)
+        view.calibrate(data, renderer.render(data, "top"))
+        before = view.compose(data).astype(int)
+        pad = INK_WIDTH_MM * renderer.px_per_mm + 2
+        for tip in (np.array([[10.0, 10.0], [20.0, 12.0]]), np.array([[40.0, 50.0], [41.0, 35.0]])):
+            renderer.paint_ink(tip, np.ones(2, bool), upload=False)
+            px = renderer.to_pixels(tip)
+            view.changed(np.concatenate([px.min(axis=0) - pad, px.max(axis=0) + pad]))
+        incremental = view.compose(data).astype(int)
+        view.changed()  # everything: warped whole
+        whole = view.compose(data).astype(int)
+        assert np.abs(incremental - whole).max() <= 1
+        assert np.abs(incremental - before).max() > 100  # the new ink is there
+    finally:
+        renderer.close()
+        sim.close()
+
+
 def test_a_looks_swing_is_filmed_in_few_frames_and_a_kept_film_has_every_frame():
     from cpgdraw.robots.protocol import REST_RAD
     from cpgdraw.robots.sim_robot import SimRobot
