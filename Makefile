@@ -5,6 +5,10 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 EXTRAS := dev,nao,docs,web
 export MUJOCO_GL ?= egl
+# Python keeps the bytecode it compiles for the demo and the suite: on a machine that sets PYTHONDONTWRITEBYTECODE
+# every process compiles every module it imports again (`cpgdraw --help` 3.3 s against 1.2 s), and the suite
+# starts dozens (test workers, CLI subprocesses, served robots, Dask workers); the install itself compiles nothing
+KEEP_BYTECODE := PYTHONDONTWRITEBYTECODE=
 
 .PHONY: setup demo test docs lint bench assets clean
 
@@ -28,15 +32,15 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: setup
-	$(BIN)/cpgdraw demo --out runs/demo
+	$(KEEP_BYTECODE) $(BIN)/cpgdraw demo --out runs/demo
 
 test: setup
 	$(BIN)/ruff check .
 	@# the pages and the API reference from the docstrings (a broken link or reference fails the build), built
 	@# beside the suite; the suite on both cores, an idle worker taking tests from the busy one (a file's module
 	@# fixtures, such as a served NAO, may then start once per worker: 2 min 18 s against loadfile's 2 min 37 s)
-	@NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet & docs=$$!; \
-	$(BIN)/python -m pytest -n auto --dist worksteal; tests=$$?; \
+	@$(KEEP_BYTECODE) NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet & docs=$$!; \
+	$(KEEP_BYTECODE) $(BIN)/python -m pytest -n auto --dist worksteal; tests=$$?; \
 	wait $$docs || { echo "mkdocs build --strict failed"; exit 1; }; exit $$tests
 
 docs: setup
