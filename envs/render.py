@@ -136,6 +136,16 @@ class SceneRenderer:
         if upload:
             self.upload()
 
+    def ink_rect(self, tip_mm: np.ndarray, inked: np.ndarray) -> np.ndarray | None:
+        """The texture rectangle (column0, row0, column1, row1) px that painting this ink changes (its width and
+        antialiased edge included), or None if none of it is inked."""
+        tip_mm, inked = np.asarray(tip_mm, dtype=float), np.asarray(inked, dtype=bool)
+        if not inked.any():
+            return None
+        px = self.to_pixels(tip_mm[inked])
+        pad = INK_WIDTH_MM * self.px_per_mm + 2
+        return np.concatenate([px.min(axis=0) - pad, px.max(axis=0) + pad])
+
     def _paint(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
         px = np.round(self.to_pixels(tip_mm) * (1 << _SUB)).astype(np.int32)
         width = max(1, int(round(INK_WIDTH_MM * self.px_per_mm)))

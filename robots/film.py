@@ -17,7 +17,7 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from cpgdraw.envs.render import INK_WIDTH_MM, SceneRenderer, frame_steps
+from cpgdraw.envs.render import SceneRenderer, frame_steps
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.envs.top_view import TopView
 
@@ -262,10 +262,9 @@ class Film:
         if tip_mm.size:
             self.renderer.paint_ink(tip_mm, inked, upload=False)
             self._dirty = True
-            if self._top is not None and inked.any():
-                px = self.renderer.to_pixels(tip_mm[inked])
-                pad = INK_WIDTH_MM * self.renderer.px_per_mm + 2  # the line's width and its antialiased edge
-                self._top.changed(np.concatenate([px.min(axis=0) - pad, px.max(axis=0) + pad]))
+            rect = self.renderer.ink_rect(tip_mm, inked)
+            if self._top is not None and rect is not None:
+                self._top.changed(rect)
 
     # -- what the robot does (queued) -----------------------------------------------------------------------
     def pose(self, q_roll, lifted: bool) -> None:

@@ -93,7 +93,7 @@ def test_the_composed_close_up_looks_as_the_rendered_one():
 def test_the_close_up_warps_again_only_where_ink_was_laid_and_looks_as_warped_whole():
     import mujoco
 
-    from cpgdraw.envs.render import INK_WIDTH_MM, SceneRenderer
+    from cpgdraw.envs.render import SceneRenderer
     from cpgdraw.envs.simulator import StrokeSimulator
     from cpgdraw.envs.top_view import TopView
 
@@ -105,11 +105,9 @@ def test_the_close_up_warps_again_only_where_ink_was_laid_and_looks_as_warped_wh
         renderer.physics.pose(data, sim.sheet.joints_for(np.array([45.0, 15.0])), 0.0)
         view.calibrate(data, renderer.render(data, "top"))
         before = view.compose(data).astype(int)
-        pad = INK_WIDTH_MM * renderer.px_per_mm + 2
         for tip in (np.array([[10.0, 10.0], [20.0, 12.0]]), np.array([[40.0, 50.0], [41.0, 35.0]])):
             renderer.paint_ink(tip, np.ones(2, bool), upload=False)
-            px = renderer.to_pixels(tip)
-            view.changed(np.concatenate([px.min(axis=0) - pad, px.max(axis=0) + pad]))
+            view.changed(renderer.ink_rect(tip, np.ones(2, bool)))
         incremental = view.compose(data).astype(int)
         view.changed()  # everything: warped whole
         whole = view.compose(data).astype(int)
