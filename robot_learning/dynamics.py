@@ -39,7 +39,7 @@ from cpgdraw.envs.robot_spec import RobotSpec
 from cpgdraw.envs.scene import make_sheet
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.robot_learning.board import BoardExecutor
-from cpgdraw.robot_learning.starts import InkCorrectedCalibration, StartCorrectionConfig
+from cpgdraw.robot_learning.starts import InkCorrectedCalibration, self_corrected
 
 ENCODER_STEP_RAD = 2 * np.pi / 4096  # the NAO's 12-bit encoders: the joint residuals' unit
 # theta: log servo gain scale (2), log armature scale (2), friction in 0.01 N m (2), gear play in 0.1 deg (2),
@@ -63,13 +63,14 @@ def spec_of(theta) -> RobotSpec:
 
 @dataclass(frozen=True)
 class DynamicsConfig:
-    """rounds x strokes_per_round learning lines at most (lengths in lengths_mm, any direction); sigma_dev_mm:
+    """rounds x strokes_per_round learning lines at most (lengths in lengths_mm, any direction: up to the
+    figures' longest lines, the X's 40 mm diagonals, which a model learned from 30 mm lines bowed 1 mm); sigma_dev_mm:
     the camera's deviation noise, the deviations' unit; noise_floor: the kept model's held-out residual RMS (in
     those units) at which learning stops; max_fits: residual evaluations per fit."""
 
     rounds: int = 4
     strokes_per_round: int = 60
-    lengths_mm: tuple[float, float] = (8.0, 30.0)
+    lengths_mm: tuple[float, float] = (8.0, 40.0)
     sigma_dev_mm: float = 0.1
     noise_floor: float = 1.2
     max_fits: int = 40
@@ -105,11 +106,12 @@ class Samples:
     def arrays(self) -> tuple[np.ndarray, ...]:
         return self.q_start, self.action, self.q_end, self.deviation_mm, self.q_down, self.seen_ends_mm
 
-    def pairs(self) -> tuple[np.ndarray, np.ndarray]:
-        """(ink points (m, 2) mm, encoder readings (m, 2) rad) where the camera saw a stroke's ends: where the
-        pen was when the encoders read q_down and q_end."""
-        points = self.seen_ends_mm.reshape(-1, 2)
-        joints = np.stack([self.q_down, self.q_end], axis=1).reshape(-1, 2)
+    def pairs(self, strokes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(ink points (m, 2) mm, encoder readings (m, 2) rad) where the camera saw a stroke's ends (of the first
+        `strokes` strokes; None: all): where the pen was when the encoders read q_down and q_end."""
+        n = len(self) if strokes is None else strokes
+        points = self.seen_ends_mm[:n].reshape(-1, 2)
+        joints = np.stack([self.q_down[:n], self.q_end[:n]], axis=1).reshape(-1, 2)
         seen = np.all(np.isfinite(points), axis=1)
         return points[seen], joints[seen]
 
@@ -155,14 +157,13 @@ class LearnedDynamics:
     seconds: float = 0.0
     samples: Samples | None = None
 
-    def self_calibrated(self, calibration, config: StartCorrectionConfig = StartCorrectionConfig(max_pairs=1000)):
-        """The calibration corrected by every learning stroke's ends (camera ink, encoders): `robot_learning.starts`'
-        residual kernel, filled before the first stroke of a drawing instead of during it."""
-        corrected = InkCorrectedCalibration(calibration, config)
-        if self.samples is not None:
-            for p, q in zip(*self.samples.pairs()):
-                corrected.add(p, q)
-        return corrected
+    def self_calibrated(self, calibration, strokes: int | None = None) -> InkCorrectedCalibration:
+        """The calibration corrected by the learning strokes' ends (camera ink, encoders; the first `strokes`
+        of them, None: all): `robot_learning.starts`' residual kernel, filled before the first stroke of a drawing
+        instead of during it, its outliers dropped and its reach chosen by the pairs (`starts.self_corrected`)."""
+        if self.samples is None:
+            return InkCorrectedCalibration(calibration)
+        return self_corrected(calibration, *self.samples.pairs(strokes))[0]
 
     @property
     def spec(self) -> RobotSpec:

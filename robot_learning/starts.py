@@ -11,6 +11,13 @@ paths) add a kernel-weighted mean of the residuals near them, shrunk toward zero
     dq(p) = sum_i w_i r_i / (w_0 + sum_i w_i),   w_i = exp(-|p - p_i|^2 / (2 sigma^2))
 
 so a drawing's first stroke starts where the calibration says, and its later ones where the ink says.
+
+Filled from many strokes at once (`self_corrected`: the ends of hundreds of learning lines), the kernel also
+chooses what it trusts, from the pairs alone: a camera's ink end now and then lands on the wrong blob (3-6 mm
+off on the sampled variants, one pair in a hundred), and one such pair moves every start within sigma of it, so
+pairs whose residual is far (3 robust sigmas, iterated) from what their neighbours predict without them are
+dropped; and sigma is the one of SIGMAS_MM whose leave-one-out prediction of the kept pairs' residuals is best
+(the calibration's error varies over a few mm on some robots, which a 12 mm kernel smooths away).
 """
 
 from __future__ import annotations
@@ -81,3 +88,41 @@ class InkCorrectedCalibration:
     def joints_for(self, start_mm, extrapolate: bool = False) -> np.ndarray:
         q = self.calibration.joints_for(start_mm, extrapolate=extrapolate)
         return q + self.correction_rad(start_mm)
+
+
+SIGMAS_MM = (4.0, 6.0, 8.0, 12.0, 16.0)  # the kernel reaches self_corrected chooses from
+
+
+def loo_errors(points_mm, residuals_rad, keep, sigma_mm: float, prior_weight: float) -> np.ndarray:
+    """|r_i - the kernel's prediction at p_i from the kept pairs other than i| (n,) rad: a pair held out."""
+    d2 = np.sum((points_mm[:, None] - points_mm[None]) ** 2, axis=2)
+    w = np.exp(-d2 / (2 * sigma_mm**2)) * keep[None]
+    np.fill_diagonal(w, 0.0)
+    predicted = (w @ residuals_rad) / (prior_weight + w.sum(axis=1, keepdims=True))
+    return np.linalg.norm(residuals_rad - predicted, axis=1)
+
+
+def self_corrected(calibration, points_mm, joints_rad, max_pairs: int = 1000, prior_weight: float = 0.3):
+    """(an InkCorrectedCalibration filled with the trusted (ink, encoders) pairs, a report): outliers dropped
+    and sigma chosen by leave-one-out over the pairs (module docstring); nothing but the pairs decides."""
+    p, q = np.asarray(points_mm, float).reshape(-1, 2), np.asarray(joints_rad, float).reshape(-1, 2)
+    ok = np.all(np.isfinite(p), axis=1) & np.all(np.isfinite(q), axis=1)
+    p, q = p[ok][-max_pairs:], q[ok][-max_pairs:]
+    report = {"pairs": int(len(p)), "kept": int(len(p)), "sigma_mm": StartCorrectionConfig().sigma_mm}
+    if len(p) < 10:  # too few to judge one pair by its neighbours: every pair, the default reach
+        corrected = InkCorrectedCalibration(calibration, StartCorrectionConfig(max_pairs=max(max_pairs, 1)))
+        for point, joints in zip(p, q):
+            corrected.add(point, joints)
+        return corrected, report
+    r = q - np.array([calibration.joints_for(point, extrapolate=True) for point in p])
+    keep = np.ones(len(p), bool)
+    for _ in range(3):
+        d = loo_errors(p, r, keep, 8.0, prior_weight)
+        keep = d < 3 * 1.4826 * np.median(d[keep])
+    cv = {s: float(np.sqrt(np.mean(loo_errors(p, r, keep, s, prior_weight)[keep] ** 2))) for s in SIGMAS_MM}
+    sigma = min(cv, key=cv.get)
+    corrected = InkCorrectedCalibration(calibration, StartCorrectionConfig(sigma, prior_weight, max_pairs))
+    for point, joints in zip(p[keep], q[keep]):
+        corrected.add(point, joints)
+    report.update(kept=int(keep.sum()), sigma_mm=sigma, loo_rms_rad=round(cv[sigma], 5))
+    return corrected, report

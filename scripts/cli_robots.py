@@ -23,7 +23,7 @@ def mismatch(sub) -> None:
     from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig
 
     cfg = MismatchConfig()
-    p = sub.add_parser("mismatch", help="nine drawers a NAO owner can choose, on NAO variants nobody has a model of")
+    p = sub.add_parser("mismatch", help="ten drawers a NAO owner can choose, on NAO variants nobody has a model of")
     p.add_argument("--robots", type=positive_int, default=cfg.robots, help="sampled variants (RobotSpec.sample)")
     p.add_argument("--seed", type=int, default=0, help="the first variant's seed; the others follow")
     p.add_argument("--postures", type=positive_int, default=cfg.calibration_postures, help="calibration postures")
@@ -34,7 +34,7 @@ def mismatch(sub) -> None:
                    help="robot strokes of the learning from nothing")  # fmt: skip
     p.add_argument("--figures", default=cfg.figures, help="built-in figures to draw, one character each (A X Y Z O S)")
     p.add_argument("--drawers", nargs="+", choices=CONTROLLERS, default=list(cfg.drawers), metavar="DRAWER",
-                   help="the drawers compared (default: all nine); only the learning they need is done")  # fmt: skip
+                   help="the drawers compared (default: all ten); only the learning they need is done")  # fmt: skip
     p.add_argument("--dynamics-rounds", type=positive_int, default=cfg.dynamics.rounds,
                    help=f"draw_learned: rounds of {cfg.dynamics.strokes_per_round} learning lines at most")  # fmt: skip
     p.add_argument("--via-naoqi", action="store_true",

@@ -1,4 +1,4 @@
-"""`cpgdraw mismatch`: nine drawers on N sampled NAO variants (studies.mismatch); mismatch.json, table, plots.
+"""`cpgdraw mismatch`: ten drawers on N sampled NAO variants (studies.mismatch); mismatch.json, table, plots.
 
 Each variant is a Dask task (a LocalCluster of --workers processes, or --scheduler ADDRESS), as in `cpgdraw
 study`. mismatch.json holds every robot, `summary[drawer][metric]` and `paired["A - B"][metric]`, each the mean
@@ -210,7 +210,8 @@ def print_learned(robots: list[dict], ci) -> None:
     kinds = {k: f for k, f in kinds.items() if f}
     print("\n| chamfer A - B | " + " | ".join(f"{k} ({' '.join(f)})" for k, f in kinds.items()) + " |\n|---|"
           + "---|" * len(kinds))  # fmt: skip
-    for a, b in (("draw_learned", "draw_default"), ("draw_learned", "ik_identified")):
+    for a, b in (("draw_learned", "draw_default"), ("draw_learned", "ik_identified"),
+                 ("draw_learned", "draw_default_no_joins")):
         if b in drawers:
             print(f"| {a} - {b} | " + " | ".join(ci(paired_on(robots, a, b, f), signed=True) for f in kinds.values())
                   + " |")  # fmt: skip

@@ -1,4 +1,4 @@
-"""What a NAO owner can choose, on robots whose model nobody knows: six drawers per variant.
+"""What a NAO owner can choose, on robots whose model nobody knows: ten drawers per variant.
 
 For one robot variant (envs.RobotSpec, seen only by the simulator), everything learned goes through the
 `Robot` protocol (a `CountingRobot` around a `SimRobot`), on a board that keeps its ink:
@@ -17,9 +17,14 @@ For one robot variant (envs.RobotSpec, seen only by the simulator), everything l
   (robot_learning.starts); it learns nothing beyond the calibration;
 - fine_tuned_ink_starts: fine_tuned with the starts corrected from the ink (a map learned on the robot is not
   rehearsed);
+- draw_default_no_joins: draw_default with every stroke started where the (ink-corrected) calibration says,
+  none from the last one's end encoders (`DrawConfig.join_strokes=False`): the default's half of what
+  draw_learned changes in how it starts a stroke;
 - draw_learned: draw_default with its lines rehearsed in a simulator of the robot's own dynamics and its
   calibration corrected by the ends of the learning lines the robot drew and sensed (robot_learning.dynamics: gated
-  rounds, encoders and camera only).
+  rounds, encoders and camera only); with that calibration, a stroke that continues the last one starts where
+  it says, not from the last one's end encoders (a join carries the last end's error, 0.3-0.5 mm on a variant
+  whose servos the model does not know, into every piece after it).
 Accuracy is measured from the ink the simulated pen laid (physics truth), never from the learner's record.
 """
 
@@ -59,7 +64,7 @@ from cpgdraw.transfer.secant import acquire_secant
 METRICS = ("coverage", "precision", "chamfer_mm", "p95_mm", "max_mm")
 SUMMARISED = (*METRICS, "jerk", "commands")  # jerk: mean squared jerk of the ink (mm^2/s^6); commands: as sent
 CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified", "cpg_identified_starts",
-               "draw_default", "fine_tuned_ink_starts", "draw_learned")  # fmt: skip
+               "draw_default", "fine_tuned_ink_starts", "draw_default_no_joins", "draw_learned")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -225,6 +230,7 @@ def figure_of(name: str):
 # the drawers as the study defines them: each map or model on its own, without the drawing's later aids
 # (rehearsal in the nominal simulator, starts corrected from the ink: drawing.planner, robot_learning.starts)
 AS_DEFINED = DrawConfig(rehearse="off", correct_starts=False, join_strokes=False)
+NO_JOINS = DrawConfig(join_strokes=False)  # every start from the calibration, none from the last stroke's end
 
 
 def drawer_options(controller: str, learned: Learned) -> dict:
@@ -241,7 +247,8 @@ def drawer_options(controller: str, learned: Learned) -> dict:
         "cpg_identified_starts": (Drawer(cmap=fine, calibration=ArmCalibration(learned.arm, sheet)), AS_DEFINED),
         "draw_default": (Drawer(cmap=default_map(), calibration=cal), DrawConfig()),
         "fine_tuned_ink_starts": (Drawer(cmap=fine, calibration=cal), ink_starts),
-        "draw_learned": (None, DrawConfig()),  # made only when asked: it needs the dynamics' stage
+        "draw_default_no_joins": (Drawer(cmap=default_map(), calibration=cal), NO_JOINS),
+        "draw_learned": (None, NO_JOINS),  # made only when asked: it needs the dynamics' stage
     }[controller]  # fmt: skip
     return {"drawer": drawer or _learned_drawer(learned), "config": config}
 
@@ -289,6 +296,7 @@ COST_OF = {  # which learning stages each drawer needed on the robot
     "cpg_identified_starts": ("calibration", "fine_tune"),
     "draw_default": ("calibration",),
     "fine_tuned_ink_starts": ("calibration", "fine_tune"),
+    "draw_default_no_joins": ("calibration",),
     "draw_learned": ("calibration", "dynamics"),
 }
 
@@ -322,7 +330,8 @@ def mismatch_robot(seed: int, config: MismatchConfig = MismatchConfig(), via_nao
 
 
 # the comparisons the docs draw: (A, B) for the paired difference A - B
-PAIRS = (("draw_learned", "draw_default"), ("draw_learned", "ik_identified"),
+PAIRS = (("draw_learned", "draw_default"), ("draw_learned", "ik_identified"), ("draw_learned", "draw_default_no_joins"),
+         ("draw_default_no_joins", "draw_default"),
          ("fine_tuned", "draw_default"), ("fine_tuned", "ik_identified"), ("draw_default", "paper_recipe"),
          ("draw_default", "ik_identified"), ("fine_tuned", "paper_recipe"), ("fine_tuned_ink_starts", "draw_default"),
          ("ik_identified", "ik_nominal"), ("scratch", "fine_tuned"))  # fmt: skip

@@ -111,3 +111,21 @@ def test_the_learning_strokes_ends_correct_the_calibration_where_the_camera_saw_
     assert corrected.pairs == 2
     shift = corrected.joints_for(p[0]) - cal.joints_for(p[0])
     assert np.allclose(shift / dq, shift[0] / dq[0]) and 0.6 < shift[0] / dq[0] < 1.0  # toward what the ink said
+
+
+def test_the_self_calibration_drops_a_wrong_blob_and_chooses_its_reach_from_the_pairs():
+    from cpgdraw.robot_learning.starts import InkCorrectedCalibration, StartCorrectionConfig, self_corrected
+
+    cal, rng = default_calibration(), np.random.default_rng(0)
+    p = rng.uniform(8.0, 52.0, (300, 2))
+    field = lambda x: np.radians(0.15) * np.stack([np.sin(x[..., 0] / 4.0), np.cos(x[..., 1] / 4.0)], -1)  # noqa: E731
+    q = cal.joints_for(p) + field(p) + rng.normal(0.0, np.radians(0.02), (300, 2))
+    q[:5] += np.radians(2.0)  # five ink ends seen on the wrong blob
+    corrected, report = self_corrected(cal, p, q)
+    assert report["pairs"] == 300 and report["kept"] <= 295 and report["sigma_mm"] < 12.0
+    naive = InkCorrectedCalibration(cal, StartCorrectionConfig(max_pairs=1000))
+    for point, joints in zip(p, q):
+        naive.add(point, joints)
+    grid = np.stack(np.meshgrid(np.linspace(12, 48, 7), np.linspace(12, 48, 7)), -1).reshape(-1, 2)
+    error = lambda c: np.abs(c.joints_for(grid) - cal.joints_for(grid) - field(grid)).mean()  # noqa: E731
+    assert error(corrected) < 0.5 * error(naive)
