@@ -6,7 +6,10 @@
    through the band (the visible band's centroid is not its geometric centre).
 3. The arm visits random postures within the joint limits (no kinematic model); each posture where the
    band is seen over the sheet gives (pen position on the sheet, encoder angles): the training set of the
-   2-6-2 trainbr MLP.
+   2-6-2 trainbr MLP. With `near_sheet_mm`, a posture the datasheet NAO's planar model puts farther than that
+   off the sheet is not visited at all (a prior, not this robot's truth: a variant's kinematics move the pen a
+   few mm, so a margin of 15 mm skips none that would have shown it over the sheet, and 19 in 20 of those that
+   would not). The postures drawn are the same; the robot is spared the ones it would only have looked at.
 Only joint encoders and camera images are used. `calibration_accuracy` checks the result in the simulator.
 """
 
@@ -20,6 +23,7 @@ from tqdm import tqdm
 
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.kinematics import ROLL_HIGH, ROLL_LOW
+from cpgdraw.envs.scene import make_sheet
 from cpgdraw.perception.binarize import ink_mask
 from cpgdraw.perception.calibration import Calibration, TrainConfig, TrainResult
 from cpgdraw.perception.camera import CameraPose, camera_pose, find_red_blob
@@ -28,6 +32,7 @@ from cpgdraw.perception.markers import find_markers
 from cpgdraw.robots.protocol import Robot, look, move_to_start
 
 DOT_SCREEN_HEIGHT_MM = 20.0  # rough band height of a lifted pen, only to pick dot postures over the sheet
+DOT_MARGIN_MM = 12.0  # the dots are put down only over the sheet's inner part, this far inside its edges
 
 
 @dataclass
@@ -55,19 +60,24 @@ def _new_dot(before: np.ndarray, after: np.ndarray, min_mm: float = 1.0) -> np.n
     return new[0] if len(new) == 1 else None
 
 
-def marker_height(robot: Robot, pose: CameraPose, rng: np.random.Generator, n_dots: int = 5) -> tuple[float, int]:
+def marker_height(robot: Robot, pose: CameraPose, rng: np.random.Generator, n_dots: int = 5,
+                  near_sheet_mm: float | None = None) -> tuple[float, int]:  # fmt: skip
     """Effective height (mm) of the band's image centroid above the board, from ink dots; and the postures
-    visited to find them."""
+    visited to find them (near_sheet_mm: see `collect`)."""
     sheet = np.array(robot.sheet_mm)
+    prior = make_sheet(robot.sheet_mm) if near_sheet_mm is not None else None
     rows_a, rows_b = [], []
     dots = ink_dots_mm(look(robot), robot.sheet_mm)
-    tries = 0
-    while len(rows_a) < n_dots and tries < 40 * n_dots:
-        tries += 1
+    tries = drawn = 0
+    while len(rows_a) < n_dots and tries < 40 * n_dots and drawn < 2000 * n_dots:
+        drawn += 1
         q = rng.uniform(ROLL_LOW, ROLL_HIGH)
+        if prior is not None and not _inside(prior.pen_mm(q), sheet, DOT_MARGIN_MM - near_sheet_mm):
+            continue  # far from the sheet's inner part by the datasheet NAO: not visited
+        tries += 1
         robot.move_to(q)
         seen = find_red_blob(robot.camera_image())  # pen up: is this posture over the sheet's inner part?
-        if seen is None or not _inside(pose.ray_to_height(seen, DOT_SCREEN_HEIGHT_MM), sheet, 12.0):
+        if seen is None or not _inside(pose.ray_to_height(seen, DOT_SCREEN_HEIGHT_MM), sheet, DOT_MARGIN_MM):
             continue
         robot.pen_down()
         centroid = find_red_blob(robot.camera_image())
@@ -106,15 +116,22 @@ def collect(
     rng: np.random.Generator,
     quiet: bool = True,
     focus: bool = False,
+    near_sheet_mm: float | None = None,
 ):
-    """(pen position mm seen by the camera, encoder angles rad) for random postures seen over the sheet."""
+    """(pen position mm seen by the camera, encoder angles rad) for random postures seen over the sheet; with
+    near_sheet_mm, only postures the datasheet model puts within that of the sheet are visited (module doc)."""
     sheet = np.array(robot.sheet_mm)
-    positions, joints, tries = [], [], 0
+    prior = make_sheet(robot.sheet_mm) if near_sheet_mm is not None else None
+    positions, joints, tries, drawn = [], [], 0, 0
     with tqdm(total=n, desc="calibration postures", unit="pose", disable=quiet) as bar:
-        while len(positions) < n and tries < 50 * n:
+        while len(positions) < n and tries < 50 * n and drawn < 2000 * n:
+            drawn += 1
+            q = _draw_posture(rng, joints, focus)
+            if prior is not None and not _inside(prior.pen_mm(q), sheet, -near_sheet_mm):
+                continue  # the datasheet NAO's pen would be far off the sheet: not worth a move and a look
             tries += 1
             robot.pen_up()
-            robot.move_to(_draw_posture(rng, joints, focus))
+            robot.move_to(q)
             robot.pen_down()
             centroid = find_red_blob(robot.camera_image())
             if centroid is None:
@@ -139,17 +156,21 @@ def calibrate(
     quiet: bool = True,
     meta: dict | None = None,
     focus: bool = False,
+    near_sheet_mm: float | None = None,
 ) -> CalibrationRun:
     """The whole procedure on `robot`; same seed, same result. focus: draw later postures near those seen
-    over the sheet (see `_draw_posture`); `postures_tried` counts every posture visited."""
+    over the sheet (see `_draw_posture`); near_sheet_mm: visit only postures the datasheet model puts within
+    that of the sheet (see `collect`); `postures_tried` counts every posture visited."""
     if samples < 10:
         raise CpgdrawError(f"samples must be >= 10, got {samples}")
+    if near_sheet_mm is not None and not (np.isfinite(near_sheet_mm) and 0 <= near_sheet_mm <= 100):
+        raise CpgdrawError(f"near_sheet_mm must be in [0, 100] mm, got {near_sheet_mm}")
     rng = np.random.default_rng(seed)
     image = look(robot)
     size = (image.shape[1], image.shape[0])
     pose = camera_pose(find_markers(image, sheet_mm=robot.sheet_mm), robot.sheet_mm, size, robot.camera_fovy_deg)
-    height, dot_tries = marker_height(robot, pose, rng)
-    positions, joints, tries = collect(robot, pose, height, samples, rng, quiet, focus)
+    height, dot_tries = marker_height(robot, pose, rng, near_sheet_mm=near_sheet_mm)
+    positions, joints, tries = collect(robot, pose, height, samples, rng, quiet, focus, near_sheet_mm)
     tries += dot_tries
     info = {
         **(meta or {}),

@@ -24,7 +24,8 @@ def run_calibrate(args: argparse.Namespace) -> int:
         robot = SimRobot(tuple(args.sheet_mm), robot=spec)
     meta = {"command": command_line(args), "robot_seed": args.robot_seed}
     try:
-        run = calibrate(robot, args.samples, args.seed, quiet=args.quiet, meta=meta, focus=args.focus)
+        run = calibrate(robot, args.samples, args.seed, quiet=args.quiet, meta=meta, focus=args.focus,
+                        near_sheet_mm=args.near_sheet_mm)
         acc = None
         if isinstance(robot, SimRobot):  # the check needs the simulator's truth
             robot.place_figure(None)  # a fresh sheet: the check's dots are not the calibration's

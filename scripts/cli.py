@@ -121,6 +121,9 @@ def _calibrate(sub) -> None:
     p.add_argument("--out", type=out_path, default=None, help="output folder (default runs/calibrate__SEED__TIME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--focus", action="store_true", help="draw later postures near those seen over the sheet")
+    p.add_argument("--near-sheet-mm", type=float, default=None, metavar="MM",
+                   help="visit only postures the datasheet NAO puts within MM of the sheet (15: a prior "
+                        "that skips none a real NAO's few mm would show over it); default: every posture")  # fmt: skip
     p.add_argument("--robot", default=None, metavar="URL", help="calibrate a NAO over NAOqi (tcp://HOST:PORT)")
     p.add_argument("--sheet-mm", type=sheet_size, nargs=2, default=list(DEFAULT_SHEET_MM), metavar=("W", "H"))
     variant(p)

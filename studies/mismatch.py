@@ -70,6 +70,9 @@ CONTROLLERS = ("ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identi
 @dataclass(frozen=True)
 class MismatchConfig:
     calibration_postures: int = 120
+    # the calibration visits only postures the datasheet NAO puts within this of the sheet (robot_learning.calibrate;
+    # a prior, not the variant's truth: it spares the robot the postures it would only have looked at)
+    near_sheet_mm: float | None = 15.0
     fine_tune_strokes: int = 300
     fine_tune_wipes: int = 5  # wipes the fine-tuning may ask for beyond the calibration's
     scratch_strokes: int = 2000
@@ -165,7 +168,7 @@ def learn_on_robot(
     log: dict = {}
     with variant_robot(spec, via_naoqi) as (base, _):
         robot = CountingRobot(base)
-        run = calibrate(robot, config.calibration_postures, seed, focus=True)
+        run = calibrate(robot, config.calibration_postures, seed, focus=True, near_sheet_mm=config.near_sheet_mm)
         robot.request_wipe()  # the calibration's dots (one per posture) would hide the sheet's markers
         costs["calibration"] = robot.cost
         costs["calibration"].postures = run.postures_tried

@@ -73,8 +73,8 @@ def test_drawing_a_figure_on_the_board_decides_from_the_senses_only(figure):
 
 def test_calibrating_decides_from_the_senses_only():
     direct, inner = RecordingSim(), RecordingSim()
-    a = robot_learning.calibrate(direct, samples=10, seed=2)
-    b = robot_learning.calibrate(ProtocolOnly(inner), samples=10, seed=2)
+    a = robot_learning.calibrate(direct, samples=10, seed=2, near_sheet_mm=15.0)
+    b = robot_learning.calibrate(ProtocolOnly(inner), samples=10, seed=2, near_sheet_mm=15.0)
     _same_decisions(direct, inner)
     np.testing.assert_allclose(a.positions_mm, b.positions_mm, rtol=0, atol=1e-9)
     assert len(a.positions_mm) == 10 and 5.0 < a.marker_height_mm < 11.0 and a.postures_tried >= 10

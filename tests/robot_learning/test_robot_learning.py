@@ -270,3 +270,22 @@ def test_arc_fine_tune_config_refuses_bad_budgets():
         ArcFineTuneConfig(max_strokes=0)
     with pytest.raises(CpgdrawError, match="gain"):
         ArcFineTuneConfig(gain=0.0)
+
+
+def test_the_datasheet_prior_spares_postures_and_skips_none_the_camera_would_have_used():
+    from cpgdraw.robot_learning import calibrate
+    from cpgdraw.robots import SimRobot
+
+    runs = []
+    for near in (None, 15.0):
+        robot = SimRobot()
+        runs.append(calibrate(robot, samples=10, seed=3, near_sheet_mm=near))
+        robot.close()
+    every, near = runs
+    np.testing.assert_array_equal(every.joints_rad, near.joints_rad)  # the same postures seen, in the same order
+    np.testing.assert_array_equal(every.positions_mm, near.positions_mm)
+    assert near.marker_height_mm == every.marker_height_mm and near.postures_tried < every.postures_tried / 3
+    robot = SimRobot()
+    with pytest.raises(CpgdrawError, match=r"near_sheet_mm must be in \[0, 100\]"):
+        calibrate(robot, samples=10, near_sheet_mm=-1.0)
+    robot.close()
