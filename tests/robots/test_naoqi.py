@@ -170,7 +170,7 @@ def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
             client.service("CpgdrawSimulator")  # a real NAO has no simulator truth
         client.close()
         cal = tmp_path / "cal"
-        r = cpgdraw("calibrate", "--robot", url, "--samples", "10", "--out", str(cal))
+        r = cpgdraw("calibrate", "--robot", url, "--samples", "10", "--near-sheet-mm", "15", "--out", str(cal))
         assert r.returncode == 0, r.stderr
         r = cpgdraw("learn", "--robot", url, "--out", str(tmp_path / "l"))
         assert r.returncode == 2 and "cpgdraw calibrate --robot" in r.stderr  # no calibration: refused, how to

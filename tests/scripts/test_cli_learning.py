@@ -80,7 +80,7 @@ def test_learn_bad_acquisition_file(tmp_path):
 
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_calibrate_small_run(tmp_path):
-    r = cpgdraw("calibrate", "--samples", "15", "--quiet", "--out", str(tmp_path))
+    r = cpgdraw("calibrate", "--samples", "15", "--near-sheet-mm", "15", "--quiet", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
     cal = json.loads((tmp_path / "calibration.json").read_text())
     assert cal["meta"]["samples"] == 15 and cal["meta"]["accuracy"]["rms_mm"] < 3.0
@@ -111,14 +111,16 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
             "--figures", "T", "--workers", "1")  # fmt: skip
     # draw_learned's gated rounds: tests/robot_learning/test_dynamics.py (its fits alone would take a minute)
     args += ("--drawers", "ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified",
-             "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts", "--quiet")  # fmt: skip
+             "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts", "draw_default_no_joins",
+             "--quiet")  # fmt: skip
     args += ("--out", str(tmp_path))
     r = cpgdraw(*args)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "mismatch.json").read_text())
     (robot,) = doc["robots"]
     assert set(robot["results"]) == {"ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified",
-                                     "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts"}  # fmt: skip
+                                     "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts",
+                                     "draw_default_no_joins"}  # fmt: skip
     for result in robot["results"].values():
         assert set(result) >= {"coverage", "precision", "chamfer_mm", "p95_mm", "jerk", "cost"}
         assert set(result["cost"]) >= {"strokes", "postures", "wipes", "robot_minutes"}
