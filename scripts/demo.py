@@ -11,7 +11,6 @@ import argparse
 import multiprocessing as mp
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import gymnasium as gym
 import imageio.v2 as imageio
@@ -40,15 +39,18 @@ def run_demo(args: argparse.Namespace) -> int:
         # both cores where threads would take turns (each figure's result is the same as drawn alone)
         workers = max(1, min(2, os.cpu_count() or 1, len(args.letters)))
         film_size = argparse.Namespace(width=args.width, height=args.height)  # what `filmed` reads (picklable)
-        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+        pool = mp.get_context("spawn").Pool(workers, initializer=_figure_worker)
         try:
-            done = pool.map(_draw_letter, args.letters, [work / letter for letter in args.letters],
-                            [film_size] * len(args.letters))  # fmt: skip
-            for letter, metrics, strokes, seconds in done:
+            jobs = [(letter, work / letter, film_size) for letter in args.letters]
+            for letter, metrics, strokes, seconds in pool.imap(_draw_letter_job, jobs):
                 rows.append((letter, metrics))
                 print(f"{letter}: {strokes} strokes, {seconds:.1f} s -> {out / letter}", flush=True)
-        finally:  # stopped (SIGTERM, Ctrl-C, a failure): the figures not begun are not drawn
-            pool.shutdown(wait=True, cancel_futures=True)
+            pool.close()
+        except BaseException:  # stopped (SIGTERM, Ctrl-C, a failure): the figures being drawn are stopped at
+            pool.terminate()  # once (the staging folder that holds them goes), those not begun are not drawn
+            raise
+        finally:
+            pool.join()
     print(f"\n{'figure':8}{'coverage':>10}{'precision':>11}{'chamfer':>10}{'p95':>10}{'max':>10}")
     for letter, m in rows:
         print(f"{letter:8}{100 * m['coverage']:9.1f}%{100 * m['precision']:10.1f}%{m['chamfer_mm']:8.2f} mm"
@@ -58,6 +60,27 @@ def run_demo(args: argparse.Namespace) -> int:
         f"reports {args.out}/<letter>/result.json, pictures {args.out}/<letter>/compare.png"
     )
     return 0
+
+
+def _figure_worker() -> None:
+    """A figure's process: stopped (the pool's SIGTERM), it closes its film, so that the encoder ends quietly;
+    tqdm's default lock, a multiprocessing semaphore that a stopped process would leave behind (the resource
+    tracker's "leaked semaphore" warning), is a thread lock: one process draws one figure."""
+    import signal
+    import threading
+
+    from tqdm import tqdm
+
+    signal.signal(signal.SIGTERM, _stop_figure)
+    tqdm.set_lock(threading.RLock())
+
+
+def _stop_figure(signum, frame):
+    raise SystemExit(130)  # unwinds the figure's `with` blocks (its film is closed), with no traceback printed
+
+
+def _draw_letter_job(job: tuple) -> tuple[str, dict, int, float]:
+    return _draw_letter(*job)
 
 
 def _draw_letter(letter: str, folder, args: argparse.Namespace) -> tuple[str, dict, int, float]:
