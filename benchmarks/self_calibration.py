@@ -3,9 +3,11 @@
 For each variant: calibrate it (120 focused postures, as `cpgdraw mismatch` does), learn its dynamics in gated
 rounds (robot_learning.dynamics: learning lines drawn through the Robot protocol), then correct the calibration
 with the ends of the first k learning strokes (camera ink against encoders, `LearnedDynamics.self_calibrated`)
-for k = 0, 5, 10, ...: the decisions use what the robot sensed only. Each calibration is then judged against
-simulator truth (evaluation only): the pen is put down, on the variant, at the joints it gives for every
-point of a 9 x 9 grid over the sheet (6-54 mm), and the distance from where it lands to the point is its error.
+for k = 0, 5, 10, ... (outliers dropped and the kernel's reach chosen by the pairs, `starts.self_corrected`;
+the columns say how many pairs were kept and the reach): the decisions use what the robot sensed only. Each
+calibration is then judged against simulator truth (evaluation only): the pen is put down, on the variant, at
+the joints it gives for every point of a 9 x 9 grid over the sheet (6-54 mm), and the distance from where it
+lands to the point is its error.
 
     python benchmarks/self_calibration.py --robots 0 7
 """
@@ -18,7 +20,7 @@ import numpy as np
 
 from cpgdraw.envs.robot_spec import RobotSpec
 from cpgdraw.envs.simulator import StrokeSimulator
-from cpgdraw.robot_learning.starts import InkCorrectedCalibration, StartCorrectionConfig
+from cpgdraw.robot_learning.starts import self_corrected
 from cpgdraw.studies.mismatch import MismatchConfig, learn_on_robot
 
 ENCODER_RESOLUTION_MM = 0.3  # 4096 counts a turn: 0.088 deg, ~0.3 mm at the pen
@@ -43,23 +45,20 @@ def main() -> None:
     u = np.linspace(6.0, 54.0, 9)
     grid = np.stack(np.meshgrid(u, u), -1).reshape(-1, 2)
     config = MismatchConfig(drawers=("draw_learned",))
-    print("robot  strokes  pairs  RMS mm  p95 mm  max mm")
+    print("robot  strokes  pairs  kept  sigma  RMS mm  p95 mm  max mm")
     for seed in args.robots:
         spec = RobotSpec.sample(seed)
         learned = learn_on_robot(spec, config, seed)
         samples = learned.dynamics.samples
-        points, joints = samples.pairs()
-        per_stroke = np.cumsum(np.all(np.isfinite(samples.seen_ends_mm.reshape(len(samples), -1)), axis=1) * 2)
         for k in [k for k in args.strokes if k <= len(samples)]:
-            n_pairs = int(per_stroke[k - 1]) if k else 0
-            cal = InkCorrectedCalibration(learned.calibration, StartCorrectionConfig(max_pairs=1000))
-            for point, q in zip(points[:n_pairs], joints[:n_pairs]):
-                cal.add(point, q)
+            cal, report = self_corrected(learned.calibration, *samples.pairs(k))
+            n_pairs = report["pairs"]
             e = landing_errors(spec, cal, grid)
             rms = float(np.sqrt(np.mean(e**2)))
             mark = "  <= encoders' resolution" if rms <= ENCODER_RESOLUTION_MM else ""
-            print(f"{seed:>5}  {k:>7}  {n_pairs:>5}  {rms:6.3f}  {np.percentile(e, 95):6.3f}  {e.max():6.3f}{mark}",
-                  flush=True)  # fmt: skip
+            kept, sigma = report["kept"], report["sigma_mm"]
+            print(f"{seed:>5}  {k:>7}  {n_pairs:>5}  {kept:>4}  {sigma:5.0f}  {rms:6.3f}  {np.percentile(e, 95):6.3f}  "
+                  f"{e.max():6.3f}{mark}", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
