@@ -37,6 +37,17 @@ def landing_errors(spec: RobotSpec, calibration, grid_mm: np.ndarray) -> np.ndar
     return np.linalg.norm(tip - grid_mm, axis=1)
 
 
+def seen_end_errors(spec: RobotSpec, points_mm: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
+    """(n, 2) mm: where the camera saw each pair's ink end minus where the variant's pen is at its encoder
+    reading (truth, evaluation only): the camera's own error in what the self-calibration learns from."""
+    sim = StrokeSimulator(robot=spec, nthread=1)
+    try:
+        _, tip, _ = sim.settle(joints_rad, readout=True)
+    finally:
+        sim.close()
+    return points_mm - tip
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robots", type=int, nargs="+", default=[0, 7], help="RobotSpec.sample seeds")
@@ -50,6 +61,11 @@ def main() -> None:
         spec = RobotSpec.sample(seed)
         learned = learn_on_robot(spec, config, seed)
         samples = learned.dynamics.samples
+        e = seen_end_errors(spec, *samples.pairs())
+        fine = np.linalg.norm(e, axis=1) < 1.5  # the wrong blobs (3-6 mm) apart
+        mean, rms = e[fine].mean(axis=0), float(np.sqrt(np.mean(np.sum(e[fine] ** 2, axis=1))))
+        print(f"{seed:>5}  the camera's ink ends against truth: mean x {mean[0]:+.3f} y {mean[1]:+.3f} mm, RMS "
+              f"{rms:.3f} mm, {int((~fine).sum())} of {len(e)} over 1.5 mm", flush=True)  # fmt: skip
         for k in [k for k in args.strokes if k <= len(samples)]:
             cal, report = self_corrected(learned.calibration, *samples.pairs(k))
             n_pairs = report["pairs"]
