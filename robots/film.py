@@ -7,6 +7,7 @@ Frames come from recorded physics states during strokes and from kinematic poses
 from __future__ import annotations
 
 import copy
+import json
 import queue
 import threading
 from dataclasses import dataclass
@@ -136,12 +137,68 @@ def _write_gif(path: Path, frames: list[np.ndarray], duration_ms: float) -> None
     images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=False)
 
 
+class _Studio:
+    """A film's renderer on a thread of its own, serving queued jobs; kept between the films of one scene
+    (`_studio`): making the renderer (its GL context) and calibrating the close-up costs 0.3-0.5 s on Mesa,
+    most of a web drawing's first stroke. A kept studio is handed over with its sheet blank and no ink."""
+
+    def __init__(self, model, sheet, config: FilmConfig):
+        self.jobs: queue.Queue = queue.Queue(maxsize=QUEUED_JOBS)
+        self.renderer: SceneRenderer | None = None
+        self.top: TopView | None = None
+        self.failed: BaseException | None = None
+        made = threading.Event()
+        self.thread = threading.Thread(target=self._serve, args=(model, sheet, config, made), daemon=True,
+                                       name="cpgdraw-film")  # fmt: skip
+        self.thread.start()
+        made.wait()
+
+    def _serve(self, model, sheet, config: FilmConfig, made: threading.Event) -> None:
+        try:
+            self.renderer = SceneRenderer(model, sheet, config.width, config.height, samples=config.samples)
+            if config.compose_top and "top" in config.cameras:
+                self.top = TopView(self.renderer)  # its light and the pen's colours from one render
+                off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
+                self.renderer.physics.pose(self.renderer.data, sheet.joints_for(off_centre), 0.0)
+                self.top.calibrate(self.renderer.data, self.renderer.render(self.renderer.data, "top"))
+        except BaseException as e:
+            self.failed = e
+            return
+        finally:
+            made.set()
+        while (job := self.jobs.get()) is not None:
+            try:
+                job()
+            finally:
+                self.jobs.task_done()
+        self.jobs.task_done()
+        self.renderer.close()
+
+    def stop(self) -> None:
+        if self.thread.is_alive():
+            self.jobs.put(None)
+            self.thread.join()
+
+
+_KEPT_STUDIOS: dict[tuple, _Studio] = {}
+_KEPT_LIMIT = 2
+_KEPT_LOCK = threading.Lock()
+
+
+def _scene_key(sim: StrokeSimulator, config: FilmConfig) -> tuple:
+    """What a kept studio must share with a film to render it: the scene (sheet, variant) and the panels."""
+    spec = json.dumps(sim.robot.to_dict(), sort_keys=True)
+    sheet = (sim.sheet.width_mm, sim.sheet.height_mm)
+    return sheet, spec, config.width, config.height, config.samples, config.compose_top, tuple(config.cameras)
+
+
 class Film:
     """Composed frames, kept in `frames` or streamed to `config.folder`. Its renderer (with a copy of the model, so
     that its paper texture is its own) lives on a thread of its own: pose, transfer, stroke, paint_ink and
     set_pattern queue their frames' work there (at most QUEUED_JOBS jobs wait: memory stays flat) and return, so
     the drawing goes on while its film is rendered on the other core. `finish` and `frames` wait for the queue;
-    an error on the film's thread is raised at the next call."""
+    an error on the film's thread is raised at the next call. A closed film's renderer and thread serve the next
+    film of the same scene (`_Studio`)."""
 
     def __init__(self, sim: StrokeSimulator, config: FilmConfig = FilmConfig()):
         self.config = config
@@ -150,49 +207,32 @@ class Film:
         self.video = VideoFiles(Path(config.folder), config.fps) if config.folder else None
         self.files: list[str] = []  # written into config.folder once finished
         self._last: np.ndarray | None = None
-        self._jobs: queue.Queue = queue.Queue(maxsize=QUEUED_JOBS)
         self._failed: BaseException | None = None
-        self.renderer: SceneRenderer | None = None
-        made = threading.Event()
-        model = copy.copy(sim.model)  # its own paper texture: the robot's camera uploads from sim.model's
-        self._thread = threading.Thread(target=self._serve, args=(model, sim.sheet, made), daemon=True,
-                                        name="cpgdraw-film")  # fmt: skip
-        self._thread.start()
-        made.wait()
-        self._raise()
-
-    # -- the film's thread ----------------------------------------------------------------------------------
-    def _serve(self, model, sheet, made: threading.Event) -> None:
-        try:
-            self.renderer = SceneRenderer(model, sheet, self.config.width, self.config.height,
-                                          samples=self.config.samples)  # fmt: skip
-            self._top = None
-            if self.config.compose_top and "top" in self.config.cameras:
-                self._top = TopView(self.renderer)  # its light and the pen's colours from one render
-                off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
-                self.renderer.physics.pose(self.renderer.data, sheet.joints_for(off_centre), 0.0)
-                self._top.calibrate(self.renderer.data, self.renderer.render(self.renderer.data, "top"))
-            self._wide: dict[str, np.ndarray] = {}
-            self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
-        except BaseException as e:
-            self._failed = e
-            return
-        finally:
-            made.set()
-        while (job := self._jobs.get()) is not None:
-            try:
-                if self._failed is None:
-                    job()
-            except BaseException as e:  # told to the drawing at its next call
-                self._failed = e
-            finally:
-                self._jobs.task_done()
-        self._jobs.task_done()
-        self.renderer.close()
+        self._broken = False  # a job failed: its studio is not kept
+        self._wide: dict[str, np.ndarray] = {}
+        self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
+        self._key = _scene_key(sim, config)
+        with _KEPT_LOCK:
+            studio = _KEPT_STUDIOS.pop(self._key, None)
+        if studio is None:  # its own paper texture: the robot's camera uploads from sim.model's
+            studio = _Studio(copy.copy(sim.model), sim.sheet, config)
+        self._studio, self._jobs = studio, studio.jobs
+        self.renderer, self._top = studio.renderer, studio.top
+        self._thread = studio.thread
+        if studio.failed is not None:
+            raise studio.failed
 
     def _queue(self, job) -> None:
         self._raise()
-        self._jobs.put(job)
+
+        def run() -> None:
+            if self._failed is None:
+                try:
+                    job()
+                except BaseException as e:  # told to the drawing at its next call
+                    self._failed, self._broken = e, True
+
+        self._jobs.put(run)
 
     def _raise(self) -> None:
         if self._failed is not None:
@@ -332,9 +372,36 @@ class Film:
         self._queue(fresh)
 
     def close(self) -> None:
-        if self._thread.is_alive():
-            self._jobs.put(None)
-            self._thread.join()
+        if self._studio is None:
+            return
+        studio, self._studio = self._studio, None
+        if studio.thread.is_alive():
+            studio.jobs.join()
         if self.video is not None:
             self.video.abort()  # an unfinished film: its files go with the staging folder
             self.video = None
+        if self._broken or not studio.thread.is_alive():
+            studio.stop()
+            return
+        _keep(self._key, studio)
+
+
+def _keep(key: tuple, studio: _Studio) -> None:
+    """A closed film's studio kept for the next film of its scene, its sheet blank again (the oldest kept one
+    stopped beyond _KEPT_LIMIT)."""
+
+    def blank() -> None:
+        studio.renderer.set_pattern(None)
+        if studio.top is not None:
+            studio.top.changed()
+
+    studio.jobs.put(blank)
+    studio.jobs.join()
+    with _KEPT_LOCK:
+        old = _KEPT_STUDIOS.pop(key, None)
+        _KEPT_STUDIOS[key] = studio
+        surplus = max(0, len(_KEPT_STUDIOS) - _KEPT_LIMIT)
+        stopped = [_KEPT_STUDIOS.pop(k) for k in list(_KEPT_STUDIOS)[:surplus]]
+    for other in [old, *stopped]:
+        if other is not None:
+            other.stop()

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import json
+import threading
 
 import mujoco
 import numpy as np
@@ -21,6 +23,13 @@ CAMERA_SIZE = (640, 480)  # the NAO bottom camera's native 640 x 480 mode (resol
 # a figure is printed on the sheet in grey, this share of its darkness: the pen's ink over a black print would
 # not darken it, and the robot measures each stroke by the ink it adds (robots.executor), as on a real board
 PRINT_SHADE = 0.6
+# cameras of closed SimRobots, kept for the next one of the same scene, in the main thread only (a GL context
+# is current in one thread at a time, and a thread's id outlives it): making one costs 0.3-0.5 s on Mesa, most
+# of a web drawing's first stroke and of a short figure; a kept one is handed over with the next robot's sheet
+# painted, so it renders the same
+_SPARE_CAMERAS: dict[tuple, SceneRenderer] = {}
+_SPARE_LIMIT = 2
+_SPARE_LOCK = threading.Lock()
 
 
 class SimRobot(Robot):
@@ -196,10 +205,20 @@ class SimRobot(Robot):
     def _renderers(self) -> list[SceneRenderer]:
         return [self._camera] if self._camera is not None else []  # the film's renderer is the film's own
 
+    def _camera_key(self) -> tuple | None:
+        """What a kept camera must share with this robot to render its scene (sheet, variant); None: not in
+        the main thread, where no camera is kept."""
+        if threading.current_thread() is not threading.main_thread():
+            return None
+        return self.sheet_mm, json.dumps(self.sim.robot.to_dict(), sort_keys=True), CAMERA_SIZE
+
     def _camera_renderer(self) -> SceneRenderer:
         if self._camera is None:
-            self._camera = SceneRenderer(self.sim.model, self.sim.sheet, *CAMERA_SIZE)
-            self._camera.set_pattern(self._pattern)
+            with _SPARE_LOCK:
+                kept = _SPARE_CAMERAS.pop(self._camera_key(), None)
+            self._camera = kept or SceneRenderer(self.sim.model, self.sim.sheet, *CAMERA_SIZE)
+            self._camera.show_pattern = True
+            self._camera.set_pattern(self._pattern)  # a kept camera's last board goes: this robot's sheet
             self._camera_painted = 0
         for tip, inked in self._ink[self._camera_painted :]:
             self._camera.paint_ink(tip, inked, upload=False)
@@ -208,14 +227,30 @@ class SimRobot(Robot):
         self._camera_painted = len(self._ink)
         return self._camera
 
+    def _keep_camera(self) -> None:
+        """This robot's camera kept for the next robot of the same scene (the oldest kept one closed beyond
+        _SPARE_LIMIT), or closed outside the main thread."""
+        camera, self._camera, key = self._camera, None, self._camera_key()
+        if key is None:
+            camera.close()
+            return
+        with _SPARE_LOCK:
+            old = _SPARE_CAMERAS.pop(key, None)
+            _SPARE_CAMERAS[key] = camera
+            surplus = max(0, len(_SPARE_CAMERAS) - _SPARE_LIMIT)
+            evicted = [_SPARE_CAMERAS.pop(k) for k in list(_SPARE_CAMERAS)[:surplus]]
+        for r in [old, *evicted]:
+            if r is not None:
+                r.close()
+
     def _lay_ink(self, tip_mm: np.ndarray, inked: np.ndarray, filmed: bool = False) -> None:
         self._ink.append((tip_mm, inked))
         if self.film and not filmed:  # a filmed stroke painted its ink frame by frame already
             self.film.paint_ink(tip_mm, inked)
 
     def close(self) -> None:
-        for r in self._renderers():
-            r.close()
+        if self._camera is not None:
+            self._keep_camera()
         if self.film:
             self.film.close()
         self.sim.close()

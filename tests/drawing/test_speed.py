@@ -152,3 +152,59 @@ def test_a_stroke_that_stands_still_is_not_rendered_again_frame_by_frame():
         assert len(frames) >= 25 and repeated >= len(frames) // 2  # still frames are the frame before, as is
     finally:
         robot.close()
+
+
+def test_a_closed_robots_camera_serves_the_next_robot_and_sees_what_a_new_one_sees():
+    from cpgdraw.envs.robot_spec import RobotSpec
+    from cpgdraw.robots import SimRobot
+    from cpgdraw.robots.sim_robot import _SPARE_CAMERAS
+
+    def drawn_and_seen(robot: SimRobot) -> np.ndarray:
+        robot.move_to((0.35, -0.96))
+        robot.pen_down()
+        robot.pen_up()
+        return robot.camera_image()
+
+    first = SimRobot()
+    first.place_figure(np.zeros((60, 60, 3), np.uint8))  # a black sheet and a dot: nothing of it may stay
+    drawn_and_seen(first)
+    camera = first._camera
+    first.close()
+    assert camera in _SPARE_CAMERAS.values()
+    kept = SimRobot()
+    seen_kept = drawn_and_seen(kept)
+    assert kept._camera is camera
+    _SPARE_CAMERAS.clear()  # the next robot makes its own
+    fresh = SimRobot()
+    seen_fresh = drawn_and_seen(fresh)
+    assert fresh._camera is not camera and np.array_equal(seen_kept, seen_fresh)
+    variant = SimRobot(robot=RobotSpec.sample(1))  # another scene: never handed a camera of this one
+    drawn_and_seen(variant)
+    assert variant._camera is not fresh._camera
+    for robot in (kept, fresh, variant):
+        robot.close()
+
+
+def test_a_closed_films_renderer_films_the_next_drawing_as_a_new_one_would():
+    from cpgdraw.robots import SimRobot
+    from cpgdraw.robots.film import _KEPT_STUDIOS
+
+    def filmed(picture=None) -> list[np.ndarray]:
+        robot = SimRobot(film=FilmConfig(transfer_frames=2))
+        robot.place_figure(picture)
+        robot.move_to((0.35, -0.96))
+        robot.pen_down()
+        robot.pen_up()
+        frames, studio = [f.copy() for f in robot.film.frames], robot.film._studio
+        robot.close()
+        return frames, studio
+
+    _, first = filmed(np.zeros((60, 60, 3), np.uint8))  # a black sheet and a dot: nothing of it may stay
+    assert first in _KEPT_STUDIOS.values()
+    kept_frames, again = filmed()
+    assert again is first
+    _KEPT_STUDIOS.clear()
+    fresh_frames, fresh = filmed()
+    assert fresh is not first and len(kept_frames) == len(fresh_frames)
+    assert all(np.array_equal(a, b) for a, b in zip(kept_frames, fresh_frames))
+    first.stop()
