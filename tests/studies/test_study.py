@@ -10,6 +10,8 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
+from helpers import in_process  # noqa: E402
+
 from cpgdraw.studies.study import RunSpec, learning_run, run_study, summarise  # noqa: E402
 
 
@@ -53,5 +55,5 @@ def test_study_command_on_two_workers(tmp_path):
     for key in ("seed", "method", "robot", "worker", "seconds", "strokes", "initial_error_deg", "final"):
         assert key in doc["runs"][0]
     assert (tmp_path / "fig6_spread.png").exists() and "wall time" in r.stdout
-    r = subprocess.run(args[:-2] + ["--samples", "3", "--out", str(tmp_path)], capture_output=True, text=True, env=env)
-    assert r.returncode == 2 and "other settings" in r.stderr
+    code, err = in_process(*args[3:-2], "--samples", "3", "--out", str(tmp_path))  # refused before any work
+    assert code == 2 and "other settings" in err
