@@ -8,6 +8,7 @@ The texture covers the board; the sheet, an optional pattern picture and the blu
 from __future__ import annotations
 
 import os
+import threading
 
 from cpgdraw.assets.errors import CpgdrawError
 
@@ -234,3 +235,39 @@ def distort(image: np.ndarray, k1: float, k2: float, fovy_deg: float) -> np.ndar
         _LENS_MAPS[key] = (ideal[..., 0].astype(np.float32), ideal[..., 1].astype(np.float32))
     mx, my = _LENS_MAPS[key]
     return cv2.remap(image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+
+class Kept:
+    """What is costly to make (a renderer's GL context: 0.3-0.5 s on Mesa), kept by key for the next user of
+    the same key; at most `limit` kept, the oldest handed to `dispose` beyond it. Thread-safe."""
+
+    def __init__(self, limit: int, dispose):
+        self.limit, self.dispose = int(limit), dispose
+        self._items: dict = {}
+        self._lock = threading.Lock()
+
+    def take(self, key):
+        """The item kept under key (no longer kept), or None."""
+        with self._lock:
+            return self._items.pop(key, None)
+
+    def keep(self, key, item) -> None:
+        with self._lock:
+            replaced = self._items.pop(key, None)
+            self._items[key] = item
+            surplus = max(0, len(self._items) - self.limit)
+            gone = [self._items.pop(k) for k in list(self._items)[:surplus]]
+        for other in (replaced, *gone):
+            if other is not None:
+                self.dispose(other)
+
+    def values(self) -> list:
+        with self._lock:
+            return list(self._items.values())
+
+    def clear(self) -> None:
+        """Every kept item disposed of."""
+        with self._lock:
+            gone, self._items = list(self._items.values()), {}
+        for item in gone:
+            self.dispose(item)

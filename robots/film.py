@@ -18,7 +18,7 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from cpgdraw.envs.render import SceneRenderer, frame_steps
+from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.envs.top_view import TopView
 
@@ -180,9 +180,7 @@ class _Studio:
             self.thread.join()
 
 
-_KEPT_STUDIOS: dict[tuple, _Studio] = {}
-_KEPT_LIMIT = 2
-_KEPT_LOCK = threading.Lock()
+KEPT_STUDIOS = Kept(2, _Studio.stop)
 
 
 def _scene_key(sim: StrokeSimulator, config: FilmConfig) -> tuple:
@@ -212,8 +210,7 @@ class Film:
         self._wide: dict[str, np.ndarray] = {}
         self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
         self._key = _scene_key(sim, config)
-        with _KEPT_LOCK:
-            studio = _KEPT_STUDIOS.pop(self._key, None)
+        studio = KEPT_STUDIOS.take(self._key)
         if studio is None:  # its own paper texture: the robot's camera uploads from sim.model's
             studio = _Studio(copy.copy(sim.model), sim.sheet, config)
         self._studio, self._jobs = studio, studio.jobs
@@ -387,8 +384,7 @@ class Film:
 
 
 def _keep(key: tuple, studio: _Studio) -> None:
-    """A closed film's studio kept for the next film of its scene, its sheet blank again (the oldest kept one
-    stopped beyond _KEPT_LIMIT)."""
+    """A closed film's studio kept for the next film of its scene, its sheet blank again."""
 
     def blank() -> None:
         studio.renderer.set_pattern(None)
@@ -397,11 +393,4 @@ def _keep(key: tuple, studio: _Studio) -> None:
 
     studio.jobs.put(blank)
     studio.jobs.join()
-    with _KEPT_LOCK:
-        old = _KEPT_STUDIOS.pop(key, None)
-        _KEPT_STUDIOS[key] = studio
-        surplus = max(0, len(_KEPT_STUDIOS) - _KEPT_LIMIT)
-        stopped = [_KEPT_STUDIOS.pop(k) for k in list(_KEPT_STUDIOS)[:surplus]]
-    for other in [old, *stopped]:
-        if other is not None:
-            other.stop()
+    KEPT_STUDIOS.keep(key, studio)

@@ -11,7 +11,7 @@ import numpy as np
 
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.episode import MAX_DURATION_S, batch_info, row_info
-from cpgdraw.envs.render import SceneRenderer, distort
+from cpgdraw.envs.render import Kept, SceneRenderer, distort
 from cpgdraw.envs.robot_spec import RobotSpec
 from cpgdraw.envs.scene import DEFAULT_SHEET_MM, make_sheet
 from cpgdraw.envs.simulator import FULL, StrokeConfig, StrokeSimulator
@@ -27,9 +27,7 @@ PRINT_SHADE = 0.6
 # is current in one thread at a time, and a thread's id outlives it): making one costs 0.3-0.5 s on Mesa, most
 # of a web drawing's first stroke and of a short figure; a kept one is handed over with the next robot's sheet
 # painted, so it renders the same
-_SPARE_CAMERAS: dict[tuple, SceneRenderer] = {}
-_SPARE_LIMIT = 2
-_SPARE_LOCK = threading.Lock()
+KEPT_CAMERAS = Kept(2, SceneRenderer.close)
 
 
 class SimRobot(Robot):
@@ -214,8 +212,8 @@ class SimRobot(Robot):
 
     def _camera_renderer(self) -> SceneRenderer:
         if self._camera is None:
-            with _SPARE_LOCK:
-                kept = _SPARE_CAMERAS.pop(self._camera_key(), None)
+            key = self._camera_key()
+            kept = KEPT_CAMERAS.take(key) if key is not None else None
             self._camera = kept or SceneRenderer(self.sim.model, self.sim.sheet, *CAMERA_SIZE)
             self._camera.show_pattern = True
             self._camera.set_pattern(self._pattern)  # a kept camera's last board goes: this robot's sheet
@@ -228,20 +226,12 @@ class SimRobot(Robot):
         return self._camera
 
     def _keep_camera(self) -> None:
-        """This robot's camera kept for the next robot of the same scene (the oldest kept one closed beyond
-        _SPARE_LIMIT), or closed outside the main thread."""
+        """This robot's camera kept for the next robot of the same scene, or closed outside the main thread."""
         camera, self._camera, key = self._camera, None, self._camera_key()
         if key is None:
             camera.close()
-            return
-        with _SPARE_LOCK:
-            old = _SPARE_CAMERAS.pop(key, None)
-            _SPARE_CAMERAS[key] = camera
-            surplus = max(0, len(_SPARE_CAMERAS) - _SPARE_LIMIT)
-            evicted = [_SPARE_CAMERAS.pop(k) for k in list(_SPARE_CAMERAS)[:surplus]]
-        for r in [old, *evicted]:
-            if r is not None:
-                r.close()
+        else:
+            KEPT_CAMERAS.keep(key, camera)
 
     def _lay_ink(self, tip_mm: np.ndarray, inked: np.ndarray, filmed: bool = False) -> None:
         self._ink.append((tip_mm, inked))

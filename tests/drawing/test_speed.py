@@ -157,7 +157,7 @@ def test_a_stroke_that_stands_still_is_not_rendered_again_frame_by_frame():
 def test_a_closed_robots_camera_serves_the_next_robot_and_sees_what_a_new_one_sees():
     from cpgdraw.envs.robot_spec import RobotSpec
     from cpgdraw.robots import SimRobot
-    from cpgdraw.robots.sim_robot import _SPARE_CAMERAS
+    from cpgdraw.robots.sim_robot import KEPT_CAMERAS
 
     def drawn_and_seen(robot: SimRobot) -> np.ndarray:
         robot.move_to((0.35, -0.96))
@@ -170,11 +170,11 @@ def test_a_closed_robots_camera_serves_the_next_robot_and_sees_what_a_new_one_se
     drawn_and_seen(first)
     camera = first._camera
     first.close()
-    assert camera in _SPARE_CAMERAS.values()
+    assert camera in KEPT_CAMERAS.values()
     kept = SimRobot()
     seen_kept = drawn_and_seen(kept)
     assert kept._camera is camera
-    _SPARE_CAMERAS.clear()  # the next robot makes its own
+    KEPT_CAMERAS.clear()  # the next robot makes its own
     fresh = SimRobot()
     seen_fresh = drawn_and_seen(fresh)
     assert fresh._camera is not camera and np.array_equal(seen_kept, seen_fresh)
@@ -187,7 +187,7 @@ def test_a_closed_robots_camera_serves_the_next_robot_and_sees_what_a_new_one_se
 
 def test_a_closed_films_renderer_films_the_next_drawing_as_a_new_one_would():
     from cpgdraw.robots import SimRobot
-    from cpgdraw.robots.film import _KEPT_STUDIOS
+    from cpgdraw.robots.film import KEPT_STUDIOS
 
     def filmed(picture=None) -> list[np.ndarray]:
         robot = SimRobot(film=FilmConfig(transfer_frames=2))
@@ -200,10 +200,10 @@ def test_a_closed_films_renderer_films_the_next_drawing_as_a_new_one_would():
         return frames, studio
 
     _, first = filmed(np.zeros((60, 60, 3), np.uint8))  # a black sheet and a dot: nothing of it may stay
-    assert first in _KEPT_STUDIOS.values()
+    assert first in KEPT_STUDIOS.values()
     kept_frames, again = filmed()
     assert again is first
-    _KEPT_STUDIOS.clear()
+    KEPT_STUDIOS.clear()
     fresh_frames, fresh = filmed()
     assert fresh is not first and len(kept_frames) == len(fresh_frames)
     assert all(np.array_equal(a, b) for a, b in zip(kept_frames, fresh_frames))
