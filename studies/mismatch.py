@@ -17,14 +17,11 @@ For one robot variant (envs.RobotSpec, seen only by the simulator), everything l
   (robot_learning.starts); it learns nothing beyond the calibration;
 - fine_tuned_ink_starts: fine_tuned with the starts corrected from the ink (a map learned on the robot is not
   rehearsed);
-- draw_default_no_joins: draw_default with every stroke started where the (ink-corrected) calibration says,
-  none from the last one's end encoders (`DrawConfig.join_strokes=False`): the default's half of what
-  draw_learned changes in how it starts a stroke;
-- draw_learned: draw_default with its lines rehearsed in a simulator of the robot's own dynamics and its
-  calibration corrected by the ends of the learning lines the robot drew and sensed (robot_learning.dynamics: gated
-  rounds, encoders and camera only); with that calibration, a stroke that continues the last one starts where
-  it says, not from the last one's end encoders (a join carries the last end's error, 0.3-0.5 mm on a variant
-  whose servos the model does not know, into every piece after it).
+- draw_default_no_joins: draw_default with every start where the (ink-corrected) calibration says, none from
+  the last stroke's end encoders (a join carries that stroke's end error into the next);
+- draw_learned: draw_default_no_joins with its lines rehearsed in a simulator of the robot's own dynamics and
+  its calibration corrected by the ends of the learning lines the robot drew and sensed
+  (robot_learning.dynamics: gated rounds, encoders and camera only).
 Accuracy is measured from the ink the simulated pen laid (physics truth), never from the learner's record.
 """
 
