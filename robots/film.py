@@ -139,7 +139,7 @@ def _write_gif(path: Path, frames: list[np.ndarray], duration_ms: float) -> None
 
 class _Studio:
     """A film's renderer on a thread of its own, serving queued jobs; kept between the films of one scene
-    (`_studio`): making the renderer (its GL context) and calibrating the close-up costs 0.3-0.5 s on Mesa,
+    (`KEPT_STUDIOS`): making the renderer (its GL context) and calibrating the close-up costs 0.3-0.5 s on Mesa,
     most of a web drawing's first stroke. A kept studio is handed over with its sheet blank and no ink."""
 
     def __init__(self, model, sheet, config: FilmConfig):
