@@ -7,6 +7,7 @@ The texture covers the board; the sheet, an optional pattern picture and the blu
 
 from __future__ import annotations
 
+import json
 import os
 import threading
 
@@ -235,6 +236,12 @@ def distort(image: np.ndarray, k1: float, k2: float, fovy_deg: float) -> np.ndar
         _LENS_MAPS[key] = (ideal[..., 0].astype(np.float32), ideal[..., 1].astype(np.float32))
     mx, my = _LENS_MAPS[key]
     return cv2.remap(image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+
+def scene_key(sim) -> tuple:
+    """What a kept renderer must share with a simulator (`StrokeSimulator`) to render its scene: the sheet and
+    the robot variant (its camera, board and arm)."""
+    return (sim.sheet.width_mm, sim.sheet.height_mm), json.dumps(sim.robot.to_dict(), sort_keys=True)
 
 
 class Kept:

@@ -109,11 +109,20 @@ def self_corrected(calibration, points_mm, joints_rad, max_pairs: int = 1000, pr
     ok = np.all(np.isfinite(p), axis=1) & np.all(np.isfinite(q), axis=1)
     p, q = p[ok][-max_pairs:], q[ok][-max_pairs:]
     report = {"pairs": int(len(p)), "kept": int(len(p)), "sigma_mm": StartCorrectionConfig().sigma_mm}
-    if len(p) < 10:  # too few to judge one pair by its neighbours: every pair, the default reach
-        corrected = InkCorrectedCalibration(calibration, StartCorrectionConfig(max_pairs=max(max_pairs, 1)))
-        for point, joints in zip(p, q):
-            corrected.add(point, joints)
-        return corrected, report
+    keep, config = np.ones(len(p), bool), StartCorrectionConfig(max_pairs=max(max_pairs, 1))
+    if len(p) >= 10:  # fewer: too few to judge one pair by its neighbours (every pair, the default reach)
+        r = q - np.array([calibration.joints_for(point, extrapolate=True) for point in p])
+        for _ in range(3):
+            d = loo_errors(p, r, keep, 8.0, prior_weight)
+            keep = d < 3 * 1.4826 * np.median(d[keep])
+        cv = {s: float(np.sqrt(np.mean(loo_errors(p, r, keep, s, prior_weight)[keep] ** 2))) for s in SIGMAS_MM}
+        sigma = min(cv, key=cv.get)
+        config = StartCorrectionConfig(sigma, prior_weight, max_pairs)
+        report.update(kept=int(keep.sum()), sigma_mm=sigma, loo_rms_rad=round(cv[sigma], 5))
+    corrected = InkCorrectedCalibration(calibration, config)
+    for point, joints in zip(p[keep], q[keep]):
+        corrected.add(point, joints)
+    return corrected, report
     r = q - np.array([calibration.joints_for(point, extrapolate=True) for point in p])
     keep = np.ones(len(p), bool)
     for _ in range(3):

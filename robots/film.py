@@ -7,7 +7,6 @@ Frames come from recorded physics states during strokes and from kinematic poses
 from __future__ import annotations
 
 import copy
-import json
 import queue
 import threading
 from dataclasses import dataclass
@@ -18,7 +17,7 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps
+from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps, scene_key
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.envs.top_view import TopView
 
@@ -185,9 +184,7 @@ KEPT_STUDIOS = Kept(2, _Studio.stop)
 
 def _scene_key(sim: StrokeSimulator, config: FilmConfig) -> tuple:
     """What a kept studio must share with a film to render it: the scene (sheet, variant) and the panels."""
-    spec = json.dumps(sim.robot.to_dict(), sort_keys=True)
-    sheet = (sim.sheet.width_mm, sim.sheet.height_mm)
-    return sheet, spec, config.width, config.height, config.samples, config.compose_top, tuple(config.cameras)
+    return (*scene_key(sim), config.width, config.height, config.samples, config.compose_top, tuple(config.cameras))
 
 
 class Film:

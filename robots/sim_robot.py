@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import threading
 
 import mujoco
@@ -11,7 +10,7 @@ import numpy as np
 
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.episode import MAX_DURATION_S, batch_info, row_info
-from cpgdraw.envs.render import Kept, SceneRenderer, distort
+from cpgdraw.envs.render import Kept, SceneRenderer, distort, scene_key
 from cpgdraw.envs.robot_spec import RobotSpec
 from cpgdraw.envs.scene import DEFAULT_SHEET_MM, make_sheet
 from cpgdraw.envs.simulator import FULL, StrokeConfig, StrokeSimulator
@@ -208,7 +207,7 @@ class SimRobot(Robot):
         the main thread, where no camera is kept."""
         if threading.current_thread() is not threading.main_thread():
             return None
-        return self.sheet_mm, json.dumps(self.sim.robot.to_dict(), sort_keys=True), CAMERA_SIZE
+        return (*scene_key(self.sim), CAMERA_SIZE)
 
     def _camera_renderer(self) -> SceneRenderer:
         if self._camera is None:
