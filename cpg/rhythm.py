@@ -7,6 +7,7 @@ population; `rg_response` caches it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -33,24 +34,36 @@ class RGConfig:
     dt_max: float = 1e-3
 
 
-def _derivatives(state: np.ndarray, i_inj: np.ndarray, cell: RGPattern, cfg: RGConfig) -> np.ndarray:
-    """d/dt of (V, q) for each cell; state has shape (n_cells, 2)."""
-    V, q = state[:, 0], state[:, 1]
-    fast = V - cfg.A_f * np.tanh((cell.sigma_f / cfg.A_f) * V)  # eq 4
-    q_inf = cell.sigma_s * (V - cfg.E_s)  # eq 5
-    dV = -(fast + q - i_inj) / cell.tau_m  # eq 1
-    dq = (-q + q_inf) / cell.tau_s  # eq 2, tau_s = 20 tau_m (eq 3)
-    return np.stack([dV, dq], axis=1)
+def _integrate_cell(nodes: list[float], current: float, cell: RGPattern, cfg: RGConfig) -> list[float]:
+    """V of one cell at each node (nodes[0] = 0, at rest), RK4 in steps of at most dt_max between nodes, the
+    cell receiving `current` until pulse_s (a node, so that no step crosses the pulse's end), 0 after.
 
-
-def _rk4(state: np.ndarray, i_inj: np.ndarray, h: float, n: int, cell: RGPattern, cfg: RGConfig) -> np.ndarray:
-    for _ in range(n):
-        k1 = _derivatives(state, i_inj, cell, cfg)
-        k2 = _derivatives(state + 0.5 * h * k1, i_inj, cell, cfg)
-        k3 = _derivatives(state + 0.5 * h * k2, i_inj, cell, cfg)
-        k4 = _derivatives(state + h * k3, i_inj, cell, cfg)
-        state = state + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return state
+    The cell is 2-D, so V and q are Python floats: NumPy calls on arrays of two cost more than their
+    arithmetic (7-9x slower here); math.tanh is the C library's, within 3 ulp of NumPy's.
+    """
+    slope, A_f, E_s = cell.sigma_f / cfg.A_f, cfg.A_f, cfg.E_s
+    sigma_s, tau_m, tau_s = cell.sigma_s, cell.tau_m, cell.tau_s
+    tanh, ceil = math.tanh, math.ceil
+    V = q = 0.0
+    out = [V]
+    for t0, t1 in zip(nodes[:-1], nodes[1:]):
+        i = current if t0 < cfg.pulse_s else 0.0
+        n = int(ceil((t1 - t0) / cfg.dt_max - 1e-9))
+        h = (t1 - t0) / n
+        half, sixth = 0.5 * h, h / 6.0
+        for _ in range(n):
+            # eq 1 with eq 4's fast current, eq 2 with eq 5's q_inf (tau_s = 20 tau_m, eq 3); RK4's four stages
+            dV1, dq1 = -((V - A_f * tanh(slope * V)) + q - i) / tau_m, (-q + sigma_s * (V - E_s)) / tau_s
+            V2, q2 = V + half * dV1, q + half * dq1
+            dV2, dq2 = -((V2 - A_f * tanh(slope * V2)) + q2 - i) / tau_m, (-q2 + sigma_s * (V2 - E_s)) / tau_s
+            V3, q3 = V + half * dV2, q + half * dq2
+            dV3, dq3 = -((V3 - A_f * tanh(slope * V3)) + q3 - i) / tau_m, (-q3 + sigma_s * (V3 - E_s)) / tau_s
+            V4, q4 = V + h * dV3, q + h * dq3
+            dV4, dq4 = -((V4 - A_f * tanh(slope * V4)) + q4 - i) / tau_m, (-q4 + sigma_s * (V4 - E_s)) / tau_s
+            V = V + sixth * (dV1 + 2.0 * dV2 + 2.0 * dV3 + dV4)
+            q = q + sixth * (dq1 + 2.0 * dq2 + 2.0 * dq3 + dq4)
+        out.append(V)
+    return out
 
 
 def _validate_times(times: np.ndarray) -> np.ndarray:
@@ -78,11 +91,5 @@ def _cached_response(times_bytes: bytes, cell: RGPattern, cfg: RGConfig) -> np.n
     times = np.frombuffer(times_bytes, dtype=float)
     nodes = np.union1d(times, [0.0, cfg.pulse_s] if cfg.pulse_s < times.max() else [0.0])
     amplitude = cfg.current * cell.current_factor
-    state = np.zeros((2, 2))
-    values = {0.0: state[:, 0].copy()}
-    for t0, t1 in zip(nodes[:-1], nodes[1:]):
-        i_inj = np.array([amplitude, -amplitude]) if t0 < cfg.pulse_s else np.zeros(2)
-        n_sub = int(np.ceil((t1 - t0) / cfg.dt_max - 1e-9))
-        state = _rk4(state, i_inj, (t1 - t0) / n_sub, n_sub, cell, cfg)
-        values[float(t1)] = state[:, 0].copy()
-    return np.stack([values[float(t)] for t in times], axis=1)
+    at_nodes = np.array([_integrate_cell(nodes.tolist(), sign * amplitude, cell, cfg) for sign in (1.0, -1.0)])
+    return at_nodes[:, np.searchsorted(nodes, times)]

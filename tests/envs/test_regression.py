@@ -9,13 +9,13 @@ from cpgdraw.envs.simulator import StrokeSimulator
 
 def test_rg_is_integrated_once_per_time_grid(monkeypatch):
     calls = {"n": 0}
-    real = rhythm._rk4
+    real = rhythm._integrate_cell
 
     def counting(*args, **kwargs):
         calls["n"] += 1
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(rhythm, "_rk4", counting)
+    monkeypatch.setattr(rhythm, "_integrate_cell", counting)
     rhythm._cached_response.cache_clear()
     times = np.arange(700) * 0.002
     cpg.joint_offsets(np.array([0.01]), times)
