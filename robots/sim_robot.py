@@ -69,6 +69,11 @@ class SimRobot(Robot):
         self._pattern: np.ndarray | None = None
         self._camera: SceneRenderer | None = None
         self._camera_painted = 0
+        # what the lens made of the last render, and the scene it showed: a look with nothing moved or inked
+        # since (the NAOqi camera's next frame, a look before and after a move that came back) is not rendered
+        # again; its sensor noise is new each time, as a camera's
+        self._scene_version = 0
+        self._last_view: tuple[int, np.ndarray] | None = None
         self.last_stroke: dict | None = None
         self.wipes = 0  # times the operator wiped the board
         self._other_sims: dict[float, StrokeSimulator] = {}
@@ -87,12 +92,14 @@ class SimRobot(Robot):
         # with gear play the links trail their rotors by half the play, against the way the arm came
         self._lag = -np.sign(q - self._q) * np.asarray(self.sim.robot.backlash_rad) / 2
         self._q, self._q_sensed = q, q + self._lag  # the encoders sit on the links
+        self._scene_version += 1
 
     def pen_down(self) -> None:
         if self.pen_is_down:
             return
         states, tip, q = self.sim.settle(self._q[None], readout=True, link_lag=self._lag[None])
         self._state, self._q_sensed = states[0], q[0]
+        self._scene_version += 1
         mujoco.mj_setState(self.sim.model, self._data, self._state, FULL)
         mujoco.mj_forward(self.sim.model, self._data)
         if self.sim.inked(self._data.sensordata)[()]:
@@ -104,6 +111,7 @@ class SimRobot(Robot):
         if not self.pen_is_down:
             return
         self._state = None
+        self._scene_version += 1
         if self.film:
             self.film.pose(self._q, lifted=True)
 
@@ -121,6 +129,7 @@ class SimRobot(Robot):
         self._state[0] = 0.0
         self._q = np.clip(targets[-1], self.sim.physics.ctrl_low, self.sim.physics.ctrl_high)
         self._q_sensed = batch.final_qroll[0].copy()
+        self._scene_version += 1
         return StrokeLog(program.commands, sim.config.duration_s)
 
     def _simulator_for(self, duration_s: float) -> StrokeSimulator:
@@ -139,13 +148,11 @@ class SimRobot(Robot):
         return self.sim.robot.quantise(self._q_sensed)  # the encoders count whole steps
 
     def camera_image(self) -> np.ndarray:
-        camera = self._camera_renderer()
-        if self.pen_is_down:
-            image = camera.render_state(self._state, "nao_bottom")
+        if self._last_view is not None and self._last_view[0] == self._scene_version:
+            image = self._last_view[1].copy()
         else:
-            image = camera.render_pose(self._q, "nao_bottom", PEN_LIFT_MM)
-        spec = self.sim.robot
-        image = distort(image, spec.lens_k1, spec.lens_k2, self.camera_fovy_deg)
+            image = self._render_view()
+            self._last_view = (self._scene_version, image.copy())
         if self._noise is None:
             return image
         noise = self._noise.normal(0.0, self.sim.robot.image_noise, image.shape)
@@ -154,6 +161,7 @@ class SimRobot(Robot):
     def request_wipe(self) -> None:
         """The operator wipes the board: the ink goes, the figure printed on the sheet stays."""
         self._ink, self._camera_painted = [], 0
+        self._scene_version += 1
         for r in self._renderers():
             r.set_pattern(self._pattern)
         if self.film:
@@ -168,6 +176,7 @@ class SimRobot(Robot):
             picture = (255.0 - PRINT_SHADE * (255.0 - np.asarray(picture, np.float32))).round().astype(np.uint8)
         self._pattern = None if picture is None else np.ascontiguousarray(picture)
         self._ink, self._camera_painted = [], 0
+        self._scene_version += 1
         for r in self._renderers():
             r.set_pattern(self._pattern)
         if self.film:
@@ -199,6 +208,16 @@ class SimRobot(Robot):
         return scan
 
     # -- internals ------------------------------------------------------------------------------------
+    def _render_view(self) -> np.ndarray:
+        """The bottom camera's picture of the scene now, through its lens, before the sensor's noise."""
+        camera = self._camera_renderer()
+        if self.pen_is_down:
+            image = camera.render_state(self._state, "nao_bottom")
+        else:
+            image = camera.render_pose(self._q, "nao_bottom", PEN_LIFT_MM)
+        spec = self.sim.robot
+        return distort(image, spec.lens_k1, spec.lens_k2, self.camera_fovy_deg)
+
     def _renderers(self) -> list[SceneRenderer]:
         return [self._camera] if self._camera is not None else []  # the film's renderer is the film's own
 
@@ -234,6 +253,7 @@ class SimRobot(Robot):
 
     def _lay_ink(self, tip_mm: np.ndarray, inked: np.ndarray, filmed: bool = False) -> None:
         self._ink.append((tip_mm, inked))
+        self._scene_version += 1
         if self.film and not filmed:  # a filmed stroke painted its ink frame by frame already
             self.film.paint_ink(tip_mm, inked)
 

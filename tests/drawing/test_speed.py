@@ -208,3 +208,32 @@ def test_a_closed_films_renderer_films_the_next_drawing_as_a_new_one_would():
     assert fresh is not first and len(kept_frames) == len(fresh_frames)
     assert all(np.array_equal(a, b) for a, b in zip(kept_frames, fresh_frames))
     first.stop()
+
+
+def test_a_look_with_nothing_changed_is_not_rendered_again_but_its_noise_is_new(monkeypatch):
+    from cpgdraw.envs.render import SceneRenderer
+    from cpgdraw.envs.robot_spec import RobotSpec
+    from cpgdraw.robots import SimRobot
+
+    renders = {"n": 0}
+    real = SceneRenderer.render
+
+    def counting(self, *args, **kwargs):
+        renders["n"] += 1
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(SceneRenderer, "render", counting)
+    spec = RobotSpec.sample(1)
+    with SimRobot(robot=spec) as robot, SimRobot(robot=spec) as twin:
+        robot.move_to((0.35, -0.96))
+        twin.move_to((0.35, -0.96))
+        first, again = robot.camera_image(), robot.camera_image()
+        assert renders["n"] == 1 and not np.array_equal(first, again)  # one render; a new frame's own noise
+        twin.camera_image()
+        assert np.array_equal(twin.camera_image(), again)  # the same picture and noise as rendered twice
+        for change in (lambda r: r.pen_down(), lambda r: r.pen_up(), lambda r: r.move_to((0.4, -0.9)),
+                       lambda r: r.place_figure(None), lambda r: r.request_wipe()):  # fmt: skip
+            change(robot)
+            before = renders["n"]
+            robot.camera_image()
+            assert renders["n"] == before + 1
