@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 
 from cpgdraw.envs.robot_spec import RobotSpec
-from cpgdraw.studies.mismatch import MismatchConfig, draw_figures, interval, learn_on_robot
+from cpgdraw.studies.intervals import interval
+from cpgdraw.studies.mismatch import MismatchConfig, draw_figures, learn_on_robot
 
 DRAWERS = ("draw_default", "draw_default_no_joins", "draw_learned")
 

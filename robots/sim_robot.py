@@ -155,8 +155,9 @@ class SimRobot(Robot):
             self._last_view = (self._scene_version, image.copy())
         if self._noise is None:
             return image
-        noise = self._noise.normal(0.0, self.sim.robot.image_noise, image.shape)
-        return np.clip(image + noise, 0, 255).astype(np.uint8)
+        noisy = self._noise.normal(0.0, self.sim.robot.image_noise, image.shape)
+        noisy += image  # in place: the same numbers as image + noise, without two more frames of floats
+        return np.clip(noisy, 0, 255, out=noisy).astype(np.uint8)
 
     def request_wipe(self) -> None:
         """The operator wipes the board: the ink goes, the figure printed on the sheet stays."""

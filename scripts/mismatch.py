@@ -2,7 +2,7 @@
 
 Each variant is a Dask task (a LocalCluster of --workers processes, or --scheduler ADDRESS), as in `cpgdraw
 study`. mismatch.json holds every robot, `summary[drawer][metric]` and `paired["A - B"][metric]`, each the mean
-over the variants with its bootstrap 95% interval (studies.mismatch.summarise). Resumable: robots already in
+over the variants with its bootstrap 95% interval (studies.intervals.summarise). Resumable: robots already in
 DIR/mismatch.json are kept and skipped; each finished robot is written at once.
 """
 
@@ -24,15 +24,8 @@ from cpgdraw import assets
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.robot_learning.dynamics import DynamicsConfig
 from cpgdraw.scripts.runs import command_line, output_folder
-from cpgdraw.studies.mismatch import (
-    CONTROLLERS,
-    MismatchConfig,
-    figure_of,
-    mismatch_robot,
-    paired_on,
-    slope_interval,
-    summarise,
-)
+from cpgdraw.studies.intervals import paired_on, slope_interval, summarise
+from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig, figure_of, mismatch_robot
 from cpgdraw.studies.study import open_client, run_tasks
 
 FORMAT = "cpgdraw.mismatch"

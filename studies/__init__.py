@@ -5,7 +5,8 @@ from cpgdraw.studies import MismatchConfig, mismatch_robot, summarise
 robot = mismatch_robot(seed=0, config=MismatchConfig(drawers=("draw_default", "draw_learned")))
 """
 
-from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig, interval, mismatch_robot, slope_interval, summarise
+from cpgdraw.studies.intervals import interval, slope_interval, summarise
+from cpgdraw.studies.mismatch import CONTROLLERS, MismatchConfig, mismatch_robot
 from cpgdraw.studies.study import RunSpec, run_study
 
 __all__ = ["CONTROLLERS", "MismatchConfig", "RunSpec", "interval", "mismatch_robot", "run_study", "slope_interval",

@@ -148,7 +148,8 @@ def _robot(seed: int, values: dict) -> dict:
 
 
 def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
-    from cpgdraw.studies.mismatch import CONTROLLERS, interval, summarise
+    from cpgdraw.studies.intervals import interval, summarise
+    from cpgdraw.studies.mismatch import CONTROLLERS
 
     rng = np.random.default_rng(0)
     robots = []
@@ -173,7 +174,7 @@ def test_mismatch_claims_a_difference_only_where_its_interval_excludes_zero():
 
 
 def test_a_gap_that_grows_with_friction_has_a_slope_whose_interval_excludes_zero():
-    from cpgdraw.studies.mismatch import slope_interval
+    from cpgdraw.studies.intervals import slope_interval
 
     rng = np.random.default_rng(1)
     robots = []

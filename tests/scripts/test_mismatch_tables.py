@@ -3,7 +3,7 @@
 import numpy as np
 
 from cpgdraw.scripts.mismatch import print_markdown
-from cpgdraw.studies.mismatch import summarise
+from cpgdraw.studies.intervals import summarise
 
 FIGURES = ("A", "O")
 
