@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.assets.geometry import fit_circle, swept_deg
@@ -60,9 +59,16 @@ def resample(points: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.interp(s, along, points[:, k]) for k in range(2)], axis=1)
 
 
+def _nearest_mm(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
+    """Each query's distance to its nearest point (scipy.spatial imported here: a quarter second of every start)."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points).query(queries)[0]
+
+
 def chamfer_mm(a: np.ndarray, b: np.ndarray) -> float:
     """Symmetric mean nearest-point distance between two dense point sets."""
-    return float((cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean()) / 2)
+    return float((_nearest_mm(b, a).mean() + _nearest_mm(a, b).mean()) / 2)
 
 
 @dataclass(frozen=True)
@@ -94,7 +100,7 @@ def measure_arcs(tip_mm: np.ndarray, inked: np.ndarray, starts_mm=None, targets=
         if targets is not None:
             want = arc_points(starts_mm[i], *targets[i], np.linspace(0, 1, 400))
             out["chamfer"][i] = chamfer_mm(ink, want)
-            out["maxdev"][i] = float(cKDTree(want).query(ink)[0].max())
+            out["maxdev"][i] = float(_nearest_mm(want, ink).max())
     return ArcMeasure(centres, out["radius"], out["sweep"], out["chamfer"], out["maxdev"], samples, counts)
 
 

@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy import ndimage
-from skimage.morphology import thin
+
+# scipy.ndimage and skimage are imported where used: they are a quarter second of every `cpgdraw` start
+# (the command line imports this package for its defaults), and most commands never thin a picture
 
 _NEIGHBOURS = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]])
 _STEPS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
@@ -24,6 +25,8 @@ class Segment:
 
 def skeletonize(mask: np.ndarray) -> np.ndarray:
     """skimage's thin (Lam, Lee & Suen 1992) on the ink's bounding box only: same result, less work."""
+    from skimage.morphology import thin
+
     out = np.zeros_like(mask, dtype=bool)
     rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     if len(rows) == 0:
@@ -35,12 +38,16 @@ def skeletonize(mask: np.ndarray) -> np.ndarray:
 
 
 def neighbour_count(skel: np.ndarray) -> np.ndarray:
+    from scipy import ndimage
+
     return ndimage.convolve(skel.astype(np.uint8), _NEIGHBOURS, mode="constant") * skel
 
 
 def junctions(skel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Junction clusters: label image (0 = none) and centroids (n, 2) in (row, col). A junction pixel has
     3 or more skeleton neighbours; touching junction pixels form one junction."""
+    from scipy import ndimage
+
     junction = (neighbour_count(skel) >= 3) & skel
     labels, n = ndimage.label(junction, structure=np.ones((3, 3)))
     centres = np.array(ndimage.center_of_mass(junction, labels, range(1, n + 1))).reshape(-1, 2)
@@ -53,6 +60,8 @@ def end_points(skel: np.ndarray) -> np.ndarray:
 
 def segments(skel: np.ndarray) -> tuple[list[Segment], np.ndarray]:
     """Split the skeleton at its junctions into ordered pixel paths; returns segments and junction centres."""
+    from scipy import ndimage
+
     skel = skel.astype(bool)
     jlabels, jcentres = junctions(skel)
     body = skel & (jlabels == 0)

@@ -32,7 +32,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.robot_spec import RobotSpec
@@ -140,6 +139,8 @@ def rms(theta, samples: Samples, sheet_mm, sigma_dev_mm: float = 0.1) -> float:
 
 def fit(samples: Samples, theta0, sheet_mm, config: DynamicsConfig = DynamicsConfig()) -> np.ndarray:
     """theta fitted to the samples from theta0 (least squares, finite differences of 5% steps)."""
+    from scipy.optimize import least_squares  # here: scipy.optimize is a quarter second of every start
+
     out = least_squares(
         residuals, np.clip(theta0, THETA_LOW, THETA_HIGH), bounds=(THETA_LOW, THETA_HIGH), diff_step=0.05,
         max_nfev=config.max_fits, args=(samples, sheet_mm, config.sigma_dev_mm),

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from cpgdraw.envs import kinematics as K
 from cpgdraw.envs.scene import SheetFrame
@@ -75,6 +74,8 @@ def identify_arm(positions_mm: np.ndarray, joints_rad: np.ndarray, sheet: SheetF
         return (sheet.to_sheet(arm_of(p).fk(q)) - target).ravel()
 
     x0 = np.array([start.L1, start.L2, start.phi1, start.phi2, *start.shoulder])
+    from scipy.optimize import least_squares  # here: scipy.optimize is a quarter second of every start
+
     fit = least_squares(residual, x0, x_scale=[0.01, 0.01, 0.05, 0.05, 0.01, 0.01])
     rms = float(np.sqrt(np.mean(residual(fit.x) ** 2) * 2))
     nominal_rms = float(np.sqrt(np.mean(residual(x0) ** 2) * 2))

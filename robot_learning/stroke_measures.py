@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from cpgdraw.assets.geometry import fit_circle
 from cpgdraw.envs.measure import LineMeasure, wrap_deg
@@ -113,6 +112,8 @@ def seen_circle(points_mm: np.ndarray) -> tuple[np.ndarray, float]:
     to the circle), started from Kasa's algebraic one, which a short, thick band of ink pulls inwards."""
     pts = np.asarray(points_mm, dtype=float)
     centre, radius = fit_circle(pts)
+    from scipy.optimize import least_squares  # here: scipy.optimize is a quarter second of every start
+
     fit = least_squares(lambda x: np.linalg.norm(pts - x[:2], axis=1) - x[2], [*centre, radius])
     return fit.x[:2], float(fit.x[2])
 

@@ -22,7 +22,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
 from cpgdraw.envs.kinematics import JOINT_LIMITS
 
@@ -71,6 +70,8 @@ def keyframe_curve(times_s: np.ndarray, angles: np.ndarray, start: float, smooth
         if smooth:  # one keyframe: a smooth start and stop (minimum jerk), as ALMotion's single move
             return lambda x: start + (a[-1] - start) * _minimum_jerk(np.asarray(x, float) / t[-1])
         return lambda x: np.interp(x, t, a)
+    from scipy.interpolate import CubicHermiteSpline, PchipInterpolator  # here: not a cost of every start
+
     slopes = PchipInterpolator(t, a).derivative()(t)
     slopes[0] = slopes[-1] = 0.0  # it sets off from rest and stops at the last keyframe
     curve = CubicHermiteSpline(t, a, slopes)

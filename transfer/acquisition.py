@@ -12,7 +12,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
 from pymoo.core.termination import TerminateIfAny, Termination
 from pymoo.operators.crossover.sbx import SBX
@@ -222,6 +221,8 @@ def acquire_line(
     bound = alpha_bounds(sim, config.max_line_mm) if config.ik_bounds else np.full(2, ALPHA_MAX)
     if config.action_dim == 4:
         bound = np.concatenate([bound, action_bounds(4)[2:]])
+    from pymoo.algorithms.moo.nsga2 import NSGA2  # here: its survival metrics import scipy.spatial (0.25 s a start)
+
     problem = LineProblem(sim, start_mm, angle_deg, length_mm, bound)
     guess = ik_guess(sim, problem.q_start, start_mm, angle_deg, length_mm)
     sampling = initial_population(problem, guess, config, np.random.default_rng(seed))

@@ -14,10 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
-from pymoo.optimize import minimize as pymoo_minimize
-from scipy.optimize import minimize
 from tqdm import tqdm
 
 from cpgdraw.cpg.arc import fit_arc_action
@@ -109,6 +106,9 @@ class _DynamicsProblem(Problem):
 
 def acquire(drawer: ArcDrawer, config: ArcLearnConfig) -> tuple[np.ndarray, np.ndarray]:
     """NSGA-II at one start: the Pareto solution with the least f1 + f2, and its (f1, f2)."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2  # here: NSGA-II and SciPy's optimisers import scipy.spatial, a
+    from pymoo.optimize import minimize as pymoo_minimize  # quarter second of every `cpgdraw` start
+
     rng = np.random.default_rng(config.seed)
     # seeded around the nominal dynamics (the target is the path), as the line GA is seeded by IK bounds
     x0 = NOMINAL + rng.normal(scale=(PARAM_HIGH - PARAM_LOW) / 8, size=(config.population, 4))
@@ -125,6 +125,7 @@ def acquire(drawer: ArcDrawer, config: ArcLearnConfig) -> tuple[np.ndarray, np.n
 
 def refine(drawer: ArcDrawer, x0: np.ndarray, config: ArcLearnConfig) -> tuple[np.ndarray, np.ndarray]:
     """Nelder-Mead on f1 + f2 from x0 (steps of a tenth of the parameter box)."""
+    from scipy.optimize import minimize
 
     def cost(x):
         return float(drawer.scores(np.clip(x, PARAM_LOW, PARAM_HIGH)).sum())
