@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.collections import LineCollection
 
 
 def plot_acquisition(entries: list[dict], traces: dict, sheet_mm, path: str | Path) -> None:
@@ -18,16 +19,16 @@ def plot_acquisition(entries: list[dict], traces: dict, sheet_mm, path: str | Pa
     for row, start in zip(axes, starts):
         ax_task, ax_coord = row
         mine = [e for e in entries if tuple(e["start_mm"]) == start]
+        drawn = [traces.get((tuple(e["start_mm"]), e["angle_deg"], e["length_mm"]), {}) for e in mine]
+        # one collection per kind, not an artist per line or point (hundreds: most of the figure's cost), the
+        # chosen lines and alphas over the fronts
+        ax_task.add_collection(LineCollection([tr for d in drawn for tr in d.get("front", [])], colors="0.75", lw=0.6))
+        ax_task.add_collection(LineCollection([d["final"] for d in drawn if d.get("final") is not None], colors="k",
+                                              lw=1.6))  # fmt: skip
+        if mine:
+            ax_coord.scatter(*np.concatenate([np.array(e["pareto"])[:, :2] for e in mine]).T, s=6, color="0.7")
+            ax_coord.scatter(*np.array([e["alpha_star"] for e in mine]).T, s=22, color="k")
         for e in mine:
-            key = (tuple(e["start_mm"]), e["angle_deg"], e["length_mm"])
-            for tr in traces.get(key, {}).get("front", []):
-                ax_task.plot(tr[:, 0], tr[:, 1], color="0.75", lw=0.6)
-            final = traces.get(key, {}).get("final")
-            if final is not None:
-                ax_task.plot(final[:, 0], final[:, 1], color="k", lw=1.6)
-            front = np.array(e["pareto"])
-            ax_coord.scatter(front[:, 0], front[:, 1], s=6, color="0.7")
-            ax_coord.scatter(*e["alpha_star"], s=22, color="k")
             ax_coord.annotate(
                 f"{e['angle_deg']:g}°/{e['length_mm']:g}",
                 e["alpha_star"],
