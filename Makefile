@@ -21,14 +21,17 @@ SYSTEM_PACKAGES = $(if $(shell ldconfig -p 2>/dev/null | grep libEGL_mesa),,libe
 
 $(STAMP): pyproject.toml
 	@# apt installs while the Python packages do; each is waited for before the stamp. uv (from PyPI) installs
-	@# them in 13 s where pip takes 54 s; pip is the fallback when uv cannot be had
+	@# them in 13 s where pip takes 54 s; pip is the fallback when uv cannot be had. The venv is made without
+	@# pip (ensurepip is 6 s of a fresh clone's set-up): the interpreter's own pip fetches uv beside it
 	@if [ -n "$(strip $(SYSTEM_PACKAGES))" ]; then \
 		( (apt-get update -qq && apt-get install -y -qq $(SYSTEM_PACKAGES) >/dev/null) || \
 		  echo "warning: could not install $(strip $(SYSTEM_PACKAGES)): rendering or the browser tests will fail" ) & \
 	fi; \
-	$(PY) -m venv $(VENV) && \
-	{ ($(BIN)/pip install -q uv && $(BIN)/uv pip install -q --python $(BIN)/python -e ".[$(EXTRAS)]") || \
-	  $(BIN)/pip install -q -e ".[$(EXTRAS)]"; }; status=$$?; wait; exit $$status
+	$(PY) -m venv --without-pip $(VENV) && \
+	{ (PIP_ROOT_USER_ACTION=ignore $(PY) -m pip install -q --target $(VENV)/uv uv && \
+	   $(VENV)/uv/bin/uv pip install -q --python $(BIN)/python -e ".[$(EXTRAS)]") || \
+	  ($(BIN)/python -m ensurepip >/dev/null && $(BIN)/python -m pip install -q -e ".[$(EXTRAS)]"); }; \
+	status=$$?; wait; exit $$status
 	@touch $(STAMP)
 
 demo: setup
