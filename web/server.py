@@ -15,6 +15,7 @@ from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.assets.io import atomic_write
 from cpgdraw.web.app import create_app
 from cpgdraw.web.jobs import Jobs, Retention
+from cpgdraw.web.uploads import warm_up
 from cpgdraw.web.worker import WorkerConfig
 
 __all__ = ["is_loopback", "serve"]
@@ -67,6 +68,7 @@ def serve(out: Path, host: str = "127.0.0.1", port: int = 8000, url_file: Path |
             atomic_write(url_file, lambda p: p.write_text(url + "\n"), private=True)  # the token is in it
 
     jobs = Jobs(out, worker, retention=retention, log=lambda message: log(message, flush=True))
+    warm_up()  # the first upload's check as quick as the next (the worker's process warms up meanwhile)
     app = create_app(jobs, token, robot, on_ready=ready)
     config = uvicorn.Config(app, log_level="warning", lifespan="on", timeout_graceful_shutdown=2)
     uvicorn.Server(config).run(sockets=[sock])

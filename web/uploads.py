@@ -197,3 +197,18 @@ def _one_line(error: Exception) -> str:
     """An error's message on one line, without the command line's advice (`--sheet-mm`) a page user cannot take."""
     text = " ".join(str(error).split())
     return text.replace("; give --sheet-mm in the picture's aspect, or crop the picture", "; crop the picture")
+
+
+def warm_up() -> None:
+    """One picture checked as an upload is, before the page is served: the first upload's check then pays no
+    library loading (perception loads SciPy's ndimage and skimage when it first thins a picture: 0.4 s)."""
+    import tempfile
+
+    import numpy as np
+
+    from cpgdraw.perception.patterns import render_pattern
+
+    png = io.BytesIO()
+    Image.fromarray(render_pattern(np.array([[[20.0, 30.0], [40.0, 30.0]]]), (60.0, 60.0))).save(png, format="PNG")
+    with tempfile.TemporaryDirectory(prefix="cpgdraw-warm-up-") as folder:
+        check_upload(png.getvalue(), DrawRequest((60.0, 60.0), "arcs", "cpg", "auto", "futural"), Path(folder))

@@ -51,21 +51,22 @@ class WorkerConfig:
 
 
 def _warm_up(config: WorkerConfig) -> None:
-    """One short line drawn and filmed on a simulated NAO before the first job: the shipped map and
-    calibration, the CPG's response cache, the rehearsal's simulators and the renderers are made once here
-    (1.5 s), not in the page's first drawing."""
+    """One short line, from a picture, drawn and filmed on a simulated NAO before the first job: the shipped
+    map and calibration, the CPG's response cache, the rehearsal's simulators, the renderers and the libraries
+    perception loads when it first thins a picture (SciPy's ndimage, skimage) are made once here (1.5 s), not
+    in the page's first drawing."""
     import tempfile
 
-    from cpgdraw.drawing import DrawConfig, Primitives, draw_figure
-    from cpgdraw.perception import make_line
+    from cpgdraw.drawing import DrawConfig, Picture, draw_figure
+    from cpgdraw.perception.patterns import render_pattern
     from cpgdraw.robots import FilmConfig, SimRobot
 
     with tempfile.TemporaryDirectory(prefix="cpgdraw-warm-up-") as tmp:
         film = FilmConfig(width=config.film_width, height=config.film_height, folder=tmp)
         robot = SimRobot((60.0, 60.0), film=film)
         try:
-            line = make_line(np.array([20.0, 30.0]), np.array([40.0, 30.0]))
-            draw_figure(Primitives([line]), (60.0, 60.0), robot=robot, config=DrawConfig(probe_mm=0.0))
+            picture = render_pattern(np.array([[[20.0, 30.0], [40.0, 30.0]]]), (60.0, 60.0))
+            draw_figure(Picture(picture), (60.0, 60.0), robot=robot, config=DrawConfig(probe_mm=0.0))
             robot.film.finish()
         finally:
             robot.close()
