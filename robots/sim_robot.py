@@ -161,12 +161,7 @@ class SimRobot(Robot):
 
     def request_wipe(self) -> None:
         """The operator wipes the board: the ink goes, the figure printed on the sheet stays."""
-        self._ink, self._camera_painted = [], 0
-        self._scene_version += 1
-        for r in self._renderers():
-            r.set_pattern(self._pattern)
-        if self.film:
-            self.film.set_pattern(self._pattern)
+        self._clear_board()
         self.wipes += 1
 
     # -- the world around the robot (what a person does) ----------------------------------------------
@@ -176,12 +171,7 @@ class SimRobot(Robot):
         if picture is not None:
             picture = (255.0 - PRINT_SHADE * (255.0 - np.asarray(picture, np.float32))).round().astype(np.uint8)
         self._pattern = None if picture is None else np.ascontiguousarray(picture)
-        self._ink, self._camera_painted = [], 0
-        self._scene_version += 1
-        for r in self._renderers():
-            r.set_pattern(self._pattern)
-        if self.film:
-            self.film.set_pattern(self._pattern)
+        self._clear_board()
 
     # -- simulator truth ------------------------------------------------------------------------------
     def pen_tip_mm(self) -> np.ndarray:
@@ -209,6 +199,15 @@ class SimRobot(Robot):
         return scan
 
     # -- internals ------------------------------------------------------------------------------------
+    def _clear_board(self) -> None:
+        """No ink on the board, and the sheet's figure shown by the camera and the film."""
+        self._ink, self._camera_painted = [], 0
+        self._scene_version += 1
+        for r in self._renderers():
+            r.set_pattern(self._pattern)
+        if self.film:
+            self.film.set_pattern(self._pattern)
+
     def _render_view(self) -> np.ndarray:
         """The bottom camera's picture of the scene now, through its lens, before the sensor's noise."""
         camera = self._camera_renderer()
