@@ -172,7 +172,7 @@ def test_calibrate_learn_draw_chain_against_a_nao_with_no_truth(tmp_path):
         cal = tmp_path / "cal"
         r = cpgdraw("calibrate", "--robot", url, "--samples", "10", "--near-sheet-mm", "15", "--out", str(cal))
         assert r.returncode == 0, r.stderr
-        r = cpgdraw("learn", "--robot", url, "--out", str(tmp_path / "l"))
+        r = _cpgdraw("learn", "--robot", url, "--out", str(tmp_path / "l"))  # in this process: refused unconnected
         assert r.returncode == 2 and "cpgdraw calibrate --robot" in r.stderr  # no calibration: refused, how to
         r = cpgdraw("learn", "--robot", url, "--calibration", str(cal / "calibration.json"), "--max-strokes", "4",
                  "--max-wipes", "1", "--arc-strokes", "2", "--out", str(tmp_path / "l"))  # fmt: skip

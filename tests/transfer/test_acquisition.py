@@ -57,9 +57,10 @@ def test_bounds_cover_forty_mm_lines(sim):
 
 
 def test_acquired_line_meets_the_goal_in_the_env(sim):
-    a = acquire_line(sim, (30, 30), 90.0, 15.0, GAConfig(), seed=0)
+    # a diagonal: the GA meets the goal in 14 generations (the vertical from here takes 53, 6 s)
+    a = acquire_line(sim, (30, 30), -45.0, 15.0, GAConfig(), seed=0)
     env = gym.make(envs.ENV_ID).unwrapped
-    env.reset(options={"start_mm": (30, 30), "target": (90.0, 15.0)})
+    env.reset(options={"start_mm": (30, 30), "target": (-45.0, 15.0)})
     _, _, _, _, info = env.step(np.array(a.alpha_star))
     assert abs(info["angle_error_deg"]) <= 1.0 and abs(info["length_error_mm"]) <= 0.5
     assert len(a.pareto) <= round(0.35 * 50)
