@@ -52,7 +52,7 @@ def env_speed(n: int = 64, repeats: int = 5) -> dict:
             t_vec = min(t_vec, best_of(lambda: venv.step(actions), 1))
             t_raw = min(t_raw, best_of(run, 1))
     single = gym.make(envs.ENV_ID)
-    single_sps = benchmark_step(single, target_duration=3 if repeats > 2 else 1, seed=0)
+    single_sps = benchmark_step(single, target_duration=3 if repeats > 2 else 0.3, seed=0)  # --quick: a smoke run
     venv.close()
     single.close()
     return {
