@@ -91,5 +91,8 @@ def _cached_response(times_bytes: bytes, cell: RGPattern, cfg: RGConfig) -> np.n
     times = np.frombuffer(times_bytes, dtype=float)
     nodes = np.union1d(times, [0.0, cfg.pulse_s] if cfg.pulse_s < times.max() else [0.0])
     amplitude = cfg.current * cell.current_factor
-    at_nodes = np.array([_integrate_cell(nodes.tolist(), sign * amplitude, cell, cfg) for sign in (1.0, -1.0)])
-    return at_nodes[:, np.searchsorted(nodes, times)]
+    plus = np.array(_integrate_cell(nodes.tolist(), amplitude, cell, cfg))
+    # with E_s = 0 the cell is odd (eqs 1-5 change sign with V, q and i; tanh is odd to the bit): the cell
+    # receiving -I is the other's mirror, exactly, and is not integrated again
+    minus = -plus if cfg.E_s == 0.0 else np.array(_integrate_cell(nodes.tolist(), -amplitude, cell, cfg))
+    return np.stack([plus, minus])[:, np.searchsorted(nodes, times)]

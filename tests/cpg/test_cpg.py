@@ -86,3 +86,20 @@ def test_bad_input_raises_value_error(call):
 def test_unknown_pattern_lists_valid_names():
     with pytest.raises(ValueError, match="plateau"):
         cpg.get_pattern("nope")
+
+
+def test_the_cell_receiving_minus_i_is_the_mirror_of_the_other_to_the_bit():
+    import dataclasses
+
+    from cpgdraw.cpg import rhythm
+    from cpgdraw.cpg.patterns import PATTERNS
+
+    nodes = np.union1d(np.linspace(0.0, 3.0, 301), [0.2]).tolist()
+    for cell in PATTERNS.values():
+        amplitude = cell.current_factor
+        plus = rhythm._integrate_cell(nodes, amplitude, cell, rhythm.RGConfig())
+        minus = rhythm._integrate_cell(nodes, -amplitude, cell, rhythm.RGConfig())
+        assert minus == [-v for v in plus], cell.name
+    shifted = dataclasses.replace(rhythm.RGConfig(), E_s=0.3)  # not odd: both cells integrated
+    v = cpg.rg_response(np.linspace(0.0, 3.0, 31), "plateau", shifted)
+    assert not np.allclose(v[0], -v[1])
