@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -44,6 +45,8 @@ def atomic_write(path: str | Path, write, private: bool = False) -> None:
 
 def _finite(obj: Any) -> Any:
     """NaN and infinities become null: they are not JSON, and a reader in another language fails on them."""
+    if type(obj) is float:  # most of a drawing's numbers: math.isfinite is a tenth of np.isfinite's cost here
+        return obj if math.isfinite(obj) else None
     if isinstance(obj, float | np.floating):
         return float(obj) if np.isfinite(obj) else None
     if isinstance(obj, dict):
