@@ -148,15 +148,13 @@ class SimRobot(Robot):
         return self.sim.robot.quantise(self._q_sensed)  # the encoders count whole steps
 
     def camera_image(self) -> np.ndarray:
-        if self._last_view is not None and self._last_view[0] == self._scene_version:
-            image = self._last_view[1].copy()
-        else:
-            image = self._render_view()
-            self._last_view = (self._scene_version, image.copy())
+        if self._last_view is None or self._last_view[0] != self._scene_version:
+            self._last_view = (self._scene_version, self._render_view())
+        view = self._last_view[1]  # kept for the next look: the caller gets its own copy
         if self._noise is None:
-            return image
-        noisy = self._noise.normal(0.0, self.sim.robot.image_noise, image.shape)
-        noisy += image  # in place: the same numbers as image + noise, without two more frames of floats
+            return view.copy()
+        noisy = self._noise.normal(0.0, self.sim.robot.image_noise, view.shape)
+        noisy += view  # in place: the same numbers as image + noise, without two more frames of floats
         return np.clip(noisy, 0, 255, out=noisy).astype(np.uint8)
 
     def request_wipe(self) -> None:
