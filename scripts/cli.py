@@ -95,6 +95,9 @@ def _learn(sub) -> None:
         "--acquisition", default=None, help="acquisition.json for sample 1 (default: the shipped one; 'none': the GA)"
     )
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-figures", action="store_true",
+                   help="write no Figures 4-6 (2-3 s of matplotlib); `cpgdraw figures --learning OUT/learning.json` "
+                        "draws them later")  # fmt: skip
     run_folder(p, "learn")
     variant(p)
     model_free(p, "learn")

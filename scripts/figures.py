@@ -13,7 +13,7 @@ from cpgdraw.assets import read_json
 from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.scripts.acquire import front_traces
-from cpgdraw.scripts.plots import learning_figures, plot_acquisition, plot_learning
+from cpgdraw.scripts.plots import LEARNING_FIGURES, learning_figures, plot_acquisition, plot_learning
 from cpgdraw.scripts.runs import output_folder
 from cpgdraw.transfer.acquisition import load_acquisition
 
@@ -36,7 +36,7 @@ def figures_into(args: argparse.Namespace, out: Path, work: Path) -> int:
         raise CpgdrawError("the learning file has no records; `cpgdraw learn --out DIR` makes one")
     plot_learning(records, work)
     print_figure_numbers(records, learning.get("command", "?"))
-    written = ["fig2_acquisition.png", "fig4_initial_errors.png", "fig5_errors_per_angle.png", "fig6_mean_error.png"]
+    written = ["fig2_acquisition.png", *LEARNING_FIGURES]
     if not args.no_drawing:
         from cpgdraw.drawing.figure import draw_builtin
         from cpgdraw.drawing.output import save_drawing

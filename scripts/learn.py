@@ -15,7 +15,7 @@ from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.measure import wrap_deg
 from cpgdraw.envs.scene import make_sheet
 from cpgdraw.envs.simulator import StrokeSimulator
-from cpgdraw.scripts.plots import plot_learning
+from cpgdraw.scripts.plots import LEARNING_FIGURES, plot_learning
 from cpgdraw.scripts.runs import command_line, output_folder, refuse_overwrite
 from cpgdraw.transfer.acquisition import GAConfig, acquire_line, acquired_at, default_starts
 from cpgdraw.transfer.learning import LearnConfig, Learner
@@ -62,6 +62,9 @@ def run_learn(args: argparse.Namespace) -> int:
         refuse_overwrite(args.out, "map.json", args)
     with output_folder(args, "learn", args.seed, resumable=True, fresh=not args.resume) as (out, work):
         learn_into(args, config, out, work)
+    if args.no_figures:  # the figures of a run this one continued or replaced would not show its records
+        for name in LEARNING_FIGURES:
+            (out / name).unlink(missing_ok=True)
     return 0
 
 
@@ -91,9 +94,11 @@ def learn_into(args: argparse.Namespace, config: LearnConfig, out: Path, work: P
     learner.coordination_map(meta).save(work / "map.json")
     write_json(work / "learning.json", {**meta, "seconds": seconds, "records": learner.records})
     write_json(checkpoint, learner.state())
-    plot_learning(learner.records, work, learner.config.angles_deg)
+    if not args.no_figures:
+        plot_learning(learner.records, work, learner.config.angles_deg)
     summarise(learner.records, seconds)
-    print(f"wrote {out / 'map.json'}, {out / 'learning.json'} and fig4/5/6 PNGs in {out}")
+    figures = "" if args.no_figures else " and fig4/5/6 PNGs"
+    print(f"wrote {out / 'map.json'}, {out / 'learning.json'}{figures} in {out}")
 
 
 def summarise(records: list[dict], seconds: float) -> None:

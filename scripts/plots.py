@@ -63,6 +63,7 @@ def _moving_average(x: np.ndarray, k: int = 10) -> np.ndarray:
     return out
 
 
+LEARNING_FIGURES = ("fig4_initial_errors.png", "fig5_errors_per_angle.png", "fig6_mean_error.png")  # plot_learning's
 PAPER_FIGURES = "paper: 0 deg line 35 deg off at sample 2, 6 deg at sample 50; mean about 1 deg late (Figs 4, 6)"
 
 
@@ -117,7 +118,7 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
     title = f"Figure 4: refinement (eq 12) of three samples (dotted: end out of reach). {PAPER_FIGURES}"
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(out_dir / "fig4_initial_errors.png", dpi=110)
+    fig.savefig(out_dir / LEARNING_FIGURES[0], dpi=110)
     plt.close(fig)
 
     fig, axes = plt.subplots(rows, cols, figsize=(3.5 * cols, 3 * rows), sharex=True, squeeze=False)
@@ -130,7 +131,7 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
         ax.set(title=f"{angles[k]} deg", xlabel="sample", ylabel="|initial error| (deg)")
     fig.suptitle("Figure 5: initial error per angle, reachable lines (x: out of reach, not averaged)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out_dir / "fig5_errors_per_angle.png", dpi=110)
+    fig.savefig(out_dir / LEARNING_FIGURES[1], dpi=110)
     plt.close(fig)
 
     mean_ok = np.array([np.abs(e[m]).mean() if m.any() else np.nan for e, m in zip(err, reach)])
@@ -151,7 +152,7 @@ def plot_learning(records: list[dict], out_dir: Path, angles=(0, 45, 90, 135, 18
     ax.title.set_fontsize(8)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out_dir / "fig6_mean_error.png", dpi=110)
+    fig.savefig(out_dir / LEARNING_FIGURES[2], dpi=110)
     plt.close(fig)
 
 

@@ -60,10 +60,13 @@ def test_learn_short_run_and_resume(tmp_path):
         assert len(records[1][key]) == 16 or key in ("start_mm", "estimate")
     for fig in ("fig4_initial_errors", "fig5_errors_per_angle", "fig6_mean_error"):
         assert (full / f"{fig}.png").exists()
-    assert cpgdraw("learn", "--samples", "2", "--seed", "3", "--quiet", "--out", str(part)).returncode == 0
-    r = cpgdraw("learn", "--samples", "3", "--seed", "3", "--quiet", "--resume", "--out", str(part))
+    quick = ("--seed", "3", "--quiet", "--no-figures")  # 0.2 s a run, 2-3 s with Figures 4-6
+    assert cpgdraw("learn", "--samples", "2", *quick, "--out", str(part)).returncode == 0
+    r = cpgdraw("learn", "--samples", "3", *quick, "--resume", "--out", str(part))
     assert r.returncode == 0, r.stderr
-    assert json.loads((part / "learning.json").read_text())["records"] == records
+    assert json.loads((part / "learning.json").read_text())["records"] == records and not list(part.glob("*.png"))
+    assert cpgdraw("learn", "--samples", "3", *quick, "--resume", "--out", str(full)).returncode == 0
+    assert not list(full.glob("*.png"))  # figures that would not show the run's records are not left behind
     r = cli("learn", "--samples", "3", "--seed", "4", "--quiet", "--resume", "--out", str(part))
     assert r.returncode == 2 and "other settings" in r.stderr
 

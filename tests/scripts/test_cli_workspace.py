@@ -43,11 +43,11 @@ def test_write_in_a_hershey_font_on_both_sheets(tmp_path):
     assert r.returncode == 2 and "invalid choice: 'comic'" in r.stderr and not (tmp_path / "bad").exists()
 
 
-@pytest.mark.slow  # over 7 s; still run by make test
 def test_learn_and_acquire_on_the_wide_sheet_tiny(tmp_path):
     r = cpgdraw(
         "learn", "--sheet-mm", "140", "40", "--som-grid", "3", "13", "--angles", "0", "180", "--lengths", "15",
-        "--samples", "2", "--acquisition", "none", "--quiet", "--out", str(tmp_path / "l"),
+        "--samples", "2", "--acquisition", "none", "--quiet", "--no-figures", "--out", str(tmp_path / "l"),
+        "--seed", "3",  # sample 1's GA meets its goal within a few generations on both lines: 1.3 s (seed 0: 5.7 s)
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "l" / "map.json").read_text())

@@ -160,7 +160,7 @@ def test_a_failed_command_leaves_the_output_folder_as_it_was(tmp_path):
 
 
 def test_learn_does_not_overwrite_a_finished_run(tmp_path):
-    args = ("learn", "--samples", "2", "--quiet", "--out", str(tmp_path / "l"))
+    args = ("learn", "--samples", "2", "--quiet", "--no-figures", "--out", str(tmp_path / "l"))
     assert cpgdraw(*args).returncode == 0
     r = cli(*args)
     assert r.returncode == 2 and "--force" in r.stderr
