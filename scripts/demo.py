@@ -76,11 +76,25 @@ def _figure_worker() -> None:
 
 
 def _stop_figure(signum, frame):
+    import signal
+
+    # a backstop: should the unwinding hang, SIGALRM's default action ends the process (the demo's staging
+    # folder, which holds this figure's, is removed by the main process whatever happens here)
+    signal.alarm(STOP_WITHIN_S)
     raise SystemExit(130)  # unwinds the figure's `with` blocks (its film is closed), with no traceback printed
 
 
+STOP_WITHIN_S = 10
+
+
 def _draw_letter_job(job: tuple) -> tuple[str, dict, int, float]:
-    return _draw_letter(*job)
+    try:
+        return _draw_letter(*job)
+    except SystemExit:
+        # stopped, its staging folder gone: out at once, without the interpreter's finalisation, which would
+        # tear down the EGL contexts while the film's thread may be inside one (a stopped process's film is
+        # not finished), and join threads that have nothing left to do
+        os._exit(130)
 
 
 def _draw_letter(letter: str, folder, args: argparse.Namespace) -> tuple[str, dict, int, float]:

@@ -60,11 +60,11 @@ def test_sigterm_stops_a_run_cleanly_and_the_next_run_cleans_what_a_killed_one_l
     env = {**os.environ, "MUJOCO_GL": "egl"}
     argv = [sys.executable, "-m", "cpgdraw.scripts.cli", "demo", "--letters", "A", "X", "--out", str(out)]
     run = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for _ in range(600):  # stopped once a figure is done and the next is being drawn (its folder in the staging one)
-        if any(tmp_path.glob(".demo.staging*/A")) or run.poll() is not None:
+    for _ in range(600):  # stopped while both figures are being drawn and filmed (A's video begun in its staging)
+        if any(tmp_path.glob(".demo.staging*/.A.staging*/drawing.mp4")) or run.poll() is not None:
             break
         time.sleep(0.05)
-    time.sleep(0.5)
+    time.sleep(0.3)
     run.send_signal(signal.SIGTERM)
     _, err = run.communicate(timeout=60)
     assert run.returncode == 130 and "interrupted" in err, err
