@@ -32,6 +32,8 @@ def mismatch(sub) -> None:
     p.add_argument("--fine-tune-wipes", type=int, default=cfg.fine_tune_wipes, help="wipes it may ask for")
     p.add_argument("--scratch-strokes", type=positive_int, default=cfg.scratch_strokes,
                    help="robot strokes of the learning from nothing")  # fmt: skip
+    p.add_argument("--scratch-lengths", type=positive_float, nargs="+", default=list(cfg.scratch_lengths_mm),
+                   metavar="MM", help="the line lengths the learning from nothing learns, mm")  # fmt: skip
     p.add_argument("--figures", default=cfg.figures, help="built-in figures to draw, one character each (A X Y Z O S)")
     p.add_argument("--drawers", nargs="+", choices=CONTROLLERS, default=list(cfg.drawers), metavar="DRAWER",
                    help="the drawers compared (default: all ten); only the learning they need is done")  # fmt: skip

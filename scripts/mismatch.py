@@ -43,7 +43,8 @@ def mismatch_into(args: argparse.Namespace, out: Path, work: Path) -> int:
         raise CpgdrawError(f"--fine-tune-wipes must be >= 0, got {args.fine_tune_wipes}")
     config = MismatchConfig(
         calibration_postures=args.postures, fine_tune_strokes=args.fine_tune_strokes,
-        fine_tune_wipes=args.fine_tune_wipes, scratch_strokes=args.scratch_strokes, figures=args.figures,
+        fine_tune_wipes=args.fine_tune_wipes, scratch_strokes=args.scratch_strokes,
+        scratch_lengths_mm=tuple(sorted(args.scratch_lengths)), figures=args.figures,
         drawers=tuple(args.drawers), dynamics=DynamicsConfig(rounds=args.dynamics_rounds),
     )  # fmt: skip
     path = work / "mismatch.json"

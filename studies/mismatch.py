@@ -74,6 +74,7 @@ class MismatchConfig:
     fine_tune_wipes: int = 5  # wipes the fine-tuning may ask for beyond the calibration's
     scratch_strokes: int = 2000
     scratch_wipes: int = 20
+    scratch_lengths_mm: tuple[float, ...] = (15.0, 25.0, 40.0)  # the lines the learning from nothing learns
     figures: str = "AXYZOS"
     robots: int = 10  # variants in a study (`cpgdraw mismatch --robots`)
     drawers: tuple[str, ...] = CONTROLLERS  # the drawers compared; only the learning they need is done
@@ -83,6 +84,7 @@ class MismatchConfig:
         unknown = sorted(set(self.drawers) - set(CONTROLLERS))
         if unknown or not self.drawers:
             raise CpgdrawError(f"unknown drawer(s) {unknown}; valid: {', '.join(CONTROLLERS)}")
+        LearnConfig(lengths_mm=self.scratch_lengths_mm)  # lengths it cannot learn are refused before any work
 
 
 class ArmCalibration:
@@ -108,12 +110,13 @@ class Learned:
     dynamics: LearnedDynamics | None = None
 
 
-def learn_scratch(executor: BoardExecutor, max_strokes: int, seed: int) -> CoordinationMap:
+def learn_scratch(executor: BoardExecutor, max_strokes: int, seed: int,
+                  lengths_mm: tuple[float, ...] = MismatchConfig.scratch_lengths_mm) -> CoordinationMap:  # fmt: skip
     """The v1 map learned from nothing through the executor (secant acquisition at the first start, then the
     SOM + IDW transfer with straightness refinement), until max_strokes are spent (the acquisition always
     finishes): a sample cut short is dropped, and if the first was, the map holds the secant's lines (timing
     0) at the first start."""
-    learner = Learner(None, LearnConfig(method="straight", lengths_mm=(15.0, 25.0, 40.0)), seed=seed, executor=executor)
+    learner = Learner(None, LearnConfig(method="straight", lengths_mm=tuple(lengths_mm)), seed=seed, executor=executor)
     first = np.array(DEFAULT_STARTS_MM[0])
     budget_end = executor.strokes + max_strokes
     acquired = acquire_secant(executor, first, learner.targets).alpha_star  # finished whatever it costs
@@ -179,7 +182,7 @@ def learn_on_robot(
         if "scratch" in needs:
             robot.cost = _next_stage(base, fine_map is not None)
             executor = BoardExecutor(robot, run.calibration, arm=arm, wipe_budget=config.scratch_wipes)
-            scratch_map = learn_scratch(executor, config.scratch_strokes, seed)
+            scratch_map = learn_scratch(executor, config.scratch_strokes, seed, config.scratch_lengths_mm)
             costs["scratch"] = robot.cost
         if "dynamics" in needs:
             robot.cost = _next_stage(base, fine_map is not None or scratch_map is not None)

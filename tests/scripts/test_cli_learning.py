@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from helpers import cli, cpgdraw
+from helpers import cli, cpgdraw, in_process
 
 
 def test_acquire_one_target_budget(tmp_path):
@@ -110,8 +110,8 @@ def test_model_free_acquire_and_learn_on_a_variant(tmp_path):
 
 @pytest.mark.slow  # over 7 s; still run by make test
 def test_mismatch_tiny_run_and_resume(tmp_path):
-    args = ("mismatch", "--robots", "1", "--postures", "10", "--fine-tune-strokes", "3", "--scratch-strokes", "20",
-            "--figures", "T", "--workers", "1")  # fmt: skip
+    args = ("mismatch", "--robots", "1", "--postures", "10", "--fine-tune-strokes", "3", "--scratch-strokes", "5",
+            "--scratch-lengths", "15", "--figures", "T", "--workers", "1")  # fmt: skip
     # draw_learned's gated rounds: tests/robot_learning/test_dynamics.py (its fits alone would take a minute)
     args += ("--drawers", "ik_nominal", "paper_recipe", "fine_tuned", "scratch", "ik_identified",
              "cpg_identified_starts", "draw_default", "fine_tuned_ink_starts", "draw_default_no_joins",
@@ -129,7 +129,7 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
         assert set(result["cost"]) >= {"strokes", "postures", "wipes", "robot_minutes"}
     costs = {name: result["cost"] for name, result in robot["results"].items()}
     assert costs["ik_nominal"]["strokes"] == 0 and costs["fine_tuned"]["strokes"] == 3
-    assert costs["scratch"]["strokes"] > 20 and costs["paper_recipe"]["postures"] >= 10
+    assert costs["scratch"]["strokes"] > 5 and costs["paper_recipe"]["postures"] >= 10
     assert robot["fk_shift_mm"] > 0.5
     assert (tmp_path / "mismatch_drawings.png").exists() and "fine_tuned" in r.stdout
     summary, paired = doc["summary"], doc["paired"]
@@ -138,6 +138,8 @@ def test_mismatch_tiny_run_and_resume(tmp_path):
     assert all(v["chamfer_mm"]["ci95"] == [None, None] for v in paired.values())  # NaN is written as null
     r = cpgdraw(*args)  # resumed: nothing left to do
     assert r.returncode == 0 and json.loads((tmp_path / "mismatch.json").read_text()) == doc
+    code, err = in_process("mismatch", "--scratch-lengths", "15", "15", "--out", str(tmp_path / "bad"))
+    assert code == 2 and "differ" in err and not (tmp_path / "bad").exists()
 
 
 @pytest.mark.slow  # over 7 s; still run by make test
