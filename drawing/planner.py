@@ -61,6 +61,7 @@ class LinePlanner:
         self.sheet_mm = tuple(float(v) for v in sheet_mm)
         self.cal_sheet = tuple(calibration.meta.get("sheet_mm", DEFAULT_SHEET_MM))
         self.config, self.model, self.ik_model, self.rehearsal = config, model, ik_model, rehearsal
+        self.seconds = 0.0  # the wall time of every plan, the candidates not drawn (a whole line, other cuts) too
 
     def plan(self, a, b, q_start=None) -> tuple[list[PlannedLine], str | None]:
         """The strokes of line a -> b (sheet mm), and a warning when it is drawn in more than one; q_start: the
@@ -68,9 +69,7 @@ class LinePlanner:
         a, b = np.asarray(a, float), np.asarray(b, float)
         halves = None
         if self._may_cut(a, b) and self.rehearsal is not None:
-            # the whole line and its halves rehearsed at once (the halves are the first cut tried if the whole
-            # draws badly in the model): on two cores the halves cost no wall time, and nothing else changes
-            whole, *halves = self._batch([(a, b), *_cuts(a, b, 2)], [q_start, q_start, None])
+            whole, halves = self._whole_and_halves(a, b, q_start)
         else:
             whole = self.stroke(a, b, q_start)
         pieces = self._halves(a, b, whole, q_start, halves)
@@ -102,14 +101,38 @@ class LinePlanner:
         t0 = time.perf_counter()
         starts = [self._start_joints(np.asarray(a, float), q) for (a, _), q in zip(ends, q_starts)]
         if self.controller != "cpg":
-            return [PlannedLine(np.asarray(a, float), np.asarray(b, float), q, ik_line(self.model, a, b).program,
-                                None, time.perf_counter() - t0) for (a, b), q in zip(ends, starts)]  # fmt: skip
+            planned = [PlannedLine(np.asarray(a, float), np.asarray(b, float), q, ik_line(self.model, a, b).program,
+                                   None, time.perf_counter() - t0) for (a, b), q in zip(ends, starts)]  # fmt: skip
+            self.seconds += time.perf_counter() - t0
+            return planned
         actions = [self._map_action(np.asarray(a, float), np.asarray(b, float)) for a, b in ends]
         rehearsed = [None] * len(ends)
         if self.rehearsal is not None:
-            requests = [self._rehearse_request(q, act, np.asarray(a, float), np.asarray(b, float))
-                        for (a, b), q, act in zip(ends, starts, actions)]  # fmt: skip
-            rehearsed = self.rehearsal.lines(requests)
+            rehearsed = self.rehearsal.lines(self._requests(ends, starts, actions))
+        return self._timed(ends, starts, actions, rehearsed, t0)
+
+    def _whole_and_halves(self, a, b, q_start) -> tuple[PlannedLine, list[PlannedLine] | None]:
+        """The line planned whole, and its halves (the first cut tried should the whole draw badly in the
+        model): their rehearsals begun with the whole's, on the other core, and stopped once the whole rehearses
+        well (None: not needed; the same plan as waiting for them)."""
+        t0, ends = time.perf_counter(), [(a, b), *_cuts(a, b, 2)]
+        starts = [self._start_joints(np.asarray(e[0], float), q) for e, q in zip(ends, [q_start, q_start, None])]
+        actions = [self._map_action(np.asarray(e[0], float), np.asarray(e[1], float)) for e in ends]
+        whole, *halves = self.rehearsal.start(self._requests(ends, starts, actions))
+        if whole.result().error_mm <= self.config.split_above_mm:  # `_halves` keeps the whole: no cut wanted
+            for pending in halves:
+                pending.cancel()
+            return self._timed(ends[:1], starts[:1], actions[:1], [whole.result()], t0)[0], None
+        planned = self._timed(ends, starts, actions, [whole.result(), *(h.result() for h in halves)], t0)
+        return planned[0], planned[1:]
+
+    def _requests(self, ends: list, starts: list, actions: list) -> list[dict]:
+        return [self._rehearse_request(q, act, np.asarray(a, float), np.asarray(b, float))
+                for (a, b), q, act in zip(ends, starts, actions)]  # fmt: skip
+
+    def _timed(self, ends, starts, actions, rehearsed, t0: float) -> list[PlannedLine]:
+        """The planned lines, their planning time (since t0) counted on this planner's clock and shared out."""
+        self.seconds += time.perf_counter() - t0
         plan_s = (time.perf_counter() - t0) / len(ends)
         return [self._planned(np.asarray(a, float), np.asarray(b, float), q, act, r, plan_s)
                 for (a, b), q, act, r in zip(ends, starts, actions, rehearsed)]  # fmt: skip

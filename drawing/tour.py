@@ -162,7 +162,10 @@ def draw_all(robot, seen: Perception, plan: StrokePlan, meter):
         warned, noted = draw_one(robot, to_draw[i], keys[i], a, b, plan, meter, drawn, pen)
         warnings, notes = warnings + warned, notes + noted
     every = strokes + probes
-    timing = {"plan": sum(s["plan_s"] for s in every), "simulate": sum(s["draw_s"] for s in every)}
+    # a line's strokes share the time of the plans they were chosen from; the line planner's own clock counts
+    # the candidates not drawn too (a whole line rehearsed before it was cut, the cuts not taken)
+    planned_apart = sum(s["plan_s"] for s in every if "kind" in s)  # arcs, dots, joint paths: planned as drawn
+    timing = {"plan": planned_apart + plan.lines.seconds, "simulate": sum(s["draw_s"] for s in every)}
     return strokes, probes, (warnings, notes), timing
 
 

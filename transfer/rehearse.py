@@ -16,6 +16,8 @@ learned on that robot (`transfer.fine_tune`) is not rehearsed (`draw_figure` dec
 from __future__ import annotations
 
 import queue
+import threading
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
@@ -62,6 +64,32 @@ class Rehearsed:
         return max(self.end_error_mm, self.straightness_mm)
 
 
+class _Stopped(Exception):
+    """A rehearsal cancelled between two model strokes: its result was not wanted."""
+
+
+class Pending:
+    """A line's rehearsal under way on a worker thread, or (with one worker) to be done when its result is asked
+    for: `result()` waits for it; `cancel()` stops it at its next model stroke, or before it begins, and its
+    result is then never asked for (a line's halves, not needed once the whole line rehearses well)."""
+
+    def __init__(self, run: Callable[[Callable[[], bool]], Rehearsed], submit=None):
+        self._run, self._stop, self._value = run, threading.Event(), None
+        self._future = submit(run, self._stop.is_set) if submit is not None else None
+
+    def result(self) -> Rehearsed:
+        if self._future is not None:
+            return self._future.result()
+        if self._value is None:
+            self._value = self._run(self._stop.is_set)
+        return self._value
+
+    def cancel(self) -> None:
+        self._stop.set()
+        if self._future is not None:
+            self._future.cancel()
+
+
 class Rehearsal:
     """The nominal simulator of a sheet, to rehearse lines in; `line(q_start, action, end_mm)` one line,
     `lines([...])` several independent ones (a line's pieces) at once, one per core."""
@@ -93,18 +121,25 @@ class Rehearsal:
         the other (each line's strokes are its own)."""
         if len(requests) <= 1 or self.workers == 1:
             return [self.line(**r) for r in requests]
+        return [p.result() for p in self.start(requests)]
+
+    def start(self, requests: list[dict]) -> list[Pending]:
+        """`line(**request)` for each request, begun at once on the worker threads (with one worker: each when
+        its result is asked for); a cancelled one costs at most the model stroke it is in."""
+        if self.workers == 1:
+            return [Pending(lambda stopped, r=r: self.line(**r, stopped=stopped)) for r in requests]
         if self._pool is None:
             self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="cpgdraw-rehearsal")
             for _ in range(self.workers):
                 sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=1, robot=self.robot)
                 self._spares.append(sim)
                 self._spare.put(sim)
-        return list(self._pool.map(self._on_spare, requests))
+        return [Pending(lambda stopped, r=r: self._on_spare(r, stopped), self._pool.submit) for r in requests]
 
-    def _on_spare(self, request: dict) -> Rehearsed:
+    def _on_spare(self, request: dict, stopped: Callable[[], bool] | None = None) -> Rehearsed:
         sim = self._spare.get()
         try:
-            return self.line(**request, sim=sim)
+            return self.line(**request, sim=sim, stopped=stopped)
         finally:
             self._spare.put(sim)
 
@@ -113,11 +148,13 @@ class Rehearsal:
         _, tip, _ = self.sim.settle(np.asarray(q_start, float)[None], readout=True)
         return tip[0]
 
-    def line(self, q_start, action, end_mm, start_mm=None, sim: StrokeSimulator | None = None) -> Rehearsed:
+    def line(self, q_start, action, end_mm, start_mm=None, sim: StrokeSimulator | None = None,
+             stopped: Callable[[], bool] | None = None) -> Rehearsed:  # fmt: skip
         """Refine `action` (k,) so that the model's stroke from q_start is straight and ends at end_mm (map-frame
         mm), or with start_mm given draws the line start_mm -> end_mm from wherever the model's pen lands
         (its displacement: the model's kinematics are not trusted to place the stroke). sim: the simulator to
-        use (default this rehearsal's own)."""
+        use (default this rehearsal's own); stopped: asked before each model stroke, True ends the rehearsal
+        (its result not wanted: `Pending.cancel`)."""
         sim = sim or self.sim
         q = np.asarray(q_start, float).reshape(2)
         settled, tip, _ = sim.settle(q[None], readout=True)  # once: every model stroke starts from here
@@ -137,6 +174,8 @@ class Rehearsal:
         )
 
         def measure(_start, actions, _aims):
+            if stopped is not None and stopped():
+                raise _Stopped
             n = len(actions)
             return farthest_reach(sim.run(np.repeat(settled, n, 0), np.repeat(q[None], n, 0), actions).measure)
 

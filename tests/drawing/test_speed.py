@@ -9,15 +9,22 @@ from cpgdraw.robots.film import FilmConfig, VideoFiles
 from cpgdraw.transfer.rehearse import Rehearsal
 
 
-def test_lines_rehearsed_at_once_are_the_lines_rehearsed_one_after_the_other():
+def _requests(ends: list) -> list[dict]:
+    """The rehearsals of lines (a, b), as the planner asks for them: the shipped map's action, the shipped
+    calibration's start joints."""
     cmap, cal = default_map(), default_calibration()
-    ends = [(np.array([12.0, 40.0]), np.array([24.0, 34.0])), (np.array([24.0, 34.0]), np.array([36.0, 28.0])),
-            (np.array([36.0, 28.0]), np.array([48.0, 22.0]))]  # fmt: skip
     requests = []
     for a, b in ends:
         d = b - a
         action = cmap.plan(a, float(np.degrees(np.arctan2(d[1], d[0]))), float(np.linalg.norm(d)))
         requests.append({"q_start": cal.joints_for(a), "action": action, "end_mm": b})
+    return requests
+
+
+def test_lines_rehearsed_at_once_are_the_lines_rehearsed_one_after_the_other():
+    ends = [(np.array([12.0, 40.0]), np.array([24.0, 34.0])), (np.array([24.0, 34.0]), np.array([36.0, 28.0])),
+            (np.array([36.0, 28.0]), np.array([48.0, 22.0]))]  # fmt: skip
+    requests = _requests(ends)
     rehearsal = Rehearsal((60.0, 60.0), workers=2)
     try:
         together = rehearsal.lines(requests)
@@ -27,6 +34,24 @@ def test_lines_rehearsed_at_once_are_the_lines_rehearsed_one_after_the_other():
     for t, a in zip(together, alone):
         np.testing.assert_array_equal(t.action, a.action)
         assert t.end_error_mm == a.end_error_mm and t.strokes == a.strokes
+
+
+def test_a_cancelled_rehearsal_stops_and_leaves_the_others_as_they_would_be():
+    requests = _requests([(np.array([20.0, 20.0]), np.array([34.0, 24.0])), (np.array([30.0, 40.0]),
+                                                                          np.array([18.0, 30.0]))])  # fmt: skip
+    for workers in (1, 2):
+        rehearsal = Rehearsal((60.0, 60.0), workers=workers)
+        try:
+            first, second = rehearsal.start(requests)
+            second.cancel()
+            kept = first.result()
+            alone = rehearsal.line(**requests[0])
+            again = rehearsal.lines(requests)  # the cancelled one's simulator serves again
+        finally:
+            rehearsal.close()
+        np.testing.assert_array_equal(kept.action, alone.action)
+        np.testing.assert_array_equal(again[0].action, alone.action)
+        assert kept.end_error_mm == alone.end_error_mm and kept.strokes == alone.strokes
 
 
 def test_the_film_is_encoded_on_its_own_thread_and_its_files_are_whole(tmp_path):
