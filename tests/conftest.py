@@ -14,3 +14,9 @@ def sim_robot():
 
     with SimRobot((60.0, 60.0)) as robot:
         yield robot
+
+
+def pytest_collection_modifyitems(config, items):
+    """The tests marked slow first, each file's others in their order: the two workers take the long ones early
+    and end together on short ones, where a long one drawn last kept one worker busy while the other idled."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
