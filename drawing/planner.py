@@ -99,13 +99,13 @@ class LinePlanner:
         """`stroke` of each (a, b) in `ends` from its q_starts entry (None: the calibration's joints), the
         rehearsals at once."""
         t0 = time.perf_counter()
-        starts = [self._start_joints(np.asarray(a, float), q) for (a, _), q in zip(ends, q_starts)]
+        starts = self._starts(ends, q_starts)
         if self.controller != "cpg":
             planned = [PlannedLine(np.asarray(a, float), np.asarray(b, float), q, ik_line(self.model, a, b).program,
                                    None, time.perf_counter() - t0) for (a, b), q in zip(ends, starts)]  # fmt: skip
             self.seconds += time.perf_counter() - t0
             return planned
-        actions = [self._map_action(np.asarray(a, float), np.asarray(b, float)) for a, b in ends]
+        actions = self._actions(ends)
         rehearsed = [None] * len(ends)
         if self.rehearsal is not None:
             rehearsed = self.rehearsal.lines(self._requests(ends, starts, actions))
@@ -116,15 +116,21 @@ class LinePlanner:
         model): their rehearsals begun with the whole's, on the other core, and stopped once the whole rehearses
         well (None: not needed; the same plan as waiting for them)."""
         t0, ends = time.perf_counter(), [(a, b), *_cuts(a, b, 2)]
-        starts = [self._start_joints(np.asarray(e[0], float), q) for e, q in zip(ends, [q_start, q_start, None])]
-        actions = [self._map_action(np.asarray(e[0], float), np.asarray(e[1], float)) for e in ends]
+        starts, actions = self._starts(ends, [q_start, q_start, None]), self._actions(ends)
         whole, *halves = self.rehearsal.start(self._requests(ends, starts, actions))
-        if whole.result().error_mm <= self.config.split_above_mm:  # `_halves` keeps the whole: no cut wanted
+        rehearsed = whole.result()
+        if rehearsed.error_mm <= self.config.split_above_mm:  # `_halves` keeps the whole: no cut wanted
             for pending in halves:
                 pending.cancel()
-            return self._timed(ends[:1], starts[:1], actions[:1], [whole.result()], t0)[0], None
-        planned = self._timed(ends, starts, actions, [whole.result(), *(h.result() for h in halves)], t0)
+            return self._timed(ends[:1], starts[:1], actions[:1], [rehearsed], t0)[0], None
+        planned = self._timed(ends, starts, actions, [rehearsed, *(h.result() for h in halves)], t0)
         return planned[0], planned[1:]
+
+    def _starts(self, ends: list, q_starts: list) -> list[np.ndarray]:
+        return [self._start_joints(np.asarray(a, float), q) for (a, _), q in zip(ends, q_starts)]
+
+    def _actions(self, ends: list) -> list[np.ndarray]:
+        return [self._map_action(np.asarray(a, float), np.asarray(b, float)) for a, b in ends]
 
     def _requests(self, ends: list, starts: list, actions: list) -> list[dict]:
         return [self._rehearse_request(q, act, np.asarray(a, float), np.asarray(b, float))
