@@ -21,7 +21,8 @@ SYSTEM_PACKAGES = $(if $(shell ldconfig -p 2>/dev/null | grep libEGL_mesa),,libe
 
 $(STAMP): pyproject.toml
 	@# apt installs while the Python packages do; each is waited for before the stamp. uv (from PyPI) installs
-	@# them in 13 s where pip takes 54 s; pip is the fallback when uv cannot be had. The venv is made without
+	@# them in 13 s where pip takes 54 s (from its cache alone first: 2 s against 4 s asking the index); pip is
+	@# the fallback when uv cannot be had. The venv is made without
 	@# pip (ensurepip is 6 s of a fresh clone's set-up): the interpreter's own pip fetches uv beside it
 	@if [ -n "$(strip $(SYSTEM_PACKAGES))" ]; then \
 		( (apt-get update -qq && apt-get install -y -qq $(SYSTEM_PACKAGES) >/dev/null) || \
@@ -29,7 +30,8 @@ $(STAMP): pyproject.toml
 	fi; \
 	$(PY) -m venv --without-pip $(VENV) && \
 	{ (PIP_ROOT_USER_ACTION=ignore $(PY) -m pip install -q --target $(VENV)/uv uv && \
-	   $(VENV)/uv/bin/uv pip install -q --python $(BIN)/python -e ".[$(EXTRAS)]") || \
+	   ($(VENV)/uv/bin/uv pip install -q --offline --python $(BIN)/python -e ".[$(EXTRAS)]" 2>/dev/null || \
+	    $(VENV)/uv/bin/uv pip install -q --python $(BIN)/python -e ".[$(EXTRAS)]")) || \
 	  ($(BIN)/python -m ensurepip >/dev/null && $(BIN)/python -m pip install -q -e ".[$(EXTRAS)]"); }; \
 	status=$$?; wait; exit $$status
 	@touch $(STAMP)
