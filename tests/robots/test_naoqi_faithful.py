@@ -104,20 +104,26 @@ def test_setangles_runs_in_the_background_and_a_new_call_replaces_it(nao):
 def test_the_seventh_subscription_of_a_name_fails_and_frames_come_from_a_buffer(nao):
     url, client, robot = nao
     video = client.service("ALVideoDevice")
-    handles = [video.subscribeCamera("mine", 1, 1, 11, 5) for _ in range(6)]
+    handles = [video.subscribeCamera("mine", 1, 1, 11, 1) for _ in range(6)]  # 1 fps
     assert handles == [f"mine_{i}" for i in range(6)]
     with pytest.raises(RuntimeError, match="6 times"):
-        video.subscribeCamera("mine", 1, 1, 11, 5)
-    assert video.unsubscribe("mine_0") and video.subscribeCamera("mine", 1, 1, 11, 5) == "mine_0"  # the free one
+        video.subscribeCamera("mine", 1, 1, 11, 1)
+    assert video.unsubscribe("mine_0") and video.subscribeCamera("mine", 1, 1, 11, 1) == "mine_0"  # the free one
     nao_robot = NaoqiRobot(url)
-    first = video.getImageRemote("mine_1")
-    nao_robot.move_to((0.35, -0.96))
-    nao_robot.pen_down()
-    nao_robot.stroke(CPGAction((-0.0284, 0.0343)))
-    nao_robot.pen_up()  # the motions' time has passed on the robot's clock; no frame was taken since
-    stale = video.getImageRemote("mine_1")
+    # the robot's clock is the wall clock plus the motions' time, and wall time passes between the motions' end
+    # and the request: should a frame's moment fall in between (a few requests in a thousand at 1 fps, more on
+    # a busy machine), that frame is rightly new. Then the same check again, the stroke drawn elsewhere
+    for shoulder_roll in (0.35, 0.45, 0.55):
+        first = video.getImageRemote("mine_1")
+        nao_robot.move_to((shoulder_roll, -0.96))
+        nao_robot.pen_down()
+        nao_robot.stroke(CPGAction((-0.0284, 0.0343)))
+        nao_robot.pen_up()  # the motions' time has passed on the robot's clock; no frame was taken since
+        stale = video.getImageRemote("mine_1")
+        if bytes(stale[6]) == bytes(first[6]):
+            break
     assert bytes(stale[6]) == bytes(first[6])  # taken while the arm still moved: no sign of the stroke
-    time.sleep(0.25)  # one frame period at 5 fps
+    time.sleep(1.05)  # one frame period at 1 fps
     fresh = video.getImageRemote("mine_1")
     assert fresh[4] + fresh[5] * 1e-6 > stale[4] + stale[5] * 1e-6 and bytes(fresh[6]) != bytes(stale[6])
     nao_robot.close()
