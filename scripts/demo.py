@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import multiprocessing as mp
 import os
+import signal
+import threading
 import time
 
 import gymnasium as gym
@@ -66,25 +68,20 @@ def _figure_worker() -> None:
     """A figure's process: stopped (the pool's SIGTERM), it closes its film, so that the encoder ends quietly;
     tqdm's default lock, a multiprocessing semaphore that a stopped process would leave behind (the resource
     tracker's "leaked semaphore" warning), is a thread lock: one process draws one figure."""
-    import signal
-    import threading
-
     from tqdm import tqdm
 
     signal.signal(signal.SIGTERM, _stop_figure)
     tqdm.set_lock(threading.RLock())
 
 
-def _stop_figure(signum, frame):
-    import signal
+STOP_WITHIN_S = 10  # a stopped figure's process ends by then whatever its unwinding does
 
+
+def _stop_figure(signum, frame):
     # a backstop: should the unwinding hang, SIGALRM's default action ends the process (the demo's staging
     # folder, which holds this figure's, is removed by the main process whatever happens here)
     signal.alarm(STOP_WITHIN_S)
     raise SystemExit(130)  # unwinds the figure's `with` blocks (its film is closed), with no traceback printed
-
-
-STOP_WITHIN_S = 10
 
 
 def _draw_letter_job(job: tuple) -> tuple[str, dict, int, float]:
