@@ -67,12 +67,16 @@ class LinePlanner:
         """The strokes of line a -> b (sheet mm), and a warning when it is drawn in more than one; q_start: the
         joints to start from (a join: where the last stroke's encoders ended), else the calibration's."""
         a, b = np.asarray(a, float), np.asarray(b, float)
-        halves = None
+        cuts = None
         if self._may_cut(a, b) and self.rehearsal is not None:
-            whole, halves = self._whole_and_halves(a, b, q_start)
+            whole, cuts = self._whole_and_cuts(a, b, q_start)
         else:
             whole = self.stroke(a, b, q_start)
-        pieces = self._halves(a, b, whole, q_start, halves)
+        try:
+            pieces = self._pieces(a, b, whole, q_start, cuts)
+        finally:
+            for pending in cuts.values() if cuts else ():
+                pending.cancel()
         if pieces is None:
             return [whole], None
         if whole.rehearsal:
@@ -111,20 +115,27 @@ class LinePlanner:
             rehearsed = self.rehearsal.lines(self._requests(ends, starts, actions))
         return self._timed(ends, starts, actions, rehearsed, t0)
 
-    def _whole_and_halves(self, a, b, q_start) -> tuple[PlannedLine, list[PlannedLine] | None]:
-        """The line planned whole, and its halves (the first cut tried should the whole draw badly in the
-        model): their rehearsals begun with the whole's, on the other core, and stopped once the whole rehearses
-        well (None: not needed; the same plan as waiting for them)."""
-        t0, ends = time.perf_counter(), [(a, b), *_cuts(a, b, 2)]
-        starts, actions = self._starts(ends, [q_start, q_start, None]), self._actions(ends)
-        whole, *halves = self.rehearsal.start(self._requests(ends, starts, actions))
+    def _whole_and_cuts(self, a, b, q_start) -> tuple[PlannedLine, dict[int, _Cut] | None]:
+        """The line planned whole, and its cuts in 2 to pieces_if_not_straight pieces (tried in turn should the
+        whole draw badly in the model): their rehearsals begun with the whole's, on the other core, and stopped
+        once the whole rehearses well (None: not needed; the same plan as waiting for them)."""
+        t0, c = time.perf_counter(), self.config
+        counts = [n for n in range(2, c.pieces_if_not_straight + 1) if np.linalg.norm(b - a) / n >= c.min_piece_mm]
+        ends = [(a, b)] + [e for n in counts for e in _cuts(a, b, n)]
+        q_starts = [q_start] + [q for n in counts for q in [q_start] + [None] * (n - 1)]
+        starts, actions = self._starts(ends, q_starts), self._actions(ends)
+        whole, *rest = self.rehearsal.start(self._requests(ends, starts, actions))
         rehearsed = whole.result()
-        if rehearsed.error_mm <= self.config.split_above_mm:  # `_halves` keeps the whole: no cut wanted
-            for pending in halves:
+        if rehearsed.error_mm <= c.split_above_mm:  # `_pieces` keeps the whole: no cut wanted
+            for pending in rest:
                 pending.cancel()
             return self._timed(ends[:1], starts[:1], actions[:1], [rehearsed], t0)[0], None
-        planned = self._timed(ends, starts, actions, [rehearsed, *(h.result() for h in halves)], t0)
-        return planned[0], planned[1:]
+        planned = self._timed(ends[:1], starts[:1], actions[:1], [rehearsed], t0)[0]
+        cuts, k = {}, 1
+        for n in counts:
+            cuts[n] = _Cut(self, ends[k : k + n], starts[k : k + n], actions[k : k + n], rest[k - 1 : k - 1 + n])
+            k += n
+        return planned, cuts
 
     def _starts(self, ends: list, q_starts: list) -> list[np.ndarray]:
         return [self._start_joints(np.asarray(a, float), q) for (a, _), q in zip(ends, q_starts)]
@@ -179,11 +190,12 @@ class LinePlanner:
         start = None if aim == "end" else to_frame(a, self.sheet_mm, model)
         return {"q_start": q_start, "action": action, "end_mm": to_frame(b, self.sheet_mm, model), "start_mm": start}
 
-    def _halves(self, a, b, whole: PlannedLine, q_start=None, halves=None) -> list[PlannedLine] | None:
+    def _pieces(self, a, b, whole: PlannedLine, q_start=None, cuts=None) -> list[PlannedLine] | None:
         """Strokes for a line one action cannot draw well, or None. With rehearsal: the model says so (its
         stroke stays over split_above_mm off), and of 2 to pieces_if_not_straight equal pieces the fewest
         whose worst draws it best in the model; without: the map's timing would leave the action space
-        (`CoordinationMap.straight_in_one`), and pieces_if_not_straight pieces."""
+        (`CoordinationMap.straight_in_one`), and pieces_if_not_straight pieces. cuts: the cuts' rehearsals
+        under way (`_whole_and_cuts`), by number of pieces."""
         c = self.config
         most = c.pieces_if_not_straight
         if not self._may_cut(a, b):
@@ -197,11 +209,28 @@ class LinePlanner:
         for n in range(2, most + 1):
             if best_error <= c.split_above_mm or whole.length_mm / n < c.min_piece_mm:
                 break
-            pieces = halves if n == 2 and halves is not None else self.strokes(_cuts(a, b, n), q_start)
+            pieces = cuts.pop(n).result() if cuts and n in cuts else self.strokes(_cuts(a, b, n), q_start)
             worst = max(p.rehearsal["model_error_mm"] for p in pieces)
             if worst < 0.8 * best_error:  # a piece more only for a clear gain: each start lands off by itself
                 best, best_error = pieces, worst
         return best
+
+
+class _Cut:
+    """A line's cut in n pieces, its rehearsals under way (`Rehearsal.start`); `result()` the planned pieces,
+    their wait counted on the planner's clock; `cancel()` when not wanted."""
+
+    def __init__(self, planner: LinePlanner, ends, starts, actions, pending):
+        self.planner, self.ends, self.starts, self.actions, self.pending = planner, ends, starts, actions, pending
+
+    def result(self) -> list[PlannedLine]:
+        t0 = time.perf_counter()
+        rehearsed = [p.result() for p in self.pending]
+        return self.planner._timed(self.ends, self.starts, self.actions, rehearsed, t0)
+
+    def cancel(self) -> None:
+        for pending in self.pending:
+            pending.cancel()
 
 
 def _cuts(a, b, n: int) -> list[tuple[np.ndarray, np.ndarray]]:

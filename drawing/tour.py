@@ -195,9 +195,11 @@ def draw_one(robot, primitive, key: dict, a, b, plan: StrokePlan, meter, drawn: 
     handed to `drawn` (which gives its index in result.json's strokes); (its warnings: what went wrong, from
     the plan and the robot's own measures; its notes: how it was drawn)."""
     config = plan.config
-    short = isinstance(primitive, (Dot, ShortPath)) or (
-        primitive.length_mm < config.min_stroke_mm and config.short_strokes == "joints"
-    ) or (isinstance(primitive, Arc) and primitive.radius_mm < RADIUS_RANGE_MM[0])
+    short = (
+        isinstance(primitive, (Dot, ShortPath))
+        or (primitive.length_mm < config.min_stroke_mm and config.short_strokes == "joints")
+        or (isinstance(primitive, Arc) and primitive.radius_mm < RADIUS_RANGE_MM[0])
+    )
     if short:
         if not isinstance(primitive, (Dot, ShortPath)) and primitive.length_mm < DOT_MM:
             primitive = Dot(tuple(float(v) for v in 0.5 * (np.asarray(a) + np.asarray(b))))
