@@ -10,7 +10,7 @@ gives the stroke's record (result.json's "strokes"), measured with the robot's s
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,6 +25,9 @@ from cpgdraw.robots.protocol import CPGAction, MotorProgram, Robot
 from cpgdraw.transfer.coordination_map import CoordinationMap
 from cpgdraw.transfer.rehearse import Rehearsal
 
+# a warm-started rehearsal stops once its stroke is within this of the error the stroke it starts from had
+WARM_SLACK_MM = 0.005
+
 
 @dataclass(frozen=True)
 class PlannedLine:
@@ -37,6 +40,7 @@ class PlannedLine:
     action: np.ndarray | None  # the CPG action (None: the IK baseline's waypoints)
     plan_s: float
     rehearsal: dict | None = None  # how the model drew it: strokes, end error and bow before and after (mm)
+    jacobian: np.ndarray | None = None  # the rehearsal's last d residual / d action (a warm start's: `stroke`)
 
     @property
     def angle_deg(self) -> float:
@@ -85,10 +89,20 @@ class LinePlanner:
             why = "a joint would have to move out and back, which one CPG action cannot do"
         return pieces, f"({np.linalg.norm(b - a):.1f} mm): {why}: drawn as {len(pieces)} strokes"
 
-    def stroke(self, a: np.ndarray, b: np.ndarray, q_start=None) -> PlannedLine:
+    def stroke(self, a: np.ndarray, b: np.ndarray, q_start=None, warm: PlannedLine | None = None) -> PlannedLine:
         """One stroke a -> b: start joints (q_start if given), then the map's action (rehearsed) or the IK
-        waypoints."""
-        return self.strokes([(a, b)], q_start)[0]
+        waypoints. warm: this stroke planned before from other start joints (a piece of a line, now to set off
+        where the last piece's ink ended): its rehearsed action is where the rehearsal begins, and an action
+        drawing it about as well as that one did is good enough."""
+        if warm is None or warm.rehearsal is None or self.rehearsal is None:
+            return self.strokes([(a, b)], q_start)[0]
+        t0, ends = time.perf_counter(), [(a, b)]
+        starts = self._starts(ends, [q_start])
+        request = {**self._requests(ends, starts, [warm.action])[0], "jacobian": warm.jacobian,
+                   "within_mm": warm.rehearsal["model_error_mm"] + WARM_SLACK_MM}  # fmt: skip
+        rehearsed = self.rehearsal.line(**request)
+        planned = self._timed(ends, starts, [warm.action], [rehearsed], t0)[0]
+        return replace(planned, rehearsal={**planned.rehearsal, "map_end_error_mm": warm.rehearsal["map_end_error_mm"]})
 
     def strokes(self, ends: list, q_start=None) -> list[PlannedLine]:
         """`stroke` of each (a, b) in `ends`, the first from q_start if given; their rehearsals (independent of
@@ -176,7 +190,7 @@ class LinePlanner:
                 "model_straightness_mm": r.straightness_mm, "map_end_error_mm": r.map_end_error_mm,
             }  # fmt: skip
         program = CPGAction.from_action(action)  # 2 alphas (v0 map) or alphas, rho, delta (v1 map)
-        return PlannedLine(a, b, q_start, program, action, plan_s, rehearsal)
+        return PlannedLine(a, b, q_start, program, action, plan_s, rehearsal, None if r is None else r.jacobian)
 
     def _rehearse_request(self, q_start, action, a, b) -> dict:
         """The rehearsal of one line (`Rehearsal.line`'s arguments), aimed as `DrawConfig.rehearse_aim` says:

@@ -228,7 +228,7 @@ def _draw_line(robot, key, a, b, plan: StrokePlan, meter, drawn, pen: _Pen):
     notes = [f"{name} {why}"] if why else []
     for k, piece in enumerate(pieces):
         if k > 0 and pen.joins(piece.start_mm) is not None:  # the next piece sets off where this one's ink ended
-            piece = plan.lines.stroke(piece.start_mm, piece.end_mm, q_start=pen.joins(piece.start_mm))
+            piece = plan.lines.stroke(piece.start_mm, piece.end_mm, q_start=pen.joins(piece.start_mm), warm=piece)
         missed = (piece.rehearsal or {}).get("model_error_mm", 0.0)
         if missed > config.joint_path_above_mm and piece.length_mm <= config.max_joint_path_mm:
             notes.append(f"{name}: a piece the model draws {missed:.2f} mm off in one action was drawn as a joint path")

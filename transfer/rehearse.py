@@ -57,6 +57,7 @@ class Rehearsed:
     straightness_mm: float  # the model stroke's farthest ink from its chord
     map_end_error_mm: float  # the same for the map's own action, before rehearsal
     strokes: int  # model strokes spent
+    jacobian: np.ndarray | None = None  # (5, k) the model stroke's residual by action, last known (None: not refined)
 
     @property
     def error_mm(self) -> float:
@@ -149,12 +150,16 @@ class Rehearsal:
         return tip[0]
 
     def line(self, q_start, action, end_mm, start_mm=None, sim: StrokeSimulator | None = None,
-             stopped: Callable[[], bool] | None = None) -> Rehearsed:  # fmt: skip
+             stopped: Callable[[], bool] | None = None, within_mm: float | None = None,
+             jacobian: np.ndarray | None = None) -> Rehearsed:  # fmt: skip
         """Refine `action` (k,) so that the model's stroke from q_start is straight and ends at end_mm (map-frame
         mm), or with start_mm given draws the line start_mm -> end_mm from wherever the model's pen lands
         (its displacement: the model's kinematics are not trusted to place the stroke). sim: the simulator to
         use (default this rehearsal's own); stopped: asked before each model stroke, True ends the rehearsal
-        (its result not wanted: `Pending.cancel`)."""
+        (its result not wanted: `Pending.cancel`); within_mm: good enough once the model's stroke ends and stays
+        this close (default the config's tolerances; a warm start, `action` already rehearsed for a nearby start,
+        says how close that one came); jacobian (5, k): that one's `Rehearsed.jacobian`, to step with instead of
+        probing."""
         sim = sim or self.sim
         q = np.asarray(q_start, float).reshape(2)
         settled, tip, _ = sim.settle(q[None], readout=True)  # once: every model stroke starts from here
@@ -166,11 +171,14 @@ class Rehearsal:
             raise CpgdrawError("the line's end is where its start lands: nothing to rehearse")
         target = np.array([[np.degrees(np.arctan2(d[1], d[0])), length]])
         c = self.config
+        end_tol, straight_tol = c.end_tol_mm, c.straight_tol_mm
+        if within_mm is not None:
+            end_tol, straight_tol = max(end_tol, within_mm), max(straight_tol, within_mm)
         fit = StraightenConfig(
             max_trials=c.max_strokes - 1,  # the first stroke is the map's own action
-            angle_tol_deg=float(np.degrees(c.end_tol_mm / length)),
-            length_tol_mm=c.end_tol_mm,
-            straight_tol_mm=c.straight_tol_mm,
+            angle_tol_deg=float(np.degrees(end_tol / length)),
+            length_tol_mm=end_tol,
+            straight_tol_mm=straight_tol,
         )
 
         def measure(_start, actions, _aims):
@@ -179,8 +187,11 @@ class Rehearsal:
             n = len(actions)
             return farthest_reach(sim.run(np.repeat(settled, n, 0), np.repeat(q[None], n, 0), actions).measure)
 
-        out = straighten(measure, start, target, np.asarray(action, float)[None], np.array([c.max_strokes > 1]), fit)
+        known = None if jacobian is None else np.asarray(jacobian, float)[None]
+        refine = np.array([c.max_strokes > 1])
+        out = straighten(measure, start, target, np.asarray(action, float)[None], refine, fit, known)
         first = out.initial
+        jac = out.jacobian[0]
         return Rehearsed(
             action=out.action[0],
             model_start_mm=start,
@@ -188,6 +199,7 @@ class Rehearsal:
             straightness_mm=float(out.straightness_mm[0]),
             map_end_error_mm=_end_error(start, first.angle_deg[0], first.length_mm[0], end_mm),
             strokes=int(out.trials[0]) + 1,
+            jacobian=jac if np.all(np.isfinite(jac)) else None,
         )
 
 

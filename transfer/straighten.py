@@ -47,6 +47,7 @@ class Straightened:
     initial: LineMeasure  # the first strokes, before any refinement
     trace_angle_error_deg: list  # per line: the angle error of its first stroke and of every refinement step
     trace_length_error_mm: list
+    jacobian: np.ndarray | None = None  # (n, 5, k) each line's last d residual / d action (NaN: not refined)
 
 
 def score(m: LineMeasure, targets: np.ndarray, config: StraightenConfig) -> np.ndarray:
@@ -63,13 +64,21 @@ def residual(m: LineMeasure, targets: np.ndarray, config: StraightenConfig) -> n
 
 
 def straighten(
-    measure, start_mm, targets: np.ndarray, actions: np.ndarray, refine: np.ndarray, config: StraightenConfig
+    measure,
+    start_mm,
+    targets: np.ndarray,
+    actions: np.ndarray,
+    refine: np.ndarray,
+    config: StraightenConfig,
+    jacobians: np.ndarray | None = None,
 ) -> Straightened:
     """Refine the actions (n, 4) of lines `targets` (n, 2) = (angle_deg, length_mm) from one start.
 
     measure(start_mm, actions, aims) -> LineMeasure: draws the strokes meant as lines aims (an executor's
     `measure`). refine (n,)
     bool: lines to refine (others are drawn once and logged, e.g. those the arm cannot finish).
+    jacobians (n, 5, k): the lines' Jacobians from an earlier refinement of nearly these lines (`Straightened.
+    jacobian`), used instead of probing where all are finite (a warm start: the k probe strokes saved).
     """
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     actions = np.array(actions, dtype=float)
@@ -82,9 +91,15 @@ def straighten(
     trace_a = [[float(v)] for v in wrap_deg(first.angle_deg - targets[:, 0])]
     trace_l = [[float(v)] for v in first.length_mm - targets[:, 1]]
     todo = np.flatnonzero(refine & (best_score > 1.0))
+    dims = 2 + first.deviation_mm.shape[1]  # the residual's: displacement and chord deviations
+    known = np.full((n, dims, actions.shape[1]), np.nan) if jacobians is None else np.array(jacobians, dtype=float)
     if len(todo):
-        J = _probe_jacobians(measure, start_mm, targets[todo], actions[todo], first, todo, config, bound)
-        trials[todo] += actions.shape[1]
+        if np.all(np.isfinite(known[todo])):
+            J = known[todo]
+        else:
+            J = _probe_jacobians(measure, start_mm, targets[todo], actions[todo], first, todo, config, bound)
+            trials[todo] += actions.shape[1]
+            known[todo] = J
         current, r_now = actions[todo].copy(), residual(_rows(first, todo), targets[todo], config)
         lines = todo
         while len(lines) and trials[lines].max() < config.max_trials:
@@ -97,6 +112,7 @@ def straighten(
                 trace_l[i].append(float(m.length_mm[j] - targets[i, 1]))
             r_new, s_new = residual(m, targets[lines], config), score(m, targets[lines], config)
             J = _broyden(J, proposal - current, r_new - r_now)
+            known[lines] = J
             better = s_new < best_score[lines]
             idx = lines[better]
             best[idx], best_score[idx] = proposal[better], s_new[better]
@@ -105,7 +121,7 @@ def straighten(
             keep = best_score[lines] > 1.0
             lines, current, r_now, J = lines[keep], current[keep], r_now[keep], J[keep]
     return Straightened(
-        best, best_m.angle_deg, best_m.length_mm, best_m.straightness_mm, trials, first, trace_a, trace_l
+        best, best_m.angle_deg, best_m.length_mm, best_m.straightness_mm, trials, first, trace_a, trace_l, known
     )
 
 

@@ -54,6 +54,24 @@ def test_a_cancelled_rehearsal_stops_and_leaves_the_others_as_they_would_be():
         assert kept.end_error_mm == alone.end_error_mm and kept.strokes == alone.strokes
 
 
+def test_a_piece_set_off_from_where_the_last_ended_is_rehearsed_warm_in_few_strokes_and_as_well():
+    """A joined piece is rehearsed again from the last piece's end encoders: from its own rehearsed action and
+    Jacobian (no probes), until it draws about as well as it did from the calibration's start."""
+    (request,) = _requests([(np.array([14.0, 38.0]), np.array([30.0, 30.0]))])
+    moved = {**request, "q_start": request["q_start"] + np.array([0.004, -0.003])}  # ~0.2 mm off, as an ink end
+    rehearsal = Rehearsal((60.0, 60.0), workers=1)
+    try:
+        first = rehearsal.line(**request)
+        cold = rehearsal.line(**moved)
+        warm = rehearsal.line(**{**moved, "action": first.action}, jacobian=first.jacobian,
+                              within_mm=first.error_mm + 0.005)  # fmt: skip
+    finally:
+        rehearsal.close()
+    assert first.jacobian is not None and first.jacobian.shape == (5, len(first.action))
+    assert cold.strokes == 12 and warm.strokes <= 3
+    assert warm.error_mm <= max(0.05, first.error_mm + 0.005) and warm.error_mm <= cold.error_mm + 0.01
+
+
 def test_the_film_is_encoded_on_its_own_thread_and_its_files_are_whole(tmp_path):
     video = VideoFiles(tmp_path, fps=30)
     frames = [np.full((64, 96, 3), 6 * k, np.uint8) for k in range(40)]
