@@ -34,17 +34,22 @@ from cpgdraw.transfer.straighten import StraightenConfig, straighten
 @dataclass(frozen=True)
 class RehearsalConfig:
     """max_strokes: model strokes per line at most (probes included); end_tol_mm, straight_tol_mm: the model's
-    stroke is good enough when its end is this close to the line's end and its ink this close to its chord."""
+    stroke is good enough when its end is this close to the line's end and its ink this close to its chord;
+    patience: a line's refinement ends after this many steps in a row that drew it no better (None: never):
+    a line that stalls short of the tolerances mostly stays stalled (the quality table within 0.01 mm with 2)."""
 
     max_strokes: int = 12
     end_tol_mm: float = 0.05
     straight_tol_mm: float = 0.05
+    patience: int | None = 2
 
     def __post_init__(self):
         if not 1 <= self.max_strokes <= 100:
             raise CpgdrawError(f"max_strokes must be in [1, 100], got {self.max_strokes}")
         if not (self.end_tol_mm > 0 and self.straight_tol_mm > 0):
             raise CpgdrawError("end_tol_mm and straight_tol_mm must be > 0")
+        if self.patience is not None and self.patience < 1:
+            raise CpgdrawError(f"patience must be at least 1 (or None), got {self.patience}")
 
 
 @dataclass(frozen=True)
@@ -179,6 +184,7 @@ class Rehearsal:
             angle_tol_deg=float(np.degrees(end_tol / length)),
             length_tol_mm=end_tol,
             straight_tol_mm=straight_tol,
+            patience=c.patience,
         )
 
         def measure(_start, actions, _aims):

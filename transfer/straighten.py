@@ -35,6 +35,8 @@ class StraightenConfig:
     # timing (rho, delta) costs this many mm per unit of `scale`: of the many timings that straighten a line,
     # the smallest, so that neighbouring starts learn similar ones and the map interpolates between them
     timing_weight: float = 0.05
+    # a line stops after this many steps in a row that drew it no better (None: only at max_trials or tolerance)
+    patience: int | None = None
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,7 @@ def straighten(
             trials[todo] += actions.shape[1]
             known[todo] = J
         current, r_now = actions[todo].copy(), residual(_rows(first, todo), targets[todo], config)
-        lines = todo
+        lines, stale = todo, np.zeros(n, dtype=int)
         while len(lines) and trials[lines].max() < config.max_trials:
             step = _gauss_newton(J, r_now, current, config)
             proposal = np.clip(current + step, -bound, bound)
@@ -118,7 +120,10 @@ def straighten(
             best[idx], best_score[idx] = proposal[better], s_new[better]
             best_m = _merge(best_m, m, idx, better)
             current, r_now = proposal, r_new
+            stale[lines] = np.where(better, 0, stale[lines] + 1)
             keep = best_score[lines] > 1.0
+            if config.patience is not None:
+                keep &= stale[lines] < config.patience
             lines, current, r_now, J = lines[keep], current[keep], r_now[keep], J[keep]
     return Straightened(
         best, best_m.angle_deg, best_m.length_mm, best_m.straightness_mm, trials, first, trace_a, trace_l, known

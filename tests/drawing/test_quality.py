@@ -49,6 +49,8 @@ def test_rehearsal_draws_the_line_in_the_model_better_than_the_map():
     assert 1 < r.strokes <= RehearsalConfig().max_strokes and r.action.shape == (4,)
     with pytest.raises(ValueError, match="max_strokes"):
         RehearsalConfig(max_strokes=0)
+    with pytest.raises(ValueError, match="patience must be at least 1"):
+        RehearsalConfig(patience=0)
 
 
 def test_farthest_reach_and_end_errors_see_an_overshoot():

@@ -1,5 +1,7 @@
 """NaoDrawLine-v1: the retimed CPG, chord deviations, the straightening refinement, v1 maps (issue 13)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -25,6 +27,31 @@ def test_straighten_makes_a_bowed_line_straight():
     assert np.all(r.straightness_mm < 0.2)
     assert np.all(np.abs(r.angle_deg - targets[:, 0]) < 1.0) and np.all(np.abs(r.length_mm - 25.0) < 0.5)
     assert np.all(r.trials <= 12)
+
+
+def test_a_line_that_stalls_stops_after_patience_steps_and_keeps_its_best():
+    """A drawn line that no step makes better (here: the first stroke is the best there is) is given up after
+    `patience` steps in a row; without patience it runs to max_trials."""
+    sim = StrokeSimulator()
+    start = np.array([30.0, 30.0])
+    q = sim.sheet.joints_for(start)
+    first = np.concatenate([ik_guess(sim, q, start, 45.0, 25.0), [0, 0]])[None]
+    best = sim.evaluate(q[None], first).measure
+    target = np.array([[best.angle_deg[0], best.length_mm[0] + 0.3]])  # 0.3 mm longer than the best draws it
+
+    def measure(s, actions, aims=None):  # any other action draws the first one's line, 1 mm shorter
+        n = len(actions)
+        rows = {
+            f: np.repeat(getattr(best, f), n, axis=0)
+            for f in ("start_mm", "end_mm", "angle_deg", "length_mm", "straightness_mm", "deviation_mm", "n_inked")
+        }
+        rows["length_mm"] = np.where(np.all(actions == first, axis=1), rows["length_mm"], rows["length_mm"] - 1.0)
+        return replace(best, traces=best.traces * n, **rows)
+
+    stalled = straighten(measure, start, target, first, np.ones(1, bool), StraightenConfig(max_trials=12, patience=2))
+    endless = straighten(measure, start, target, first, np.ones(1, bool), StraightenConfig(max_trials=12))
+    assert stalled.trials[0] == 4 + 2 and endless.trials[0] == 12  # the probes, then two steps no better
+    np.testing.assert_array_equal(stalled.action, first)
 
 
 def test_shipped_default_map_plans_v1_actions_and_old_files_load_as_v0(tmp_path):
