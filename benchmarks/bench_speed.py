@@ -2,9 +2,10 @@
 
 For each figure (a 12-line figure of 8-14 mm dashes, and the letters A X Y Z), in one process on a `SimRobot`:
 
-- the least: the drawing's own strokes simulated bare (the time inside `Robot.stroke`) plus one camera image
-  before the first stroke (the drawing's first, which makes the camera's renderer) and one after each (the
-  median of the drawing's other images);
+- the least: the drawing's own strokes simulated bare plus one camera image before the first stroke and one
+  after each, timed in a replay on a new `SimRobot` after the drawing (the same start joints and motor
+  programs, the figure on its sheet, nothing else running: nothing the drawing does beside them, such as a
+  cancelled rehearsal finishing its model stroke on a worker thread, is counted in the least);
 - `draw_figure` with the defaults, no film: its total, and its stages (perception with its look, planning with
   rehearsal, the simulated drawing: strokes, camera looks after them, moves, pen up and down, the ink measured);
 - the same with the film (480 x 360 panels, 30 fps, streamed to drawing.mp4 and drawing.gif), finish included.
@@ -46,13 +47,15 @@ def figure(name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 class Timed:
-    """A SimRobot's stroke and camera_image, timed where they are called (the instance keeps its type)."""
+    """A SimRobot's stroke and camera_image, timed where they are called, and every stroke's start joints and
+    program kept for the replay (the instance keeps its type)."""
 
     def __init__(self, robot: SimRobot):
-        self.stroke_s, self.images_s = 0.0, []
+        self.stroke_s, self.images_s, self.strokes = 0.0, [], []
         stroke, image = robot.stroke, robot.camera_image
 
         def timed_stroke(program):
+            self.strokes.append((np.asarray(robot.joint_angles(), float), program))
             t = time.perf_counter()
             try:
                 return stroke(program)
@@ -82,12 +85,32 @@ def one_drawing(name: str, film: bool) -> dict:
         robot.close()
     strokes = len(drawing.strokes) + len(drawing.probes)
     looks = float(np.sum(timed.images_s))
-    # the first image at its own cost (it makes the camera's renderer), each one after a stroke at the median's
-    least = timed.stroke_s + timed.images_s[0] + strokes * float(np.median(timed.images_s[1:]))
+    least = float("nan") if film else least_replayed(picture, timed.strokes)
     t = drawing.timing_s
     return {"total": total, "perceive": t["perceive"], "plan": t["plan"], "simulate": t["simulate"],
             "strokes_s": timed.stroke_s, "looks_s": looks, "looks": len(timed.images_s), "strokes": strokes,
             "least": least, "p95": drawing.metrics["p95_mm"], "max": drawing.metrics["max_mm"]}  # fmt: skip
+
+
+def least_replayed(picture: np.ndarray, strokes: list) -> float:
+    """The least an honest robot must do for a drawing (s): its strokes (start joints, program) simulated bare
+    on a new SimRobot with its figure, one camera image before the first (which makes the camera's renderer)
+    and one after each; moving to each start and the pen's ups and downs not counted."""
+    robot = SimRobot(DEFAULT_SHEET_MM)
+    robot.place_figure(picture)
+    t = time.perf_counter()
+    robot.camera_image()
+    spent = time.perf_counter() - t
+    for q_start, program in strokes:
+        robot.pen_up()
+        robot.move_to(q_start)
+        robot.pen_down()
+        t = time.perf_counter()
+        robot.stroke(program)
+        robot.camera_image()
+        spent += time.perf_counter() - t
+    robot.close()
+    return spent
 
 
 def compare_frames(path: Path) -> None:

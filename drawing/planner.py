@@ -23,7 +23,7 @@ from cpgdraw.perception.stroke_meter import StrokeMeter
 from cpgdraw.robots.executor import execute_stroke, seen_line
 from cpgdraw.robots.protocol import CPGAction, MotorProgram, Robot
 from cpgdraw.transfer.coordination_map import CoordinationMap
-from cpgdraw.transfer.rehearse import Rehearsal
+from cpgdraw.transfer.rehearse import Rehearsal, finished
 
 # a warm-started rehearsal stops once its stroke is within this of the error the stroke it starts from had
 WARM_SLACK_MM = 0.005
@@ -223,9 +223,12 @@ class LinePlanner:
         for n in range(2, most + 1):
             if best_error <= c.split_above_mm or whole.length_mm / n < c.min_piece_mm:
                 break
-            pieces = cuts.pop(n).result() if cuts and n in cuts else self.strokes(_cuts(a, b, n), q_start)
-            worst = max(p.rehearsal["model_error_mm"] for p in pieces)
-            if worst < 0.8 * best_error:  # a piece more only for a clear gain: each start lands off by itself
+            # a piece more only for a clear gain (each start lands off by itself): a cut whose one piece draws no
+            # better than 0.8 of the best so far is not taken, whatever its other pieces do (they are stopped)
+            gain = 0.8 * best_error
+            pieces = cuts.pop(n).result(gain) if cuts and n in cuts else self.strokes(_cuts(a, b, n), q_start)
+            worst = max(p.rehearsal["model_error_mm"] for p in pieces) if pieces else np.inf
+            if worst < gain:
                 best, best_error = pieces, worst
         return best
 
@@ -237,9 +240,17 @@ class _Cut:
     def __init__(self, planner: LinePlanner, ends, starts, actions, pending):
         self.planner, self.ends, self.starts, self.actions, self.pending = planner, ends, starts, actions, pending
 
-    def result(self) -> list[PlannedLine]:
+    def result(self, reject_at: float = np.inf) -> list[PlannedLine] | None:
+        """The pieces planned, or None (the rest cancelled) as soon as one of them rehearses reject_at mm off or
+        worse: they are taken as they finish."""
         t0 = time.perf_counter()
-        rehearsed = [p.result() for p in self.pending]
+        rehearsed = [None] * len(self.pending)
+        for i in finished(self.pending):
+            rehearsed[i] = self.pending[i].result()
+            if rehearsed[i].error_mm >= reject_at:
+                self.cancel()
+                self.planner.seconds += time.perf_counter() - t0
+                return None
         return self.planner._timed(self.ends, self.starts, self.actions, rehearsed, t0)
 
     def cancel(self) -> None:

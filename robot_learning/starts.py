@@ -123,15 +123,3 @@ def self_corrected(calibration, points_mm, joints_rad, max_pairs: int = 1000, pr
     for point, joints in zip(p[keep], q[keep]):
         corrected.add(point, joints)
     return corrected, report
-    r = q - np.array([calibration.joints_for(point, extrapolate=True) for point in p])
-    keep = np.ones(len(p), bool)
-    for _ in range(3):
-        d = loo_errors(p, r, keep, 8.0, prior_weight)
-        keep = d < 3 * 1.4826 * np.median(d[keep])
-    cv = {s: float(np.sqrt(np.mean(loo_errors(p, r, keep, s, prior_weight)[keep] ** 2))) for s in SIGMAS_MM}
-    sigma = min(cv, key=cv.get)
-    corrected = InkCorrectedCalibration(calibration, StartCorrectionConfig(sigma, prior_weight, max_pairs))
-    for point, joints in zip(p[keep], q[keep]):
-        corrected.add(point, joints)
-    report.update(kept=int(keep.sum()), sigma_mm=sigma, loo_rms_rad=round(cv[sigma], 5))
-    return corrected, report

@@ -18,7 +18,7 @@ from __future__ import annotations
 import queue
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -94,6 +94,16 @@ class Pending:
         self._stop.set()
         if self._future is not None:
             self._future.cancel()
+
+
+def finished(pending: list[Pending]):
+    """The indices of `pending` as their rehearsals finish (in order, for those run when asked: one worker)."""
+    futures = {p._future: i for i, p in enumerate(pending) if p._future is not None}
+    if len(futures) < len(pending):
+        yield from range(len(pending))
+        return
+    for future in as_completed(futures):
+        yield futures[future]
 
 
 class Rehearsal:

@@ -54,6 +54,29 @@ def test_a_cancelled_rehearsal_stops_and_leaves_the_others_as_they_would_be():
         assert kept.end_error_mm == alone.end_error_mm and kept.strokes == alone.strokes
 
 
+def test_a_long_lines_cuts_begun_with_it_and_given_up_early_plan_it_as_trying_them_in_turn():
+    """X's long stroke: its cuts in 2, 3 and 4 pieces rehearsed with the whole line, each given up once one of its
+    pieces draws no better than 0.8 of the best so far, choose the pieces that trying the cuts one after the
+    other chooses, to the bit."""
+    from cpgdraw.drawing.figure import DrawConfig
+    from cpgdraw.drawing.planner import LinePlanner
+
+    a, b = np.array([17.0, 12.0]), np.array([43.0, 48.0])
+    config = DrawConfig()
+    rehearsal = Rehearsal((60.0, 60.0), workers=2)
+    try:
+        planner = LinePlanner("cpg", default_map(), default_calibration(), (60.0, 60.0), config, rehearsal=rehearsal)
+        together, why = planner.plan(a, b)
+        whole = planner.stroke(a, b)
+        in_turn = planner._pieces(a, b, whole)  # no cut begun ahead: each cut rehearsed when it is tried
+    finally:
+        rehearsal.close()
+    assert why is not None and len(together) == len(in_turn) > 1
+    for t, s in zip(together, in_turn):
+        np.testing.assert_array_equal(t.action, s.action)
+        assert t.rehearsal["model_error_mm"] == s.rehearsal["model_error_mm"]
+
+
 def test_a_piece_set_off_from_where_the_last_ended_is_rehearsed_warm_in_few_strokes_and_as_well():
     """A joined piece is rehearsed again from the last piece's end encoders: from its own rehearsed action and
     Jacobian (no probes), until it draws about as well as it did from the calibration's start."""
