@@ -42,9 +42,11 @@ class SceneRenderer:
     """
 
     def __init__(self, model: mujoco.MjModel, sheet: SheetFrame, width: int = 640, height: int = 480,
-                 samples: int | None = None):  # fmt: skip
+                 samples: int | None = None, paint_px: int | None = None):  # fmt: skip
         """samples: the multisampling of this renderer's offscreen buffer (None: the model's, 4); read when its
-        GL context is made, so that the film may render without it and the robot's camera as before."""
+        GL context is made, so that the film may render without it and the robot's camera as before.
+        paint_px: the side of the paper it paints (sheet, pattern, ink) in pixels (None: the model's texture);
+        a model with a smaller texture gets the paper shrunk to it on upload (a film's wide shot)."""
         if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
             raise CpgdrawError(
                 f"render size {width}x{height} exceeds the offscreen buffer "
@@ -63,7 +65,8 @@ class SceneRenderer:
         self._no_shell = mujoco.MjvOption()
         self._no_shell.geomgroup[SHELL_GROUP] = 0
         self.tex_id = model.texture("paper").id
-        self.tex_h, self.tex_w = int(model.tex_height[self.tex_id]), int(model.tex_width[self.tex_id])
+        self._gpu_hw = int(model.tex_height[self.tex_id]), int(model.tex_width[self.tex_id])
+        self.tex_h, self.tex_w = (int(paint_px), int(paint_px)) if paint_px else self._gpu_hw  # the painted paper
         geom = model.geom("paper").id
         self.board_half_mm = 1000.0 * model.geom_size[geom, :2]  # along sheet x, sheet y
         self.px_per_mm = self.tex_w / (2 * self.board_half_mm[0])
@@ -164,8 +167,13 @@ class SceneRenderer:
 
     def upload(self) -> None:
         adr = self.model.tex_adr[self.tex_id]
-        n = self.tex_h * self.tex_w * 3
-        self.model.tex_data[adr : adr + n] = self.paper.reshape(-1)
+        h, w = self._gpu_hw
+        paper = (
+            self.paper
+            if (h, w) == self.paper.shape[:2]
+            else cv2.resize(self.paper, (w, h), interpolation=cv2.INTER_AREA)
+        )
+        self.model.tex_data[adr : adr + h * w * 3] = paper.reshape(-1)
         # into this renderer's own GL context: with two renderers (the robot's camera and the film) the current
         # context may be the other's, whose texture would then get this one's paper
         if self.renderer._gl_context is not None:

@@ -90,17 +90,26 @@ def make_sheet(sheet_mm: tuple[float, float] = DEFAULT_SHEET_MM) -> SheetFrame:
     return sheet
 
 
-def load_model(sheet: SheetFrame | None = None, robot=None) -> mujoco.MjModel:
+PAPER_PX = 640  # the scene's paper texture, square (assets/scene.xml): 4 texels a mm on the 160 mm board
+
+
+def load_model(sheet: SheetFrame | None = None, robot=None, paper_px: int | None = None) -> mujoco.MjModel:
     """The scene model with `sheet_origin` and the corner markers placed for `sheet`; with a `RobotSpec`
-    (envs.robot_spec) that is not nominal, the variant's model built with mujoco.MjSpec."""
+    (envs.robot_spec) that is not nominal, the variant's model built with mujoco.MjSpec. paper_px: the paper
+    texture's side in texels (None: the scene's, PAPER_PX), e.g. a smaller one for a film's wide shot, which
+    sees the board at ~150 px (its uploads cost a sixth); the paper is still placed for PAPER_PX texels."""
     sheet = sheet or make_sheet()
-    if robot is None or robot.is_nominal:
+    if (robot is None or robot.is_nominal) and paper_px is None:
         model = mujoco.MjModel.from_xml_path(str(assets.path(SCENE_XML)))
     else:
-        from cpgdraw.envs.robot_spec import apply
-
         spec = mujoco.MjSpec.from_file(str(assets.path(SCENE_XML)))
-        apply(spec, robot)
+        if robot is not None and not robot.is_nominal:
+            from cpgdraw.envs.robot_spec import apply
+
+            apply(spec, robot)
+        if paper_px is not None:
+            paper = spec.texture("paper")
+            paper.width = paper.height = int(paper_px)
         model = spec.compile()
     board = model.body("board").id
     board_pos = model.body_pos[board]
@@ -119,8 +128,7 @@ def _centre_texels(model: mujoco.MjModel) -> None:
     geoms). Moving the paper geom back by half a texel puts a square's printed sides where they belong (16.00 mm
     to the 1/100, measured through perception)."""
     paper = model.geom("paper").id
-    tex = model.mat_texid[model.geom_matid[paper]].max()
-    texel_m = 2 * model.geom_size[paper, 1] / model.tex_width[tex]
+    texel_m = 2 * model.geom_size[paper, 1] / PAPER_PX  # the texels pictures and ink are painted in
     model.geom_pos[paper, 1] += texel_m / 2
 
 

@@ -6,7 +6,6 @@ Frames come from recorded physics states during strokes and from kinematic poses
 
 from __future__ import annotations
 
-import copy
 import queue
 import threading
 from dataclasses import dataclass
@@ -17,7 +16,9 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
+from cpgdraw.assets.errors import CpgdrawError
 from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps, scene_key
+from cpgdraw.envs.scene import PAPER_PX, load_model
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.envs.top_view import TopView
 
@@ -51,6 +52,14 @@ class FilmConfig:
     # the arm swung out of the camera's view for a look at the board, and back: this many frames each way
     # (a look and its way back are two swings of every stroke: at transfer_frames they were half the film)
     look_frames: int = 3
+    # the wide shot's paper texture, square, in texels: it sees the 160 mm board at ~150 px, so 320 texels look as
+    # the scene's 640 do there (mipmapped; docs/results.md) and upload in 0.9 ms against 3.2 (a divisor of 640
+    # shrinks the painted paper by a box average: 0.07 ms, 1.5 ms for 256)
+    wide_paper_px: int = 320
+
+    def __post_init__(self):
+        if not 16 <= self.wide_paper_px <= PAPER_PX:
+            raise CpgdrawError(f"wide_paper_px must be in [16, {PAPER_PX}], got {self.wide_paper_px}")
 
 
 FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
@@ -154,7 +163,8 @@ class _Studio:
 
     def _serve(self, model, sheet, config: FilmConfig, made: threading.Event) -> None:
         try:
-            self.renderer = SceneRenderer(model, sheet, config.width, config.height, samples=config.samples)
+            self.renderer = SceneRenderer(model, sheet, config.width, config.height, samples=config.samples,
+                                          paint_px=PAPER_PX)  # fmt: skip
             if config.compose_top and "top" in config.cameras:
                 self.top = TopView(self.renderer)  # its light and the pen's colours from one render
                 off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
@@ -184,7 +194,15 @@ KEPT_STUDIOS = Kept(2, _Studio.stop)
 
 def _scene_key(sim: StrokeSimulator, config: FilmConfig) -> tuple:
     """What a kept studio must share with a film to render it: the scene (sheet, variant) and the panels."""
-    return (*scene_key(sim), config.width, config.height, config.samples, config.compose_top, tuple(config.cameras))
+    return (
+        *scene_key(sim),
+        config.width,
+        config.height,
+        config.samples,
+        config.compose_top,
+        tuple(config.cameras),
+        config.wide_paper_px,
+    )
 
 
 class Film:
@@ -208,8 +226,10 @@ class Film:
         self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
         self._key = _scene_key(sim, config)
         studio = KEPT_STUDIOS.take(self._key)
-        if studio is None:  # its own paper texture: the robot's camera uploads from sim.model's
-            studio = _Studio(copy.copy(sim.model), sim.sheet, config)
+        if studio is None:  # its own model and paper texture (the robot's camera uploads from sim.model's), the
+            # texture the size the wide shot sees it at: the close-up is composed from the paper at full size
+            model = load_model(sim.sheet, sim.robot, paper_px=config.wide_paper_px)
+            studio = _Studio(model, sim.sheet, config)
         self._studio, self._jobs = studio, studio.jobs
         self.renderer, self._top = studio.renderer, studio.top
         self._thread = studio.thread

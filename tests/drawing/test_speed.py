@@ -130,6 +130,30 @@ def test_the_film_renders_without_multisampling_and_the_robots_camera_with():
         robot.close()
 
 
+def test_the_wide_shot_from_a_smaller_texture_looks_as_from_the_scenes_and_bad_sizes_are_refused():
+    """The film's wide shot sees the board at ~150 px: its paper uploaded at 320 texels (the painted 640 shrunk)
+    renders as the scene's 640 do, the ink and the printed figure where they were."""
+    from cpgdraw.envs.render import SceneRenderer
+    from cpgdraw.envs.scene import PAPER_PX, load_model, make_sheet
+
+    sheet, frames = make_sheet((60.0, 60.0)), []
+    ink = np.array([[17.0, 12.0], [30.0, 48.0], [43.0, 12.0]])
+    for px in (PAPER_PX, FilmConfig().wide_paper_px):
+        renderer = SceneRenderer(load_model(sheet, paper_px=px), sheet, 480, 360, samples=0, paint_px=PAPER_PX)
+        try:
+            renderer.paint_ink(np.linspace(ink[0], ink[1], 60), np.ones(60, bool))
+            renderer.paint_ink(np.linspace(ink[1], ink[2], 60), np.ones(60, bool))
+            renderer.physics.pose(renderer.data, sheet.joints_for(ink[2]), 0.0)
+            frames.append(renderer.render(renderer.data, "front").astype(int))
+            assert renderer.paper.shape == (PAPER_PX, PAPER_PX, 3)
+        finally:
+            renderer.close()
+    diff = np.abs(frames[0] - frames[1]).max(axis=2)
+    assert diff.mean() < 0.05 and np.mean(diff > 8) < 0.002  # a few ink-edge pixels, nothing moved
+    with pytest.raises(ValueError, match="wide_paper_px must be in"):
+        FilmConfig(wide_paper_px=8)
+
+
 def test_the_composed_close_up_looks_as_the_rendered_one():
     import mujoco
 
