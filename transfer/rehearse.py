@@ -18,7 +18,7 @@ from __future__ import annotations
 import queue
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -119,18 +119,36 @@ class Rehearsal:
         # (robot_learning.dynamics): then lines are rehearsed the way this robot's servos move its arm
         self.sheet_mm = (float(sheet_mm[0]), float(sheet_mm[1]))
         self.config, self.robot = config, robot
-        self.sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=nthread, robot=robot)
-        self.workers = max(1, int(workers))
+        self.workers = max(1, int(workers))  # 1: every line rehearsed on the caller's thread, one after the other
         self._spare: queue.SimpleQueue = queue.SimpleQueue()
-        self._spares: list[StrokeSimulator] = []
         self._pool: ThreadPoolExecutor | None = None
+        # the simulators (~9 ms each) are made on a thread of their own while the drawing perceives its figure
+        self._made: Future = Future()
+        threading.Thread(target=self._make, args=(nthread,), name="cpgdraw-rehearsal-make", daemon=True).start()
+
+    def _make(self, nthread: int | None) -> None:
+        try:
+            sheet = make_sheet(self.sheet_mm)
+            own = StrokeSimulator(sheet, nthread=nthread, robot=self.robot)
+            spares = [
+                StrokeSimulator(sheet, nthread=1, robot=self.robot) for _ in range(self.workers * (self.workers > 1))
+            ]
+            self._made.set_result((own, spares))
+        except BaseException as e:  # raised where a simulator is first wanted
+            self._made.set_exception(e)
+
+    @property
+    def sim(self) -> StrokeSimulator:
+        """This rehearsal's own simulator (the worker threads have one each)."""
+        return self._made.result()[0]
 
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown()
-        for sim in self._spares:
+        own, spares = self._made.result()
+        for sim in spares:
             sim.close()
-        self.sim.close()
+        own.close()
 
     def lines(self, requests: list[dict]) -> list[Rehearsed]:
         """`line(**request)` for each request, at once on up to `workers` threads; the same results as one after
@@ -146,9 +164,7 @@ class Rehearsal:
             return [Pending(lambda stopped, r=r: self.line(**r, stopped=stopped)) for r in requests]
         if self._pool is None:
             self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="cpgdraw-rehearsal")
-            for _ in range(self.workers):
-                sim = StrokeSimulator(make_sheet(self.sheet_mm), nthread=1, robot=self.robot)
-                self._spares.append(sim)
+            for sim in self._made.result()[1]:
                 self._spare.put(sim)
         return [Pending(lambda stopped, r=r: self._on_spare(r, stopped), self._pool.submit) for r in requests]
 
