@@ -6,21 +6,24 @@ import cv2
 import numpy as np
 
 
-def ink_mask(
-    sheet_rgb: np.ndarray, px_per_mm: float, marker_mm: float = 6.0, darkness: float = 0.62,
-    faint: float | None = None,
-) -> np.ndarray:
-    """True where a pixel is much darker than the local paper (under `darkness` of it), or a little darker
-    (under `faint`, if given) and joined to such a pixel.
-
-    The paper's brightness is estimated by a grey closing (strokes removed) over ~4 mm, so a slow light
-    gradient cancels out. The blue markers' areas at the corners are left out.
-    """
+def paper_ratio(sheet_rgb: np.ndarray, px_per_mm: float) -> np.ndarray:
+    """Each pixel's grey over the local paper's (float32): the paper's brightness estimated by a grey closing
+    (strokes removed) over ~4 mm, so a slow light gradient cancels out."""
     grey = cv2.cvtColor(sheet_rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
     k = int(2 * round(2.0 * px_per_mm) + 1)
     paper = cv2.morphologyEx(grey, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
     paper = cv2.GaussianBlur(paper, (0, 0), px_per_mm)
-    ratio = grey / np.maximum(paper, 1.0)
+    return grey / np.maximum(paper, 1.0)
+
+
+def ink_mask(
+    sheet_rgb: np.ndarray, px_per_mm: float, marker_mm: float = 6.0, darkness: float = 0.62,
+    faint: float | None = None, ratio: np.ndarray | None = None,
+) -> np.ndarray:
+    """True where a pixel is much darker than the local paper (under `darkness` of it: `paper_ratio`), or a
+    little darker (under `faint`, if given) and joined to such a pixel. The blue markers' areas at the corners
+    are left out. ratio: the sheet's `paper_ratio` if known (two masks of one sheet: the closing once)."""
+    ratio = paper_ratio(sheet_rgb, px_per_mm) if ratio is None else ratio
     # hysteresis: faint ink (a 1-2 px line of a low-resolution photo, blurred to a grey) is kept where it joins
     # clearly dark ink, so thin lines stay whole without letting in the paper's noise
     strong, weak = ratio < darkness, ratio < (faint or darkness)

@@ -9,7 +9,7 @@ import numpy as np
 
 from cpgdraw.assets import DEFAULT_SHEET_MM
 from cpgdraw.assets.errors import CpgdrawError
-from cpgdraw.perception.binarize import ink_mask
+from cpgdraw.perception.binarize import ink_mask, paper_ratio
 from cpgdraw.perception.homography import Rectifier, rectifier
 from cpgdraw.perception.lines import Line, LineConfig, close_corners, make_line, merge_collinear, segment_lines
 from cpgdraw.perception.markers import find_markers
@@ -73,8 +73,9 @@ def perceive(
     arcs = None if arcs is None else for_resolution(arcs, source)
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
-    ink = _bridged(ink_mask(sheet, px_per_mm), px_per_mm, source)
-    whole = ink_mask(sheet, px_per_mm, faint=FAINT_INK)
+    ratio = paper_ratio(sheet, px_per_mm)
+    ink = _bridged(ink_mask(sheet, px_per_mm, ratio=ratio), px_per_mm, source)
+    whole = ink_mask(sheet, px_per_mm, faint=FAINT_INK, ratio=ratio)
     if ink.mean() > MAX_INK_SHARE:
         raise CpgdrawError(
             f"{100 * ink.mean():.0f}% of the sheet reads as ink: not a line drawing (dark paper, or no sheet in view?)"
