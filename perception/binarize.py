@@ -17,8 +17,12 @@ def paper_ratio(sheet_rgb: np.ndarray, px_per_mm: float) -> np.ndarray:
 
 
 def ink_mask(
-    sheet_rgb: np.ndarray, px_per_mm: float, marker_mm: float = 6.0, darkness: float = 0.62,
-    faint: float | None = None, ratio: np.ndarray | None = None,
+    sheet_rgb: np.ndarray,
+    px_per_mm: float,
+    marker_mm: float = 6.0,
+    darkness: float = 0.62,
+    faint: float | None = None,
+    ratio: np.ndarray | None = None,
 ) -> np.ndarray:
     """True where a pixel is much darker than the local paper (under `darkness` of it: `paper_ratio`), or a
     little darker (under `faint`, if given) and joined to such a pixel. The blue markers' areas at the corners

@@ -146,8 +146,10 @@ def _fitted(X: np.ndarray, Y: np.ndarray, config: TrainConfig) -> TrainResult:
             best = result
         if best.mse < COLLAPSED_MSE:
             return best
-    raise CpgdrawError(f"the calibration fit collapsed from {RESTARTS} starts (scaled error {best.mse:.3g}, "
-                       f"{best.gamma:.1f} effective parameters of {len(best.weights)}): take more postures")
+    raise CpgdrawError(
+        f"the calibration fit collapsed from {RESTARTS} starts (scaled error {best.mse:.3g}, "
+        f"{best.gamma:.1f} effective parameters of {len(best.weights)}): take more postures"
+    )
 
 
 def _minmax(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

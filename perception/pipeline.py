@@ -58,7 +58,10 @@ def check_image(image_rgb) -> np.ndarray:
 
 
 def perceive(
-    image_rgb, sheet_mm=DEFAULT_SHEET_MM, px_per_mm: float = 8.0, config: LineConfig = LineConfig(),
+    image_rgb,
+    sheet_mm=DEFAULT_SHEET_MM,
+    px_per_mm: float = 8.0,
+    config: LineConfig = LineConfig(),
     arcs: ArcConfig | None = ArcConfig(),
 ) -> Perception:
     """Markers -> homography (eq 13) -> rectified sheet -> ink -> thinning -> segments -> lines (eq 14),
@@ -74,13 +77,13 @@ def perceive(
     rect = rectifier(markers, (w, h), px_per_mm)
     sheet = rect.warp(image)
     ratio = paper_ratio(sheet, px_per_mm)
-    ink = _bridged(ink_mask(sheet, px_per_mm, ratio=ratio), px_per_mm, source)
+    ink, skel = _bridged(ink_mask(sheet, px_per_mm, ratio=ratio), px_per_mm, source)
     whole = ink_mask(sheet, px_per_mm, faint=FAINT_INK, ratio=ratio)
     if ink.mean() > MAX_INK_SHARE:
         raise CpgdrawError(
             f"{100 * ink.mean():.0f}% of the sheet reads as ink: not a line drawing (dark paper, or no sheet in view?)"
         )
-    skel = skeletonize(ink)
+    skel = skeletonize(ink) if skel is None else skel
     segs, junctions_rc = segments(skel)
     junctions_xy = junctions_rc[:, ::-1] if len(junctions_rc) else np.zeros((0, 2))
     spur = config.spur_mm * px_per_mm
@@ -126,18 +129,20 @@ BRIDGE_PX = 2.5  # source pixels (1.0 and 1.5 left more of the thin curves in da
 THIN_PX = 2.0  # bridged always, 1.2 mm strokes at 40-55% of the frame fell from 21 to 17 of 24
 
 
-def _bridged(ink: np.ndarray, px_per_mm: float, source_px_per_mm: float) -> np.ndarray:
+def _bridged(ink: np.ndarray, px_per_mm: float, source_px_per_mm: float) -> tuple[np.ndarray, np.ndarray | None]:
     """The ink mask with a coarse photo's gaps closed where its strokes are thin: JPEG blocks break a stroke under
     THIN_PX of the photo's own pixels wide into dashes, which would thin into pieces too short to be lines or arcs;
-    a closing over BRIDGE_PX of the photo's pixels joins them (wider strokes stay whole, and are left alone)."""
+    a closing over BRIDGE_PX of the photo's pixels joins them (wider strokes stay whole, and are left alone).
+    With it the mask's skeleton where it was thinned to tell and is left as it was (else None)."""
     if not source_px_per_mm < COARSE_PX_PER_MM or not ink.any():
-        return ink
-    width_px = ink.sum() / max(1, int(skeletonize(ink).sum())) / px_per_mm * source_px_per_mm
+        return ink, None
+    skel = skeletonize(ink)
+    width_px = ink.sum() / max(1, int(skel.sum())) / px_per_mm * source_px_per_mm
     if width_px >= THIN_PX:
-        return ink
+        return ink, skel
     k = int(2 * round(0.5 * BRIDGE_PX * px_per_mm / source_px_per_mm) + 1)
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
-    return cv2.morphologyEx(ink.astype(np.uint8), cv2.MORPH_CLOSE, kernel) > 0
+    return cv2.morphologyEx(ink.astype(np.uint8), cv2.MORPH_CLOSE, kernel) > 0, None
 
 
 def for_resolution(arcs: ArcConfig, px_per_mm: float) -> ArcConfig:

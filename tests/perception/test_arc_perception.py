@@ -121,13 +121,16 @@ def test_a_coarse_photos_thin_dashes_are_bridged_and_wide_strokes_left_alone():
     import cv2
 
     from cpgdraw.perception.pipeline import _bridged
+    from cpgdraw.perception.skeleton import skeletonize
 
     thin = np.zeros((200, 200), bool)
     for x in range(20, 180, 12):  # a 0.5 mm line in 1 mm dashes 0.5 mm apart, rectified at 8 px/mm
         thin[98:102, x : x + 8] = True
-    joined = _bridged(thin, 8.0, 2.0)  # a photo of 2 px per mm: each gap is one of its pixels
-    assert cv2.connectedComponents(joined.astype(np.uint8))[0] == 2  # one stroke (and the background)
-    assert np.array_equal(_bridged(thin, 8.0, 5.0), thin)  # a fine photo: as it was
+    joined, skel = _bridged(thin, 8.0, 2.0)  # a photo of 2 px per mm: each gap is one of its pixels
+    assert cv2.connectedComponents(joined.astype(np.uint8))[0] == 2 and skel is None  # one stroke (and background)
+    fine, skel = _bridged(thin, 8.0, 5.0)
+    assert np.array_equal(fine, thin) and skel is None  # a fine photo: as it was, never thinned
     wide = np.zeros((200, 200), bool)
     wide[90:110, 20:90] = wide[90:110, 95:180] = True  # 2.5 mm wide: 5 of the photo's pixels
-    assert np.array_equal(_bridged(wide, 8.0, 2.0), wide)
+    kept, skel = _bridged(wide, 8.0, 2.0)
+    assert np.array_equal(kept, wide) and np.array_equal(skel, skeletonize(wide))  # its skeleton, made to tell
