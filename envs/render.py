@@ -246,6 +246,16 @@ def distort(image: np.ndarray, k1: float, k2: float, fovy_deg: float) -> np.ndar
     return cv2.remap(image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
+def pinhole(model: mujoco.MjModel, data: mujoco.MjData, camera: int, width: int, height: int, world: np.ndarray):
+    """(pixels (n, 2) as (column, row) from the top left, depths (n,) m) of world points (n, 3) seen by a camera
+    of `width` x `height` pixels: MuJoCo's pinhole, its fovy spanning the height."""
+    f = 0.5 * height / np.tan(np.radians(model.cam_fovy[camera]) / 2)
+    pos, rot = data.cam_xpos[camera], data.cam_xmat[camera].reshape(3, 3)
+    c = (np.asarray(world, float) - pos) @ rot  # camera frame: x right, y up, looking along -z
+    depth = -c[:, 2]
+    return np.column_stack([0.5 * width + f * c[:, 0] / depth, 0.5 * height - f * c[:, 1] / depth]), depth
+
+
 def scene_key(sim) -> tuple:
     """What a kept renderer must share with a simulator (`StrokeSimulator`) to render its scene: the sheet and
     the robot variant (its camera, board and arm)."""

@@ -17,6 +17,8 @@ import cv2
 import mujoco
 import numpy as np
 
+from cpgdraw.envs.render import pinhole
+
 PEN_GEOM_GROUP = 1  # the pen's visual geoms (the board's paper is in it too, and is not a cylinder)
 
 
@@ -41,12 +43,7 @@ class TopView:
     # -- geometry -------------------------------------------------------------------------------------------
     def project(self, data: mujoco.MjData, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(pixels (n, 2) as (column, row) from the top left, depths (n,) m) of world points (n, 3)."""
-        pos, rot = data.cam_xpos[self.camera], data.cam_xmat[self.camera].reshape(3, 3)
-        c = (np.asarray(world, float) - pos) @ rot  # camera frame: x right, y up, looking along -z
-        depth = -c[:, 2]
-        u = 0.5 * self.width + self.f * c[:, 0] / depth
-        v = 0.5 * self.height - self.f * c[:, 1] / depth
-        return np.column_stack([u, v]), depth
+        return pinhole(self.renderer.model, data, self.camera, self.width, self.height, world)
 
     def _homography(self, data: mujoco.MjData) -> np.ndarray:
         r = self.renderer

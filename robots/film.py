@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from cpgdraw.assets.errors import CpgdrawError
-from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps, scene_key
+from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps, pinhole, scene_key
 from cpgdraw.envs.scene import PAPER_PX, load_model
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.envs.top_view import TopView
@@ -46,6 +46,9 @@ class FilmConfig:
     # render and 2 ms a texture upload; docs/results.md shows both), not rendered
     compose_top: bool = True
     wide_every: int = 2  # the wide shot is rendered every this many frames (at 15 fps), the close-up every frame
+    # ... unless nothing in it moved by this many pixels since it was last rendered (a slow stretch of a stroke,
+    # the pen at rest) and no new ink is due to show: then the one before
+    still_px: float = 1.0
     # the wide shot's paper texture (its ink, 60 px wide there) is uploaded at most every this many frames
     # while a stroke lays ink, and always at its end (2-5 ms an upload)
     upload_every: int = 4
@@ -223,6 +226,7 @@ class Film:
         self._failed: BaseException | None = None
         self._broken = False  # a job failed: its studio is not kept
         self._wide: dict[str, np.ndarray] = {}
+        self._wide_at: dict[str, np.ndarray] = {}  # where the geoms were in each wide shot last rendered
         self._frame_index, self._dirty, self._uploaded_at, self._in_stroke = 0, False, 0, False
         self._key = _scene_key(sim, config)
         studio = KEPT_STUDIOS.take(self._key)
@@ -297,20 +301,34 @@ class Film:
         shot rendered every `wide_every` frames (the texture uploaded first if ink was laid since)."""
         data, out = self.renderer.data, []
         wide_now = self._frame_index % max(1, self.config.wide_every) == 0
+        due = self._frame_index - self._uploaded_at >= self.config.upload_every or not self._in_stroke
         for camera in self.config.cameras:
             if camera == "top" and self._top is not None:
                 out.append(self._top.compose(data))
-            elif wide_now or camera not in self._wide:
-                due = self._frame_index - self._uploaded_at >= self.config.upload_every or not self._in_stroke
+            elif (
+                camera not in self._wide
+                or (self._dirty and not self._in_stroke)
+                or (wide_now and self._moved(data, camera))
+            ):
                 if self._dirty and due:
                     self.renderer.upload()
                     self._dirty, self._uploaded_at = False, self._frame_index
                 self._wide[camera] = self.renderer.render(data, camera)
+                self._wide_at[camera] = self._seen(data, camera)
                 out.append(self._wide[camera])
-            else:
+            else:  # at its own rate, and not while nothing in it moved by a pixel (the ink it shows laid by a move)
                 out.append(self._wide[camera])
         self._frame_index += 1
         return out
+
+    def _seen(self, data: mujoco.MjData, camera: str) -> np.ndarray:
+        """Where the scene's geoms are in a camera's picture (n, 2) px: what its frame shows moves with them."""
+        model = self.renderer.model
+        return pinhole(model, data, model.camera(camera).id, self.config.width, self.config.height, data.geom_xpos)[0]
+
+    def _moved(self, data: mujoco.MjData, camera: str) -> bool:
+        """Whether a geom moved by `still_px` or more in this camera's picture since it was last rendered."""
+        return float(np.max(np.abs(self._seen(data, camera) - self._wide_at[camera]))) >= self.config.still_px
 
     def _ink(self, tip_mm: np.ndarray, inked: np.ndarray) -> None:
         if tip_mm.size:

@@ -244,6 +244,42 @@ def test_a_stroke_that_stands_still_is_not_rendered_again_frame_by_frame():
         robot.close()
 
 
+def test_the_wide_shot_is_rendered_again_only_when_something_in_it_moved_by_a_pixel():
+    """A slow stroke: the wide shot is rendered at most at its own rate, and not again while no geom moved by
+    still_px in its picture; every frame's wide shot then differs from the one rendered for it only where an
+    edge moved by under a pixel (still_px=0: every wide frame rendered, as before)."""
+    from cpgdraw.envs import render
+    from cpgdraw.robots.protocol import CPGAction
+    from cpgdraw.robots.sim_robot import SimRobot
+
+    counts, frames = {}, {}
+    for still in (0.0, 1.0):
+        robot = SimRobot((60.0, 60.0), film=FilmConfig(width=240, height=180, still_px=still))
+        rendered, plain = [], render.SceneRenderer.render
+
+        def counted(self, data, camera="overview", plain=plain, rendered=rendered):
+            rendered.append(camera)
+            return plain(self, data, camera)
+
+        render.SceneRenderer.render = counted
+        try:
+            robot.move_to((0.35, -0.96))
+            robot.pen_down()
+            robot.film.wait()
+            rendered.clear()
+            before = len(robot.film.frames)
+            robot.stroke(CPGAction((0.02, -0.02)))  # a slow stroke of a few millimetres
+            frames[still] = [f[:, :240].astype(int) for f in robot.film.frames[before:]]
+            counts[still] = rendered.count("front")
+        finally:
+            render.SceneRenderer.render = plain
+            robot.close()
+    assert counts[1.0] <= 0.5 * counts[0.0] and counts[0.0] >= 12  # every other of ~30 frames before
+    diff = [np.abs(a - b).max(axis=2) for a, b in zip(frames[0.0], frames[1.0])]
+    assert len(frames[0.0]) == len(frames[1.0])  # the same frames, some of them the wide shot before
+    assert max(float(np.mean(d > 16)) for d in diff) < 0.01  # the arm's edges, shifted by under a pixel
+
+
 def test_a_closed_robots_camera_serves_the_next_robot_and_sees_what_a_new_one_sees():
     from cpgdraw.envs.robot_spec import RobotSpec
     from cpgdraw.robots import SimRobot
