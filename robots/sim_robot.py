@@ -90,9 +90,10 @@ class SimRobot(Robot):
         if self.film:  # to or from the rest posture: the arm swung out of the camera's view for a look
             self.film.transfer(self._q, q, look=bool(np.allclose(q, REST_RAD) or np.allclose(self._q, REST_RAD)))
         # with gear play the links trail their rotors by half the play, against the way the arm came
-        self._lag = -np.sign(q - self._q) * np.asarray(self.sim.robot.backlash_rad) / 2
-        self._q, self._q_sensed = q, q + self._lag  # the encoders sit on the links
-        self._scene_version += 1
+        lag = -np.sign(q - self._q) * np.asarray(self.sim.robot.backlash_rad) / 2
+        if not (np.array_equal(q, self._q) and np.array_equal(lag, self._lag)):  # else the camera sees the same
+            self._scene_version += 1
+        self._lag, self._q, self._q_sensed = lag, q, q + lag  # the encoders sit on the links
 
     def pen_down(self) -> None:
         if self.pen_is_down:

@@ -363,3 +363,12 @@ def test_a_look_with_nothing_changed_is_not_rendered_again_but_its_noise_is_new(
             before = renders["n"]
             robot.camera_image()
             assert renders["n"] == before + 1
+        robot.move_to((0.4, -0.9))  # where the arm is: its gear play's links centred (this variant has play)
+        robot.camera_image()
+        robot.move_to((0.4, -0.9))  # and again (a drawing's second look before its first stroke): no render
+        before = renders["n"]
+        robot.camera_image()
+        assert renders["n"] == before
+        robot.move_to((0.4, -0.9) + np.array([0.0, 1e-3]))  # a move however small is one
+        robot.camera_image()
+        assert renders["n"] == before + 1
