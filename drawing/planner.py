@@ -139,12 +139,11 @@ class LinePlanner:
         q_starts = [q_start] + [q for n in counts for q in [q_start] + [None] * (n - 1)]
         starts, actions = self._starts(ends, q_starts), self._actions(ends)
         whole, *rest = self.rehearsal.start(self._requests(ends, starts, actions))
-        rehearsed = whole.result()
-        if rehearsed.error_mm <= c.split_above_mm:  # `_pieces` keeps the whole: no cut wanted
+        planned = self._timed(ends[:1], starts[:1], actions[:1], [whole.result()], t0)[0]
+        if planned.rehearsal["model_error_mm"] <= c.split_above_mm:  # `_pieces` keeps the whole: no cut wanted
             for pending in rest:
                 pending.cancel()
-            return self._timed(ends[:1], starts[:1], actions[:1], [rehearsed], t0)[0], None
-        planned = self._timed(ends[:1], starts[:1], actions[:1], [rehearsed], t0)[0]
+            return planned, None
         cuts, k = {}, 1
         for n in counts:
             cuts[n] = _Cut(self, ends[k : k + n], starts[k : k + n], actions[k : k + n], rest[k - 1 : k - 1 + n])

@@ -47,10 +47,10 @@ class FilmConfig:
     compose_top: bool = True
     wide_every: int = 2  # the wide shot is rendered every this many frames (at 15 fps), the close-up every frame
     # ... unless nothing in it moved by this many pixels since it was last rendered (a slow stretch of a stroke,
-    # the pen at rest) and no new ink is due to show: then the one before
+    # the pen at rest): then the one before (the ink in it laid by that render; all of it once the pen is up)
     still_px: float = 1.0
-    # the wide shot's paper texture (its ink, 60 px wide there) is uploaded at most every this many frames
-    # while a stroke lays ink, and always at its end (2-5 ms an upload)
+    # the wide shot's paper texture (its ink, 60 px wide there) is uploaded with its renders, at most every this
+    # many frames while a stroke lays ink, and once the pen is up (1-5 ms an upload)
     upload_every: int = 4
     # the arm swung out of the camera's view for a look at the board, and back: this many frames each way
     # (a look and its way back are two swings of every stroke: at transfer_frames they were half the film)
@@ -298,7 +298,8 @@ class Film:
 
     def _pictures(self) -> list[np.ndarray]:
         """One frame's pictures of the renderer's data as it is: the close-up composed (or rendered), the wide
-        shot rendered every `wide_every` frames (the texture uploaded first if ink was laid since)."""
+        shot rendered every `wide_every` frames where a geom moved by `still_px` in it, and where the pen is up
+        over new ink (the texture uploaded first if ink was laid since and an upload is due)."""
         data, out = self.renderer.data, []
         wide_now = self._frame_index % max(1, self.config.wide_every) == 0
         due = self._frame_index - self._uploaded_at >= self.config.upload_every or not self._in_stroke

@@ -130,9 +130,8 @@ class Rehearsal:
         try:
             sheet = make_sheet(self.sheet_mm)
             own = StrokeSimulator(sheet, nthread=nthread, robot=self.robot)
-            spares = [
-                StrokeSimulator(sheet, nthread=1, robot=self.robot) for _ in range(self.workers * (self.workers > 1))
-            ]
+            n_spares = self.workers if self.workers > 1 else 0  # one worker: the caller's thread, on `sim`
+            spares = [StrokeSimulator(sheet, nthread=1, robot=self.robot) for _ in range(n_spares)]
             self._made.set_result((own, spares))
         except BaseException as e:  # raised where a simulator is first wanted
             self._made.set_exception(e)

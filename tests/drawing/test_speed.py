@@ -150,6 +150,8 @@ def test_the_wide_shot_from_a_smaller_texture_looks_as_from_the_scenes_and_bad_s
             renderer.close()
     diff = np.abs(frames[0] - frames[1]).max(axis=2)
     assert diff.mean() < 0.05 and np.mean(diff > 8) < 0.002  # a few ink-edge pixels, nothing moved
+    scene = load_model(sheet)
+    assert scene.tex_width[scene.texture("paper").id] == PAPER_PX  # the paper is placed for the scene's texels
     with pytest.raises(ValueError, match="wide_paper_px must be in"):
         FilmConfig(wide_paper_px=8)
 
