@@ -50,13 +50,16 @@ class StrokeMeter:
 
     def measure(self, after_image: np.ndarray, aimed_start_mm, advance: bool = True) -> SeenStroke:
         """The stroke added since the last image; `advance`: this image becomes the next one's before."""
-        grey = self._grey(after_image)
-        mask = (self.before - grey) > self.darken
-        old = (self.blank - self.before) > self.darken  # the ink of the strokes before
+        grey, before = self._grey(after_image), self.before
+        mask = (before - grey) > self.darken
         if advance:
             self.before = grey
+
+        def old(window: tuple[slice, slice]) -> np.ndarray:  # the ink of the strokes before, where it is asked
+            return (self.blank[window] - before[window]) > self.darken
+
         seen = line_of_mask(mask, self.rect, np.asarray(aimed_start_mm, float) + self.margin_mm)
-        clear = [not _near(old, self.rect, p) for p in (seen.start_mm, seen.end_mm)]
+        clear = [not _near(old, mask.shape, self.rect, p) for p in (seen.start_mm, seen.end_mm)]
         shift = -self.margin_mm  # the rectified frame starts margin_mm before the sheet's corner
         return SeenStroke(seen.start_mm + shift, seen.end_mm + shift, seen.angle_deg, seen.length_mm,
                           seen.points_mm + shift, *clear)  # fmt: skip
@@ -65,15 +68,14 @@ class StrokeMeter:
 OLD_INK_CLEARANCE_MM = 2.0  # an end this close to older ink may be hidden by it (1 mm let 1.5-2.2 mm errors through)
 
 
-def _near(mask: np.ndarray, rect: Rectifier, p_mm, radius_mm: float = OLD_INK_CLEARANCE_MM) -> bool:
-    """Whether any pixel of mask lies within radius_mm of sheet point p_mm (rectified frame)."""
-    if not mask.any():
-        return False
+def _near(mask_at, shape, rect: Rectifier, p_mm, radius_mm: float = OLD_INK_CLEARANCE_MM) -> bool:
+    """Whether any pixel of a mask (of `shape`, `mask_at(window)` its pixels in a window) lies within radius_mm of
+    sheet point p_mm (rectified frame): the mask made only around p."""
     u, v = p_mm[0] * rect.px_per_mm, (rect.sheet_mm[1] - p_mm[1]) * rect.px_per_mm
     r = radius_mm * rect.px_per_mm
-    h, w = mask.shape
+    h, w = shape
     u0, u1, v0, v1 = (int(np.clip(x, 0, n)) for x, n in ((u - r, w), (u + r + 1, w), (v - r, h), (v + r + 1, h)))
-    vs, us = np.nonzero(mask[v0:v1, u0:u1])
+    vs, us = np.nonzero(mask_at((slice(v0, v1), slice(u0, u1))))
     return bool(np.any((us + u0 - u) ** 2 + (vs + v0 - v) ** 2 <= r * r))
 
 
@@ -89,11 +91,16 @@ def board_rectifier(corners_px: np.ndarray, sheet_mm, px_per_mm: float, margin_m
 
 def line_of_mask(mask: np.ndarray, rect: Rectifier, aimed_start_mm) -> SeenStroke:
     """The straight line through an ink mask on the rectified sheet (length 0 if there is no ink)."""
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    aimed = np.asarray(aimed_start_mm, dtype=float)
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return SeenStroke(aimed, aimed, 0.0, 0.0, np.zeros((0, 2)))
+    box = mask[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]  # the new ink's bounding box: a few % of the sheet
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(box.astype(np.uint8), connectivity=8)
     keep = np.zeros(n, bool)
     keep[1:] = stats[1:, cv2.CC_STAT_AREA] >= 3  # single noisy pixels are not ink
     ys, xs = np.nonzero(keep[labels])
-    aimed = np.asarray(aimed_start_mm, dtype=float)
+    ys, xs = ys + rows[0], xs + cols[0]
     if len(xs) < 4:
         return SeenStroke(aimed, aimed, 0.0, 0.0, np.zeros((0, 2)))
     pts = rect.pixel_to_mm(np.column_stack([xs, ys]).astype(float) + 0.0)
