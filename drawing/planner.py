@@ -134,20 +134,19 @@ class LinePlanner:
         whole draw badly in the model): their rehearsals begun with the whole's, on the other core, and stopped
         once the whole rehearses well (None: not needed; the same plan as waiting for them)."""
         t0, c = time.perf_counter(), self.config
-        counts = [n for n in range(2, c.pieces_if_not_straight + 1) if np.linalg.norm(b - a) / n >= c.min_piece_mm]
-        ends = [(a, b)] + [e for n in counts for e in _cuts(a, b, n)]
-        q_starts = [q_start] + [q for n in counts for q in [q_start] + [None] * (n - 1)]
-        starts, actions = self._starts(ends, q_starts), self._actions(ends)
-        whole, *rest = self.rehearsal.start(self._requests(ends, starts, actions))
-        planned = self._timed(ends[:1], starts[:1], actions[:1], [whole.result()], t0)[0]
+        line = [(a, b)]
+        start, action = self._starts(line, [q_start]), self._actions(line)
+        whole = self.rehearsal.start(self._requests(line, start, action))[0]
+        cuts = {}  # their requests made while the whole rehearses on a worker thread, each cut begun once made
+        for n in (n for n in range(2, c.pieces_if_not_straight + 1) if np.linalg.norm(b - a) / n >= c.min_piece_mm):
+            ends = _cuts(a, b, n)
+            starts, actions = self._starts(ends, [q_start] + [None] * (n - 1)), self._actions(ends)
+            cuts[n] = _Cut(self, ends, starts, actions, self.rehearsal.start(self._requests(ends, starts, actions)))
+        planned = self._timed(line, start, action, [whole.result()], t0)[0]
         if planned.rehearsal["model_error_mm"] <= c.split_above_mm:  # `_pieces` keeps the whole: no cut wanted
-            for pending in rest:
-                pending.cancel()
+            for cut in cuts.values():
+                cut.cancel()
             return planned, None
-        cuts, k = {}, 1
-        for n in counts:
-            cuts[n] = _Cut(self, ends[k : k + n], starts[k : k + n], actions[k : k + n], rest[k - 1 : k - 1 + n])
-            k += n
         return planned, cuts
 
     def _starts(self, ends: list, q_starts: list) -> list[np.ndarray]:
