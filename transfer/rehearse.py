@@ -144,6 +144,8 @@ class Rehearsal:
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown()
+        if self._made.exception() is not None:  # told where a simulator was wanted; nothing to close
+            return
         own, spares = self._made.result()
         for sim in spares:
             sim.close()

@@ -54,6 +54,19 @@ def test_a_cancelled_rehearsal_stops_and_leaves_the_others_as_they_would_be():
         assert kept.end_error_mm == alone.end_error_mm and kept.strokes == alone.strokes
 
 
+def test_the_rehearsals_simulators_made_on_their_own_thread_tell_a_failure_where_first_wanted(monkeypatch):
+    from cpgdraw.transfer import rehearse
+
+    def broken(self, *args, **kwargs):
+        raise ValueError("no model here")
+
+    monkeypatch.setattr(rehearse.StrokeSimulator, "__init__", broken)
+    rehearsal = Rehearsal((60.0, 60.0))
+    with pytest.raises(ValueError, match="no model here"):
+        rehearsal.line(**_requests([(np.array([20.0, 20.0]), np.array([34.0, 24.0]))])[0])
+    rehearsal.close()  # quietly: there is nothing to close
+
+
 def test_a_long_lines_cuts_begun_with_it_and_given_up_early_plan_it_as_trying_them_in_turn():
     """X's long stroke: its cuts in 2, 3 and 4 pieces rehearsed with the whole line, each given up once one of its
     pieces draws no better than 0.8 of the best so far, choose the pieces that trying the cuts one after the
