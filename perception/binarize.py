@@ -9,11 +9,12 @@ import numpy as np
 def paper_ratio(sheet_rgb: np.ndarray, px_per_mm: float) -> np.ndarray:
     """Each pixel's grey over the local paper's (float32): the paper's brightness estimated by a grey closing
     (strokes removed) over ~4 mm, so a slow light gradient cancels out."""
-    grey = cv2.cvtColor(sheet_rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    grey = cv2.cvtColor(sheet_rgb, cv2.COLOR_RGB2GRAY)
     k = int(2 * round(2.0 * px_per_mm) + 1)
+    # a closing only takes maxima and minima: on 8-bit grey the same values as on its floats, in a third of the time
     paper = cv2.morphologyEx(grey, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
-    paper = cv2.GaussianBlur(paper, (0, 0), px_per_mm)
-    return grey / np.maximum(paper, 1.0)
+    paper = cv2.GaussianBlur(paper.astype(np.float32), (0, 0), px_per_mm)
+    return grey.astype(np.float32) / np.maximum(paper, 1.0)
 
 
 def ink_mask(

@@ -50,8 +50,12 @@ def junctions(skel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     junction = (neighbour_count(skel) >= 3) & skel
     labels, n = ndimage.label(junction, structure=np.ones((3, 3)))
-    centres = np.array(ndimage.center_of_mass(junction, labels, range(1, n + 1))).reshape(-1, 2)
-    return labels, centres
+    # each cluster's mean pixel: sums of whole pixel indices, exact in any order (ndimage.center_of_mass's values)
+    rows, cols = np.nonzero(junction)
+    which = labels[rows, cols]
+    count = np.bincount(which, minlength=n + 1)[1:]
+    centres = np.column_stack([np.bincount(which, weights=v, minlength=n + 1)[1:] / count for v in (rows, cols)])
+    return labels, centres.reshape(-1, 2)
 
 
 def end_points(skel: np.ndarray) -> np.ndarray:
