@@ -166,11 +166,13 @@ def _px(p: np.ndarray) -> tuple[int, int]:
     return int(round(p[0] * 16)), int(round(p[1] * 16))  # 4 bits of sub-pixel position for cv2
 
 
+_ANGLES = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
+_RING = np.column_stack([np.cos(_ANGLES), np.sin(_ANGLES)])  # a circle's outline, 32 points
+
+
 def _hull(image: np.ndarray, ends: np.ndarray, radii: np.ndarray, colour) -> None:
     """Fill the convex hull of two circles (a cylinder seen from its axis' side) in `colour`."""
-    angles = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
-    ring = np.column_stack([np.cos(angles), np.sin(angles)])
-    points = np.concatenate([ends[0] + radii[0] * ring, ends[1] + radii[1] * ring])
+    points = np.concatenate([ends[0] + radii[0] * _RING, ends[1] + radii[1] * _RING])
     hull = cv2.convexHull(np.round(points * 16).astype(np.int32))
     value = colour if np.isscalar(colour) else tuple(float(v) for v in colour)
     cv2.fillConvexPoly(image, hull, value, cv2.LINE_AA, 4)

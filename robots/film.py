@@ -81,9 +81,11 @@ class VideoFiles:
     def __init__(self, folder: Path, fps: int):
         self.folder, self.fps = Path(folder), fps
         # x264's "veryfast" preset: a third less of the CPU than its default, and a smaller file here (flat
-        # colours, little motion); the quality is its constant-rate factor's, the same
+        # colours, little motion); the quality is its constant-rate factor's, the same. One thread: its own
+        # threads fought the film's and the drawing's for the two cores (the 12-line film 4.0 against 4.3 s, the
+        # same size, 52 dB apart decoded)
         self._mp4 = imageio.get_writer(self.folder / "drawing.mp4", format="FFMPEG", fps=fps, macro_block_size=8,
-                                       ffmpeg_params=["-preset", "veryfast"])  # fmt: skip
+                                       ffmpeg_params=["-preset", "veryfast", "-threads", "1"])  # fmt: skip
         self._gif: list[np.ndarray] = []
         self._every, self._seen = 2, 0
         self.last: np.ndarray | None = None
