@@ -55,10 +55,10 @@ def _refit(p: np.ndarray, k: int, pieces: list, ink: np.ndarray, width: float) -
     u, normal, n = _frame(p)
     rel = ink - p[0]
     t, d = rel @ u, rel @ normal
-    near = (np.abs(d) <= width) & (t > 1.5 * width) & (t < n - 1.5 * width)
-    for j, q in enumerate(pieces):
-        if j != k:
-            near &= _distance_to_segment(ink, q) > 1.5 * width
+    near = np.flatnonzero((np.abs(d) <= width) & (t > 1.5 * width) & (t < n - 1.5 * width))
+    for j, q in enumerate(pieces):  # only the band's pixels are asked how far they are from the other lines
+        if j != k and len(near):
+            near = near[_distance_to_segment(ink[near], q) > 1.5 * width]
     pts = ink[near]
     if len(pts) < 10 or np.ptp(pts @ u) < 3 * width:  # too little ink of its own: keep the skeleton's fit
         return p.copy()

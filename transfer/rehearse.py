@@ -110,11 +110,12 @@ class Rehearsal:
     """The nominal simulator of a sheet, to rehearse lines in; `line(q_start, action, end_mm)` one line,
     `lines([...])` several independent ones (a line's pieces) at once, one per core."""
 
-    def __init__(self, sheet_mm, config: RehearsalConfig = RehearsalConfig(), nthread: int | None = 1,
+    def __init__(self, sheet_mm, config: RehearsalConfig = RehearsalConfig(), nthread: int | None = 2,
                  workers: int = 2, robot: RobotSpec | None = None):  # fmt: skip
-        # one thread per rollout: the batches are 1-4 strokes, where the pool's hand-offs cost more than they
-        # save; independent lines instead go to `workers` threads, each with a simulator of its own (MuJoCo
-        # releases the GIL while it steps, so they run on both cores)
+        # nthread: the rollout threads of the simulator lines rehearsed on the caller's thread use (a lone line,
+        # the workers idle): two, so that a fresh line's first stroke and its four probes run as 3 strokes' time,
+        # not 5 (`straighten(probe_ahead=)`); independent lines instead go to `workers` threads, each with a
+        # one-thread simulator of its own (MuJoCo releases the GIL while it steps, so they run on both cores)
         # robot: the simulator's RobotSpec, the nominal NAO's unless the robot's own dynamics were learned
         # (robot_learning.dynamics): then lines are rehearsed the way this robot's servos move its arm
         self.sheet_mm = (float(sheet_mm[0]), float(sheet_mm[1]))
@@ -222,7 +223,10 @@ class Rehearsal:
 
         known = None if jacobian is None else np.asarray(jacobian, float)[None]
         refine = np.array([c.max_strokes > 1])
-        out = straighten(measure, start, target, np.asarray(action, float)[None], refine, fit, known)
+        # a simulator of two threads (the caller's, the workers idle) measures the first stroke and the probes
+        # together: 5 strokes in the time of 3, not 1 + 4
+        ahead = sim.nthread > 1
+        out = straighten(measure, start, target, np.asarray(action, float)[None], refine, fit, known, ahead)
         first = out.initial
         jac = out.jacobian[0]
         return Rehearsed(

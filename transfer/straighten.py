@@ -73,6 +73,7 @@ def straighten(
     refine: np.ndarray,
     config: StraightenConfig,
     jacobians: np.ndarray | None = None,
+    probe_ahead: bool = False,
 ) -> Straightened:
     """Refine the actions (n, 4) of lines `targets` (n, 2) = (angle_deg, length_mm) from one start.
 
@@ -81,12 +82,17 @@ def straighten(
     bool: lines to refine (others are drawn once and logged, e.g. those the arm cannot finish).
     jacobians (n, 5, k): the lines' Jacobians from an earlier refinement of nearly these lines (`Straightened.
     jacobian`), used instead of probing where all are finite (a warm start: the k probe strokes saved).
+    probe_ahead: the probe strokes of every line to refine measured in one batch with the first strokes, before
+    it is known which lines need them (for a `measure` with a core to spare: the probes run beside the first
+    strokes, not after them); the same result, the probes of a line drawn well at once discarded uncounted.
     """
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     actions = np.array(actions, dtype=float)
-    bound = action_bounds(actions.shape[1])
+    bound, k = action_bounds(actions.shape[1]), actions.shape[1]
     n = len(targets)
-    first = measure(start_mm, actions, targets)
+    warm = jacobians is not None and np.all(np.isfinite(np.asarray(jacobians, float)[refine]))
+    ahead = np.flatnonzero(refine) if probe_ahead and not warm else np.array([], int)
+    first, probed = _first_and_probes(measure, start_mm, targets, actions, ahead, config, bound)
     best, best_m = actions.copy(), first
     best_score = score(first, targets, config)
     trials = np.zeros(n, dtype=int)
@@ -99,8 +105,13 @@ def straighten(
         if np.all(np.isfinite(known[todo])):
             J = known[todo]
         else:
-            J = _probe_jacobians(measure, start_mm, targets[todo], actions[todo], first, todo, config, bound)
-            trials[todo] += actions.shape[1]
+            if probed is None or not np.all(np.isin(todo, ahead)):
+                probed = measure(start_mm, _probes(actions[todo], config, bound), np.repeat(targets[todo], k, axis=0))
+                rows = np.arange(len(todo) * k)
+            else:  # the todo lines' probes, in the batch measured with the first strokes
+                rows = (np.searchsorted(ahead, todo)[:, None] * k + np.arange(k)).reshape(-1)
+            J = _jacobians(_rows(probed, rows), targets[todo], actions[todo], _rows(first, todo), config, bound)
+            trials[todo] += k
             known[todo] = J
         current, r_now = actions[todo].copy(), residual(_rows(first, todo), targets[todo], config)
         lines, stale = todo, np.zeros(n, dtype=int)
@@ -130,14 +141,31 @@ def straighten(
     )
 
 
-def _probe_jacobians(measure, start_mm, targets, actions, first, todo, config, bound) -> np.ndarray:
-    """d residual / d action (n, 5, k) by forward differences: one batch of k strokes per line."""
+def _probes(actions: np.ndarray, config: StraightenConfig, bound: np.ndarray) -> np.ndarray:
+    """The forward-difference probe actions (n * k, k) of lines' actions (n, k): each component nudged once."""
     n, k = actions.shape
     h = config.probe_step * np.asarray(config.scale[:k])
     probes = np.repeat(actions[:, None, :], k, axis=1) + np.eye(k)[None] * h
-    probes = np.clip(probes, -bound, bound).reshape(n * k, k)
-    m = measure(start_mm, probes, np.repeat(targets, k, axis=0))
-    r0 = residual(_rows(first, todo), targets, config)
+    return np.clip(probes, -bound, bound).reshape(n * k, k)
+
+
+def _first_and_probes(measure, start_mm, targets, actions, ahead, config, bound):
+    """The first strokes' measure, and with lines `ahead` also those lines' probes' from the same batch (the
+    first strokes' rows first; None without)."""
+    if not len(ahead):
+        return measure(start_mm, actions, targets), None
+    n, k = actions.shape
+    both = measure(start_mm, np.concatenate([actions, _probes(actions[ahead], config, bound)]),
+                   np.concatenate([targets, np.repeat(targets[ahead], k, axis=0)]))  # fmt: skip
+    return _rows(both, np.arange(n)), _rows(both, np.arange(n, n + len(ahead) * k))
+
+
+def _jacobians(m: LineMeasure, targets, actions, first: LineMeasure, config, bound) -> np.ndarray:
+    """d residual / d action (n, 5, k) by forward differences, from the probes' measure m (n * k rows) and the
+    first strokes' (n rows)."""
+    n, k = actions.shape
+    probes = _probes(actions, config, bound)
+    r0 = residual(first, targets, config)
     r = residual(m, np.repeat(targets, k, axis=0), config).reshape(n, k, -1)
     step = (probes.reshape(n, k, k) - actions[:, None, :])[:, np.arange(k), np.arange(k)]  # (n, k), clip-aware
     return np.transpose((r - r0[:, None, :]) / np.where(step == 0, 1.0, step)[..., None], (0, 2, 1))

@@ -29,6 +29,34 @@ def test_straighten_makes_a_bowed_line_straight():
     assert np.all(r.trials <= 12)
 
 
+def test_probing_ahead_refines_to_the_same_actions_in_one_batch_less():
+    """probe_ahead measures the probes with the first strokes: the same refinement to the bit, one batch fewer;
+    a line already within tolerance keeps its first stroke (its probes discarded uncounted)."""
+    sim = StrokeSimulator(nthread=2)
+    start = np.array([30.0, 30.0])
+    q = sim.sheet.joints_for(start)
+    targets = np.array([[45.0, 25.0], [135.0, 25.0]])
+    first = np.array([np.concatenate([ik_guess(sim, q, start, a, L), [0, 0]]) for a, L in targets])
+    calls = []
+
+    def measure(s, actions, aims=None):
+        calls.append(len(actions))
+        return sim.evaluate(np.repeat(q[None], len(actions), 0), actions).measure
+
+    config = StraightenConfig(max_trials=6)
+    after = straighten(measure, start, targets, first, np.ones(2, bool), config)
+    batches = len(calls)
+    ahead = straighten(measure, start, targets, first, np.ones(2, bool), config, probe_ahead=True)
+    assert calls[batches] == 2 + 2 * 4 and len(calls) - batches == batches - 1
+    for field in ("action", "angle_deg", "length_mm", "straightness_mm", "trials"):
+        np.testing.assert_array_equal(getattr(ahead, field), getattr(after, field))
+    np.testing.assert_array_equal(ahead.jacobian, after.jacobian)
+    loose = StraightenConfig(angle_tol_deg=90.0, length_tol_mm=50.0, straight_tol_mm=50.0)
+    done = straighten(measure, start, targets, first, np.ones(2, bool), loose, probe_ahead=True)
+    np.testing.assert_array_equal(done.action, first)
+    assert np.all(done.trials == 0)
+
+
 def test_a_line_that_stalls_stops_after_patience_steps_and_keeps_its_best():
     """A drawn line that no step makes better (here: the first stroke is the best there is) is given up after
     `patience` steps in a row; without patience it runs to max_trials."""
