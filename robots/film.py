@@ -11,16 +11,16 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
-import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
 from cpgdraw.assets.errors import CpgdrawError
+from cpgdraw.envs.layered import LayeredCamera
 from cpgdraw.envs.render import Kept, SceneRenderer, frame_steps, pinhole, scene_key
 from cpgdraw.envs.scene import PAPER_PX, load_model
 from cpgdraw.envs.simulator import StrokeSimulator
 from cpgdraw.envs.top_view import TopView
+from cpgdraw.robots.video import VideoFiles
 
 
 @dataclass(frozen=True)
@@ -59,6 +59,10 @@ class FilmConfig:
     # the scene's 640 do there (mipmapped; docs/results.md) and upload in 0.9 ms against 3.2 (a divisor of 640
     # shrinks the painted paper by a box average: 0.07 ms, 1.5 ms for 256)
     wide_paper_px: int = 320
+    # the wide shot's still geoms (the robot's body, the table: what no joint moves) rendered once with their
+    # depth, each wide picture then only the arm, the pen and the board over them (envs.layered): the same
+    # pixels, 3.4 against 5.6 ms a picture (needs samples = 0; else each is rendered whole)
+    layered: bool = True
 
     def __post_init__(self):
         if not 16 <= self.wide_paper_px <= PAPER_PX:
@@ -66,88 +70,9 @@ class FilmConfig:
 
 
 FULL_SWING_RAD = 0.5  # a lifted-pen move this long (or longer) is filmed in FilmConfig.transfer_frames frames
-QUEUED_FRAMES = 16  # frames waiting for the encoder at most (a 968 x 360 frame is 1 MB)
 STILL_QPOS = 1e-4  # rad (and m for the pen's slide): a stroke's frame that moved less than this, and whose tip
 STILL_TIP_MM = 0.05  # moved less than this, shows nothing new
 QUEUED_JOBS = 32  # film jobs waiting for the film's thread at most (a stroke's recorded states are ~0.3 MB)
-GIF_FRAMES = 120  # the GIF keeps at most this many half-size frames (every k-th, k doubling as the film grows)
-
-
-class VideoFiles:
-    """drawing.mp4 written frame by frame (FFmpeg), drawing.gif from at most GIF_FRAMES half-size frames,
-    final.png: memory stays flat however long the drawing is. The encoding runs on a thread of its own, behind
-    a queue of at most QUEUED_FRAMES frames, so that rendering the next frames and encoding these overlap."""
-
-    def __init__(self, folder: Path, fps: int):
-        self.folder, self.fps = Path(folder), fps
-        # x264's "veryfast" preset: a third less of the CPU than its default, and a smaller file here (flat
-        # colours, little motion); the quality is its constant-rate factor's, the same. One thread: its own
-        # threads fought the film's and the drawing's for the two cores (the 12-line film 4.0 against 4.3 s, the
-        # same size, 52 dB apart decoded)
-        self._mp4 = imageio.get_writer(self.folder / "drawing.mp4", format="FFMPEG", fps=fps, macro_block_size=8,
-                                       ffmpeg_params=["-preset", "veryfast", "-threads", "1"])  # fmt: skip
-        self._gif: list[np.ndarray] = []
-        self._every, self._seen = 2, 0
-        self.last: np.ndarray | None = None
-        self._queue: queue.Queue = queue.Queue(maxsize=QUEUED_FRAMES)
-        self._failed: BaseException | None = None
-        self._thread = threading.Thread(target=self._encode, name="cpgdraw-film-encoder", daemon=True)
-        self._thread.start()
-
-    def append(self, frame: np.ndarray) -> None:
-        if self._failed is not None:
-            raise self._failed
-        self.last = frame
-        self._queue.put(frame)  # blocks while QUEUED_FRAMES wait: memory stays flat
-
-    def _encode(self) -> None:
-        while (frame := self._queue.get()) is not None:
-            if self._failed is not None:
-                continue  # drain: the drawing hears of the failure at its next frame
-            try:
-                self._mp4.append_data(frame)
-                if self._seen % self._every == 0:
-                    h, w = frame.shape[:2]
-                    self._gif.append(cv2.resize(frame, (w // 2, h // 2), interpolation=cv2.INTER_AREA))
-                    if len(self._gif) > GIF_FRAMES:
-                        self._gif, self._every = self._gif[::2], self._every * 2
-                self._seen += 1
-            except BaseException as e:  # FFmpeg gone, the disk full: told to the drawing, not lost on a thread
-                self._failed = e
-
-    def _drain(self) -> None:
-        if self._thread.is_alive():
-            self._queue.put(None)
-            self._thread.join()
-
-    def abort(self) -> None:
-        self._drain()
-        self._mp4.close()
-        self._gif = []
-
-    def finish(self) -> list[str]:
-        """Close the files; their names."""
-        self._drain()
-        self._mp4.close()
-        if self._failed is not None:
-            raise self._failed
-        if not self._gif:
-            (self.folder / "drawing.mp4").unlink(missing_ok=True)
-            return []
-        _write_gif(self.folder / "drawing.gif", self._gif, 1000 * self._every / self.fps)
-        imageio.imwrite(self.folder / "final.png", self.last, format="png")
-        self._gif = []
-        return ["drawing.gif", "drawing.mp4", "final.png"]
-
-
-def _write_gif(path: Path, frames: list[np.ndarray], duration_ms: float) -> None:
-    """The GIF of `frames`, every one in the palette of the last (which holds all the ink): 0.05 s for 120
-    frames, where a palette made for each frame took 1.3-2 s."""
-    from PIL import Image
-
-    palette = Image.fromarray(frames[-1]).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
-    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=False)
 
 
 class _Studio:
@@ -159,6 +84,7 @@ class _Studio:
         self.jobs: queue.Queue = queue.Queue(maxsize=QUEUED_JOBS)
         self.renderer: SceneRenderer | None = None
         self.top: TopView | None = None
+        self.layered: dict[str, LayeredCamera] = {}  # the wide shots, their still geoms rendered once
         self.failed: BaseException | None = None
         made = threading.Event()
         self.thread = threading.Thread(target=self._serve, args=(model, sheet, config, made), daemon=True,
@@ -170,6 +96,8 @@ class _Studio:
         try:
             self.renderer = SceneRenderer(model, sheet, config.width, config.height, samples=config.samples,
                                           paint_px=PAPER_PX)  # fmt: skip
+            if config.layered:
+                self.layered = {c: LayeredCamera(self.renderer, c) for c in config.cameras if c != "top"}
             if config.compose_top and "top" in config.cameras:
                 self.top = TopView(self.renderer)  # its light and the pen's colours from one render
                 off_centre = np.array([0.75 * sheet.width_mm, 0.25 * sheet.height_mm])  # the pen's side seen
@@ -207,6 +135,7 @@ def _scene_key(sim: StrokeSimulator, config: FilmConfig) -> tuple:
         config.compose_top,
         tuple(config.cameras),
         config.wide_paper_px,
+        config.layered,
     )
 
 
@@ -235,6 +164,9 @@ class Film:
         if studio is None:  # its own model and paper texture (the robot's camera uploads from sim.model's), the
             # texture the size the wide shot sees it at: the close-up is composed from the paper at full size
             model = load_model(sim.sheet, sim.robot, paper_px=config.wide_paper_px)
+            # its offscreen buffer the panels' size, not the scene's 1280 x 960: Mesa clears and reads less (the
+            # same pixels, 0.7 ms less a render)
+            model.vis.global_.offwidth, model.vis.global_.offheight = config.width, config.height
             studio = _Studio(model, sim.sheet, config)
         self._studio, self._jobs = studio, studio.jobs
         self.renderer, self._top = studio.renderer, studio.top
@@ -316,7 +248,8 @@ class Film:
                 if self._dirty and due:
                     self.renderer.upload()
                     self._dirty, self._uploaded_at = False, self._frame_index
-                self._wide[camera] = self.renderer.render(data, camera)
+                layered = self._studio.layered.get(camera)
+                self._wide[camera] = self.renderer.render(data, camera) if layered is None else layered.render(data)
                 self._wide_at[camera] = self._seen(data, camera)
                 out.append(self._wide[camera])
             else:  # at its own rate, and not while nothing in it moved by a pixel (the ink it shows laid by a move)

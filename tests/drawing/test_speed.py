@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from cpgdraw.drawing.shipped import default_calibration, default_map
-from cpgdraw.robots.film import FilmConfig, VideoFiles
+from cpgdraw.robots.film import FilmConfig
+from cpgdraw.robots.video import VideoFiles
 from cpgdraw.transfer.rehearse import Rehearsal
 
 
@@ -263,20 +264,20 @@ def test_the_wide_shot_is_rendered_again_only_when_something_in_it_moved_by_a_pi
     """A slow stroke: the wide shot is rendered at most at its own rate, and not again while no geom moved by
     still_px in its picture; every frame's wide shot then differs from the one rendered for it only where an
     edge moved by under a pixel (still_px=0: every wide frame rendered, as before)."""
-    from cpgdraw.envs import render
+    from cpgdraw.envs import layered
     from cpgdraw.robots.protocol import CPGAction
     from cpgdraw.robots.sim_robot import SimRobot
 
     counts, frames = {}, {}
     for still in (0.0, 1.0):
         robot = SimRobot((60.0, 60.0), film=FilmConfig(width=240, height=180, still_px=still))
-        rendered, plain = [], render.SceneRenderer.render
+        rendered, plain = [], layered.LayeredCamera.render
 
-        def counted(self, data, camera="overview", plain=plain, rendered=rendered):
-            rendered.append(camera)
-            return plain(self, data, camera)
+        def counted(self, data, plain=plain, rendered=rendered):
+            rendered.append(self.camera)
+            return plain(self, data)
 
-        render.SceneRenderer.render = counted
+        layered.LayeredCamera.render = counted
         try:
             robot.move_to((0.35, -0.96))
             robot.pen_down()
@@ -287,7 +288,7 @@ def test_the_wide_shot_is_rendered_again_only_when_something_in_it_moved_by_a_pi
             frames[still] = [f[:, :240].astype(int) for f in robot.film.frames[before:]]
             counts[still] = rendered.count("front")
         finally:
-            render.SceneRenderer.render = plain
+            layered.LayeredCamera.render = plain
             robot.close()
     assert counts[1.0] <= 0.5 * counts[0.0] and counts[0.0] >= 12  # every other of ~30 frames before
     diff = [np.abs(a - b).max(axis=2) for a, b in zip(frames[0.0], frames[1.0])]
@@ -387,3 +388,52 @@ def test_a_look_with_nothing_changed_is_not_rendered_again_but_its_noise_is_new(
         robot.move_to((0.4, -0.9) + np.array([0.0, 1e-3]))  # a move however small is one
         robot.camera_image()
         assert renders["n"] == before + 1
+
+
+def test_the_layered_wide_shot_is_the_wide_shot_rendered_whole_to_the_pixel():
+    """The still geoms rendered once and the moving ones over them give every pixel of the whole render, however
+    the arm stands and whatever ink the paper has (and a camera that cannot be layered renders whole)."""
+    from cpgdraw.envs.layered import LayeredCamera, still_geoms
+    from cpgdraw.envs.render import SceneRenderer
+    from cpgdraw.envs.scene import load_model, make_sheet
+
+    sheet = make_sheet((60.0, 60.0))
+    model = load_model(sheet, paper_px=FilmConfig().wide_paper_px)
+    renderer = SceneRenderer(model, sheet, 240, 180, samples=0, paint_px=640)
+    try:
+        still = still_geoms(model)
+        assert still[model.body("torso").geomadr[0]] and not still[model.geom("paper").id]
+        assert not still[model.geom("pen_tip").id]
+        layered = LayeredCamera(renderer, "front")
+        assert layered.usable and not LayeredCamera(renderer, "top").usable
+        for q, ink in (((0.35, -0.96), None), ((0.1, -0.4), [[10.0, 10.0], [50.0, 45.0]]), ((0.5, -1.2), None)):
+            if ink is not None:
+                renderer.paint_ink(np.array(ink), np.ones(2, bool))
+            renderer.physics.pose(renderer.data, np.array(q), 0.0)
+            whole = renderer.render(renderer.data, "front")
+            np.testing.assert_array_equal(layered.render(renderer.data), whole)
+    finally:
+        renderer.close()
+
+
+def test_a_film_frame_goes_to_ffmpeg_as_studio_swing_yuv_with_each_blocks_mean_colour():
+    from cpgdraw.robots.video import i420
+
+    frame = np.zeros((4, 6, 3), np.uint8)
+    frame[:2, :2] = (255, 255, 255)
+    frame[2:, :2] = [[(255, 0, 0), (0, 0, 255)], [(255, 0, 0), (0, 0, 255)]]  # red beside blue: their mean
+    planes = i420(frame)
+    y, u, v = planes[:4], planes[4:5].reshape(2, 3), planes[5:6].reshape(2, 3)
+    assert planes.shape == (6, 6) and y[0, 0] == 235 and y[0, 2] == 16  # white and black, studio swing
+    assert u[0, 0] == 128 and v[0, 0] == 128 and u[0, 1] == 128  # no colour: no chroma
+    mean = cv2_yuv_of((128, 0, 128))
+    assert abs(int(u[1, 0]) - mean[1]) <= 1 and abs(int(v[1, 0]) - mean[2]) <= 1
+
+
+def cv2_yuv_of(rgb) -> tuple[int, int, int]:
+    """BT.601 studio-swing Y, U, V of one colour (the textbook's coefficients)."""
+    r, g, b = (float(c) for c in rgb)
+    y = 16 + (65.481 * r + 128.553 * g + 24.966 * b) / 255
+    u = 128 + (-37.797 * r - 74.203 * g + 112.0 * b) / 255
+    v = 128 + (112.0 * r - 93.786 * g - 18.214 * b) / 255
+    return round(y), round(u), round(v)
