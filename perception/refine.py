@@ -23,10 +23,19 @@ def refine_lines(
     dark_px, whole_px = _pixels(dark), _pixels(whole)
     if len(dark_px) == 0 or not pieces:
         return pieces
-    widths = [_stroke_width_px(p, dark_px, 2.0 * px_per_mm) for p in pieces]
-    out = [_refit(p, k, pieces, dark_px, w) for k, (p, w) in enumerate(zip(pieces, widths))]
+    widths = [_stroke_width_px(p, _near(dark_px, p, 2.0 * px_per_mm), 2.0 * px_per_mm) for p in pieces]
+    out = [_refit(p, k, pieces, _near(dark_px, p, w), w) for k, (p, w) in enumerate(zip(pieces, widths))]
     reach = reach_mm * px_per_mm
-    return [_snap_ends(p, k, out, whole_px, w, reach) for k, (p, w) in enumerate(zip(out, widths))]
+    return [_snap_ends(p, k, out, _near(whole_px, p, 2.0 * w), w, reach) for k, (p, w) in enumerate(zip(out, widths))]
+
+
+def _near(ink: np.ndarray, p: np.ndarray, pad: float) -> np.ndarray:
+    """The ink pixels (`_pixels`: rows in order) in line p's bounding box grown by pad and a pixel: all that its
+    band can hold, in their order, so that each line asks only them."""
+    low, high = p.min(axis=0) - pad - 1.0, p.max(axis=0) + pad + 1.0
+    ys = ink[:, 1]
+    rows = ink[np.searchsorted(ys, low[1], side="left") : np.searchsorted(ys, high[1], side="right")]
+    return rows[(rows[:, 0] >= low[0]) & (rows[:, 0] <= high[0])]
 
 
 def _pixels(mask: np.ndarray) -> np.ndarray:
@@ -57,7 +66,7 @@ def _refit(p: np.ndarray, k: int, pieces: list, ink: np.ndarray, width: float) -
     t, d = rel @ u, rel @ normal
     near = np.flatnonzero((np.abs(d) <= width) & (t > 1.5 * width) & (t < n - 1.5 * width))
     for j, q in enumerate(pieces):  # only the band's pixels are asked how far they are from the other lines
-        if j != k and len(near):
+        if j != k and len(near) and not _apart(ink[near], q, 1.5 * width):
             near = near[_distance_to_segment(ink[near], q) > 1.5 * width]
     pts = ink[near]
     if len(pts) < 10 or np.ptp(pts @ u) < 3 * width:  # too little ink of its own: keep the skeleton's fit
@@ -81,7 +90,7 @@ def _junction(p: np.ndarray, e: int, k: int, lines: list, reach: float) -> np.nd
     """Where line p, extended, meets another line that end e lies near (within reach of its body)."""
     best = None
     for j, q in enumerate(lines):
-        if j == k or _distance_to_segment(p[e][None], q)[0] > reach:
+        if j == k or _apart(p[e][None], q, reach) or _distance_to_segment(p[e][None], q)[0] > reach:
             continue
         x = _intersection(p, q)
         if x is None or np.linalg.norm(x - p[e]) > reach or _distance_to_segment(x[None], q)[0] > reach:
@@ -111,6 +120,14 @@ def _intersection(p: np.ndarray, q: np.ndarray) -> np.ndarray | None:
         return None
     s = ((q[0][0] - p[0][0]) * d2[1] - (q[0][1] - p[0][1]) * d2[0]) / den
     return p[0] + s * d1
+
+
+def _apart(points: np.ndarray, q: np.ndarray, gap: float) -> bool:
+    """Whether every point lies farther than gap from segment q: their bounding boxes are (a bound from below on
+    each distance, with a margin for rounding), so that the distances need not be computed."""
+    below = np.maximum(points.min(axis=0) - q.max(axis=0), 0.0)
+    above = np.maximum(q.min(axis=0) - points.max(axis=0), 0.0)
+    return float(np.hypot(*np.maximum(below, above))) > gap + 1e-6
 
 
 def _distance_to_segment(points: np.ndarray, q: np.ndarray) -> np.ndarray:

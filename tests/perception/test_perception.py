@@ -107,3 +107,23 @@ def test_markers_hold_on_hard_photos(seed):
     assert np.max(np.linalg.norm(found - expected, axis=1)) < 2.0
     lines = extract_lines(photo)
     assert len(lines) == 3
+
+
+def test_thinning_by_opencv_is_skimages_thin_to_the_pixel():
+    """The skeleton's thinning (two sub-iterations by OpenCV's correlation and table look-up) against
+    skimage.morphology.thin: rendered figures' ink and random blobs touching the image's border."""
+    import cv2
+    from skimage.morphology import thin as skimage_thin
+
+    from cpgdraw.perception.patterns import builtin_figure
+    from cpgdraw.perception.skeleton import skeletonize, thin
+
+    rng = np.random.default_rng(3)
+    masks = [builtin_figure(name, (60.0, 60.0))[0].min(axis=2) < 128 for name in ("X", "E", "square", "plus")]
+    for _ in range(60):
+        blob = rng.random((40, 56)) < rng.uniform(0.2, 0.8)
+        masks.append(cv2.dilate(blob.astype(np.uint8), np.ones((2, 2), np.uint8)) > 0)
+    for mask in masks:
+        np.testing.assert_array_equal(thin(mask), skimage_thin(mask))
+    np.testing.assert_array_equal(skeletonize(masks[0]), skimage_thin(masks[0]))
+    assert not skeletonize(np.zeros((8, 8), bool)).any()
