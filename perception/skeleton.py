@@ -101,6 +101,8 @@ def segments(skel: np.ndarray) -> tuple[list[Segment], np.ndarray]:
 
 def _pixels_by_label(labels: np.ndarray, n: int) -> list[np.ndarray]:
     """np.argwhere(labels == k) for k = 1..n (row-major order), from one pass over the image."""
+    if n == 0:
+        return []
     pix = np.argwhere(labels)
     which = labels[pix[:, 0], pix[:, 1]]
     pix = pix[np.argsort(which, kind="stable")]

@@ -116,7 +116,7 @@ def test_thinning_by_opencv_is_skimages_thin_to_the_pixel():
     from skimage.morphology import thin as skimage_thin
 
     from cpgdraw.perception.patterns import builtin_figure
-    from cpgdraw.perception.skeleton import skeletonize, thin
+    from cpgdraw.perception.skeleton import segments, skeletonize, thin
 
     rng = np.random.default_rng(3)
     masks = [builtin_figure(name, (60.0, 60.0))[0].min(axis=2) < 128 for name in ("X", "E", "square", "plus")]
@@ -127,3 +127,4 @@ def test_thinning_by_opencv_is_skimages_thin_to_the_pixel():
         np.testing.assert_array_equal(thin(mask), skimage_thin(mask))
     np.testing.assert_array_equal(skeletonize(masks[0]), skimage_thin(masks[0]))
     assert not skeletonize(np.zeros((8, 8), bool)).any()
+    assert segments(np.zeros((8, 8), bool))[0] == [] and len(segments(skeletonize(masks[0]))[0]) == 4  # X's arms
