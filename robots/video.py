@@ -48,6 +48,8 @@ class VideoFiles:
         self.folder, self.fps = Path(folder), fps
         self._mp4 = None  # FFmpeg's pipe, opened at the first frame (its size)
         self._shape: tuple[int, ...] | None = None
+        self._sent: np.ndarray | None = None  # the last frame given to FFmpeg, and its bytes
+        self._bytes: np.ndarray | None = None
         self._gif: list[np.ndarray] = []
         self._every, self._seen = 2, 0
         self.last: np.ndarray | None = None
@@ -92,7 +94,9 @@ class VideoFiles:
             self._mp4.send(None)
         if frame.shape != self._shape:
             raise ValueError(f"every film frame is {self._shape}, got {frame.shape}")
-        self._mp4.send(i420(frame) if self._yuv else np.ascontiguousarray(frame))
+        if frame is not self._sent:  # a still frame is the frame before, as is (a quarter of a film's): not converted
+            self._sent, self._bytes = frame, i420(frame) if self._yuv else np.ascontiguousarray(frame)
+        self._mp4.send(self._bytes)
 
     def _drain(self) -> None:
         if self._thread.is_alive():
