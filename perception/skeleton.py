@@ -1,4 +1,4 @@
-"""Thinning (Lam, Lee & Suen 1992 via skimage), end points and junctions, segments between them."""
+"""Thinning (Lam, Lee & Suen 1992: skimage's tables, run by OpenCV), end points and junctions, segments between them."""
 
 from __future__ import annotations
 
@@ -43,8 +43,12 @@ def thin(mask: np.ndarray) -> np.ndarray:
     bits of a byte (a correlation whose sums, at most 255, are exact), skimage's deletion tables looked up, until
     a pass deletes nothing (a test holds the two equal on the figures' ink and on random masks): a seventh of its
     time."""
-    from skimage.morphology._skeletonize import G123_LUT, G123P_LUT
+    try:  # skimage's own deletion tables (not its public API: without them, its thin itself)
+        from skimage.morphology._skeletonize import G123_LUT, G123P_LUT
+    except ImportError:
+        from skimage.morphology import thin as skimage_thin
 
+        return skimage_thin(mask)
     keep = [np.where(table, 0, 1).astype(np.uint8) for table in (G123_LUT, G123P_LUT)]
     skel = np.ascontiguousarray(mask, dtype=bool).astype(np.uint8)
     before, now = -1, cv2.countNonZero(skel)

@@ -48,6 +48,7 @@ class VideoFiles:
         self.folder, self.fps = Path(folder), fps
         self._mp4 = None  # FFmpeg's pipe, opened at the first frame (its size)
         self._shape: tuple[int, ...] | None = None
+        self._yuv = False  # frames go as YUV 4:2:0 (sides multiples of MACRO_BLOCK), else as RGB
         self._sent: np.ndarray | None = None  # the last frame given to FFmpeg, and its bytes
         self._bytes: np.ndarray | None = None
         self._gif: list[np.ndarray] = []
