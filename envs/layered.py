@@ -32,7 +32,8 @@ class LayeredCamera:
     """`render(data)`: the picture `renderer.render(data, camera)` gives, its still geoms' layer rendered once.
 
     Only for a camera fixed in the world, a renderer without multisampling and a scene whose geoms are opaque
-    (`usable` says; else every picture is rendered whole). `forget()` after a still geom's looks changed."""
+    (`usable` says; else every picture is rendered whole). The still layer is kept for the renderer's life: its
+    geoms never move and their looks never change in a film."""
 
     def __init__(self, renderer: SceneRenderer, camera: str):
         self.renderer, self.camera = renderer, camera
@@ -50,9 +51,6 @@ class LayeredCamera:
         )
         self._back: tuple[np.ndarray, np.ndarray] | None = None
         self._nearer: int | None = None  # the depth comparison that says nearer (MuJoCo >= 3.2 reverses depth)
-
-    def forget(self) -> None:
-        self._back = None
 
     def render(self, data: mujoco.MjData) -> np.ndarray:
         if not self.usable:
